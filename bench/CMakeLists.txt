@@ -1,0 +1,12 @@
+# Google Benchmark programs, sized by real parameters. Not part of ctest.
+file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cc)
+foreach(source ${bench_sources})
+  get_filename_component(name ${source} NAME_WE)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE tolgrasp_core benchmark::benchmark)
+  if(TARGET tolgrasp_proto)
+    target_link_libraries(${name} PRIVATE tolgrasp_proto)
+  endif()
+  target_compile_definitions(${name} PRIVATE TOLGRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  tolgrasp_warnings(${name})
+endforeach()

@@ -1,0 +1,101 @@
+// The adaptive schedule of Algorithm 1 as a state machine that any executor drives: the local
+// planner (threads) and the coordinator (shards on workers) both ask it for the next unit of
+// work, evaluate it however they like, and hand back the integer counts. Same counts in, same
+// result out, bit for bit.
+//
+// Rounds: round m evaluates perturbations_per_round[m] consecutive indices on the candidates
+// still active; after every round but the last, all but ceil(keep_fraction * |G_m|) candidates
+// (ranked by Q so far) are eliminated, ties at the cut broken by a draw seeded from the job seed.
+// With convergence enabled, rounds are cut into blocks of check_every perturbations and the plan
+// stops early once Q* moved less than `tolerance` over the last `window` perturbations
+// (Section V-D). Block boundaries are fixed indices, so early stopping is shard-independent.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "core/shard.h"
+#include "core/status.h"
+
+namespace tolgrasp {
+
+struct ConvergenceOptions {
+  bool enabled = false;
+  std::uint32_t window = 50;       // perturbations
+  double tolerance = 0.01;         // absolute change in Q*
+  std::uint32_t check_every = 10;  // perturbations per block
+};
+
+struct ScheduleOptions {
+  std::vector<std::uint64_t> perturbations_per_round;  // M; its sum is N. One entry = non-adaptive
+  double keep_fraction = 0.1;                          // in (0, 1]
+  std::uint64_t tie_seed = 1;                          // seeds the tie-breaking draws
+  ConvergenceOptions convergence;
+  double confidence = 0.95;
+};
+
+// Errors name "perturbations_per_round[i]", "keep_fraction", "convergence.window", ...
+Status ValidateSchedule(const ScheduleOptions& schedule);
+
+struct WorkUnit {
+  std::uint32_t round = 0;              // 0-based
+  IndexRange range;                     // perturbation indices to evaluate
+  std::vector<std::uint32_t> active;    // candidate indices, ascending
+};
+
+struct CandidateTally {
+  std::uint64_t successes = 0;
+  std::uint64_t trials = 0;             // perturbations it was evaluated on
+  int eliminated_round = -1;            // round after which it was removed, -1 if never
+};
+
+struct PlanSummary {
+  std::vector<CandidateTally> tallies;  // per candidate of G_1
+  std::vector<double> q;                // Q per candidate
+  std::vector<double> q_lower;          // lower confidence bound per candidate
+  std::vector<std::uint32_t> rank;      // 1 = best (by Q among survivors first, then others)
+  std::uint32_t best = 0;               // g*
+  double q_star = 0;
+  double q_star_lower = 0;
+  std::uint64_t evaluations = 0;        // eta: grasp evaluations performed
+  std::uint64_t perturbations_evaluated = 0;
+  std::uint64_t perturbations_rejected = 0;
+  double eta_hat = 0;                   // eta / (N * |G_1|)
+  std::uint32_t rounds = 0;             // rounds (at least partly) evaluated
+  bool converged_early = false;
+};
+
+class AdaptivePlan {
+ public:
+  // REQUIRES: ValidateSchedule(schedule).ok(), num_candidates > 0.
+  AdaptivePlan(std::size_t num_candidates, ScheduleOptions schedule);
+
+  bool done() const;
+  // The next unit of work. REQUIRES: !done().
+  WorkUnit Next() const;
+  // Folds in the counts for Next(): counts.successes is parallel to Next().active and
+  // counts.evaluated is how many perturbations they rest on (first-k may use fewer than
+  // Next().range.size()). Eliminates and advances. REQUIRES: !done().
+  void Complete(const ShardCounts& counts);
+
+  std::uint64_t perturbations_total() const;  // N
+  std::uint64_t perturbations_done() const;
+  std::size_t active_count() const;
+  double q_star() const;
+  PlanSummary Summarize() const;
+
+ private:
+  std::vector<CandidateTally> tallies_;
+  std::vector<std::uint32_t> active_;
+  ScheduleOptions schedule_;
+  std::uint32_t round_ = 0;
+  std::uint64_t done_in_round_ = 0;    // perturbations of the current round completed
+  std::uint64_t next_index_ = 0;       // first perturbation index of the next unit
+  std::uint64_t evaluated_ = 0, rejected_ = 0, evaluations_ = 0;
+  std::vector<double> q_star_history_;  // Q* after each completed block (convergence)
+  bool converged_ = false;
+  std::size_t num_candidates_ = 0;
+};
+
+}  // namespace tolgrasp

@@ -1,0 +1,37 @@
+// The local planner (Algorithm 2 in one process): drives an AdaptivePlan with EvaluateShard on
+// all local cores. The coordinator drives the same AdaptivePlan with shards on workers.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+
+#include "core/adaptive_plan.h"
+#include "core/shard.h"
+#include "core/status.h"
+
+namespace tolgrasp {
+
+struct PlanProgress {
+  std::uint32_t round = 0;
+  std::uint64_t perturbations_done = 0;
+  std::uint64_t perturbations_total = 0;
+  std::size_t active = 0;
+  double q_star = 0;
+};
+
+struct LocalPlanOptions {
+  int threads = 1;                                   // >= 1
+  const std::atomic<bool>* cancel = nullptr;
+  std::function<void(const PlanProgress&)> progress;  // called often, from the caller's thread
+};
+
+struct LocalPlanOutput {
+  PlanSummary summary;
+  double wall_time_seconds = 0;
+};
+
+Result<LocalPlanOutput> PlanLocal(const JobModel& job, const ScheduleOptions& schedule,
+                                  const LocalPlanOptions& options);
+
+}  // namespace tolgrasp

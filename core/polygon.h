@@ -1,0 +1,65 @@
+// A validated simple polygon in the part frame P.
+//
+// Invariants (established by Polygon::Make, the only way to build one, Box2D-style):
+//   - at least 3 vertices, all finite and within PolygonLimits;
+//   - counter-clockwise (positive signed area), so the interior lies to the LEFT of every
+//     edge v_i -> v_{i+1} and LeftPerp(edge direction) is the inward normal;
+//   - simple: no two non-adjacent edges touch, adjacent edges share only their vertex;
+//   - no repeated vertices and no three consecutive collinear vertices (they are merged).
+// Edge i runs from vertex i to vertex (i + 1) mod n.
+#pragma once
+
+#include <cstddef>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "core/status.h"
+#include "core/vec2.h"
+
+namespace tolgrasp {
+
+struct PolygonLimits {
+  std::size_t max_vertices = 4096;
+  double max_abs_coordinate = 1e9;  // part units; keeps squared lengths far from overflow
+};
+
+class Polygon {
+ public:
+  // Validates and normalises `vertices` (either orientation). On failure the Status message
+  // starts with `field` and names the offending index and value, e.g.
+  //   "part.vertices[3]: repeats vertex 1 at (2, 0)".
+  // If `kept` is given it receives, for every output vertex, the index of the input vertex it
+  // came from (the input order is reversed when the input was clockwise).
+  static Result<Polygon> Make(std::vector<Vec2> vertices, std::string_view field = "vertices",
+                              const PolygonLimits& limits = {}, std::vector<int>* kept = nullptr);
+
+  std::size_t size() const { return v_P_.size(); }
+  const std::vector<Vec2>& vertices() const { return v_P_; }
+  // Vertex i mod size(), so edges can be walked as vertex(i), vertex(i + 1).
+  const Vec2& vertex(std::size_t i) const { return v_P_[i % v_P_.size()]; }
+
+  double Area() const;        // > 0, squared part units
+  Vec2 Centroid() const;      // area centroid, part frame
+  double MaxRadius() const;   // r_max: largest centroid-to-vertex distance (Section V)
+  double Diameter() const;    // largest vertex-to-vertex distance
+  double Perimeter() const;
+
+ private:
+  explicit Polygon(std::vector<Vec2> v_P) : v_P_(std::move(v_P)) {}
+  std::vector<Vec2> v_P_;
+};
+
+// Geometry on raw vertex lists (also used on perturbed parts, which are not Polygons).
+double SignedArea(std::span<const Vec2> v);
+Vec2 AreaCentroid(std::span<const Vec2> v);  // REQUIRES: SignedArea(v) != 0
+// True when the closed polygon v_0..v_{n-1} has no self-intersection, no repeated vertex and
+// no zero-length edge. O(n log n) or O(n^2) for small n; exact in the orientation predicate.
+bool IsSimplePolygon(std::span<const Vec2> v);
+// Convex hull, counter-clockwise, no collinear points.
+std::vector<Vec2> ConvexHull(std::span<const Vec2> points);
+// True when p is inside or on the boundary of the CCW convex polygon `hull`.
+bool InsideConvex(std::span<const Vec2> hull, const Vec2& p);
+
+}  // namespace tolgrasp

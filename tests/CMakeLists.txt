@@ -1,0 +1,36 @@
+# One test program per *_test.cc file (LevelDB's leveldb_test() habit), found by folder:
+#   tests/core/   links tolgrasp_core only (these also run under the sanitizer preset)
+#   tests/proto/  links the proto/conversion library
+#   tests/e2e/    real processes and gRPC servers on loopback (need TOLGRASP_BUILD_SERVICES)
+# Each gtest case becomes its own ctest entry with a timeout, so no test can hang the suite.
+
+function(tolgrasp_test_folder folder label timeout)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*_test.cc)
+  foreach(source ${sources})
+    get_filename_component(name ${source} NAME_WE)
+    add_executable(${name} ${source})
+    target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest GTest::gmock GTest::gtest_main)
+    target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+    target_compile_definitions(${name} PRIVATE
+      TOLGRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+      TOLGRASP_BINARY_DIR="${PROJECT_BINARY_DIR}")
+    tolgrasp_warnings(${name})
+    gtest_discover_tests(${name}
+      PROPERTIES LABELS ${label} TIMEOUT ${timeout}
+      DISCOVERY_TIMEOUT 60)
+  endforeach()
+endfunction()
+
+tolgrasp_test_folder(core core 300 tolgrasp_core)
+if(TARGET tolgrasp_proto)
+  tolgrasp_test_folder(proto proto 300 tolgrasp_proto tolgrasp_core)
+endif()
+if(TOLGRASP_BUILD_SERVICES)
+  tolgrasp_test_folder(e2e e2e 300 tolgrasp_proto tolgrasp_core)
+  # e2e tests start the real binaries; build them first.
+  file(GLOB e2e_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/e2e/*_test.cc)
+  foreach(source ${e2e_sources})
+    get_filename_component(name ${source} NAME_WE)
+    add_dependencies(${name} tolgrasp tolgrasp-worker tolgrasp-coordinator)
+  endforeach()
+endif()
