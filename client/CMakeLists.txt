@@ -1,1 +1,10 @@
-# (client: filled in by its owner)
+# tolgrasp: the one CLI binary (local plan/explain/render, cluster client, bench, cluster).
+# Every .cc here is part of it; commands register themselves through client/commands.h.
+find_package(CLI11 CONFIG REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+file(GLOB client_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+add_executable(tolgrasp ${client_sources})
+target_link_libraries(tolgrasp PRIVATE tolgrasp_proto tolgrasp_core CLI11::CLI11 PkgConfig::CAIRO
+  gRPC::grpc++)
+tolgrasp_warnings(tolgrasp)
