@@ -42,6 +42,8 @@ Result<std::string> ReadTextFile(const std::string& path);
 // Protobuf JSON mapping -> message; unknown fields are errors; the message names `source`.
 Result<v1::Part> ParsePartJson(std::string_view json, std::string_view source);
 Result<v1::JobSpec> ParseJobJson(std::string_view json, std::string_view source);
+// A result file written by `tolgrasp plan --out` (or the coordinator).
+Result<v1::PlanResult> ParseResultJson(std::string_view json, std::string_view source);
 // Message -> JSON with the .proto field names, pretty-printed, defaults included.
 std::string ToJson(const google::protobuf::Message& message);
 

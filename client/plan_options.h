@@ -1,0 +1,58 @@
+// The flags shared by every command that describes a job (plan, explain, submit, bench, ...):
+// they are read into a JobFlags, then merged over the job file and the part file into one
+// v1::JobSpec. Precedence: flag > job file > part file (a part on the command line replaces the
+// job file's part). Validation happens later, in ResolveJob (proto/convert.h), so every command
+// reports the same field-named errors.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "proto/convert.h"
+
+namespace tolgrasp::cli {
+
+struct JobFlags {
+  std::string part_path;  // PART.json (positional); empty: the job file must contain a part
+  std::string job_path;   // --job JOB.json
+
+  std::optional<std::uint64_t> perturbations;  // --perturbations N (clears the job's schedule)
+  std::optional<std::uint64_t> seed;           // --seed
+  std::optional<double> density;               // --density rho
+  std::optional<std::uint32_t> angle_count;    // --angles |Phi|
+  std::optional<double> angle_range;           // --angle-range degrees
+  std::optional<double> filter;                // --filter d_C (fraction of r_max)
+  std::optional<double> gripper_width;         // --gripper-width (part units)
+  std::optional<double> friction;              // --friction mu
+  std::optional<double> vertex_sigma;          // --vertex-sigma (part units)
+  std::optional<double> com_sigma;             // --com-sigma (part units)
+  std::string tolerance_preset;                // --tolerance-preset paper|none
+  bool com_at_centroid = false;                // --com-at-centroid
+  std::vector<std::uint64_t> rounds;           // --rounds 20,480 (perturbations_per_round)
+  std::optional<double> keep_fraction;         // --keep-fraction
+  std::optional<double> confidence;            // --confidence
+  bool converge = false;                       // --converge
+  std::optional<std::uint32_t> converge_window;     // --converge-window
+  std::optional<double> converge_tolerance;         // --converge-tolerance
+};
+
+// Registers PART (positional, optional) and every job flag above on `command`.
+// `flags` must outlive parsing.
+void AddJobFlags(CLI::App* command, JobFlags* flags);
+
+// Reads the files named in `flags` and applies the flags. Throws UsageError (exit 2) with
+// "<path or field>: <problem>, got <value>" for an unreadable file, bad JSON, a missing part,
+// or an unknown --tolerance-preset. Does not validate values (ResolveJob does).
+v1::JobSpec BuildJobSpec(const JobFlags& flags);
+
+// ResolveJob, throwing UsageError with its message on any error.
+ResolvedJob ResolveOrThrow(const v1::JobSpec& spec, const JobLimits& limits = {});
+
+// Number of threads for local work: `requested` if > 0, else hardware_concurrency (>= 1).
+int LocalThreads(int requested);
+
+}  // namespace tolgrasp::cli

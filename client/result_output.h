@@ -1,0 +1,48 @@
+// Writing a PlanResult for people and programs: the console table, the result JSON file, the
+// per-candidate CSV file and the whisker-diagram SVG. Shared by `plan` (local) and
+// `result`/`submit` (cluster), so both print and write the same things.
+#pragma once
+
+#include <cstddef>
+#include <ostream>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "proto/convert.h"
+
+namespace tolgrasp::cli {
+
+struct OutputFlags {
+  std::string out_path;   // --out RESULT.json
+  std::string csv_path;   // --csv FILE
+  std::string svg_path;   // --svg FILE (whisker diagram of the result)
+  std::size_t top = 10;   // --top N rows in the table
+  bool quiet = false;     // --quiet: no progress, no table
+};
+
+// Registers --out, --csv, --svg, --top and --quiet on `command`.
+void AddOutputFlags(CLI::App* command, OutputFlags* flags);
+
+// The table of the `top` best candidates (rank, index, contact x y, angle, side, edge, Q,
+// q_lower, successes/trials) followed by g*, Q*, evaluations, rejected, eta_hat, rounds,
+// wall time and evaluations per second.
+void PrintResultTable(std::ostream& out, const v1::PlanResult& result, std::size_t top);
+
+// One header line, then one row per candidate in index order. Columns (docs/formats.md):
+// index,rank,contact_x,contact_y,approach_x,approach_y,angle_deg,side,edge,edge_filtered,
+// q,q_lower,successes,trials,eliminated_round
+void WriteCandidatesCsv(std::ostream& out, const v1::PlanResult& result);
+
+// Writes every file named in `flags` (result JSON, CSV, SVG). Throws RuntimeFailure naming
+// the path if a file cannot be written.
+void WriteResultFiles(const OutputFlags& flags, const v1::PlanResult& result);
+
+// Writes `text` to `path` atomically enough for a CLI (write then rename). Throws
+// RuntimeFailure naming the path.
+void WriteTextFile(const std::string& path, const std::string& text);
+
+// Reads a result file written by --out. Throws UsageError naming the path on any problem.
+v1::PlanResult ReadResultFile(const std::string& path);
+
+}  // namespace tolgrasp::cli
