@@ -1,0 +1,176 @@
+#include "worker/worker_service.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <numeric>
+#include <thread>
+
+namespace tolgrasp::worker {
+namespace {
+
+// How often a running shard's call is checked for cancellation. A shard stops within this
+// plus one perturbation (typically well under a millisecond); 2 ms keeps the watcher's cost
+// negligible while making first-k's cancellations prompt.
+constexpr std::chrono::milliseconds kCancelPollPeriod{2};
+
+std::string Hostname() {
+  char name[256] = {};
+  if (gethostname(name, sizeof(name) - 1) != 0) return "unknown";
+  return name;
+}
+
+// RAII: counts a call in flight for its duration.
+class InFlight {
+ public:
+  explicit InFlight(std::atomic<std::uint64_t>& counter) : counter_(counter) { ++counter_; }
+  ~InFlight() { --counter_; }
+  InFlight(const InFlight&) = delete;
+  InFlight& operator=(const InFlight&) = delete;
+
+ private:
+  std::atomic<std::uint64_t>& counter_;
+};
+
+std::string PrefixField(std::string_view prefix, const std::string& message) {
+  return std::string(prefix) + message;
+}
+
+}  // namespace
+
+grpc::Status ToGrpc(const Status& status) {
+  switch (status.code()) {
+    case Status::Code::kOk: return grpc::Status::OK;
+    case Status::Code::kInvalidArgument:
+      return {grpc::StatusCode::INVALID_ARGUMENT, status.message()};
+    case Status::Code::kResourceExhausted:
+      return {grpc::StatusCode::RESOURCE_EXHAUSTED, status.message()};
+    case Status::Code::kFailedPrecondition:
+      return {grpc::StatusCode::FAILED_PRECONDITION, status.message()};
+    case Status::Code::kInternal: return {grpc::StatusCode::INTERNAL, status.message()};
+  }
+  return {grpc::StatusCode::UNKNOWN, status.message()};
+}
+
+WorkerService::WorkerService(WorkerOptions options)
+    : options_(std::move(options)), cache_(options_.cache_entries), watcher_(kCancelPollPeriod) {}
+
+Result<std::shared_ptr<const CachedJob>> WorkerService::Resolve(const v1::ShardRequest& request) {
+  std::string key = request.job().SerializeAsString();
+  for (const v1::GraspPose& pose : request.candidates()) {
+    key.push_back('\n');
+    key += pose.SerializeAsString();
+  }
+  return cache_.Get(key, [&]() -> Result<std::shared_ptr<const CachedJob>> {
+    Result<ResolvedJob> resolved = ResolveJob(request.job(), options_.limits);
+    if (!resolved.ok()) {
+      const Status& s = resolved.status();
+      return s.code() == Status::Code::kResourceExhausted
+                 ? Status::ResourceExhausted(PrefixField("job.", s.message()))
+                 : Status::InvalidArgument(PrefixField("job.", s.message()));
+    }
+    const auto& rounds = resolved.value().schedule.perturbations_per_round;
+    auto job = std::make_shared<CachedJob>(
+        CachedJob{std::move(resolved.value().model),
+                  std::accumulate(rounds.begin(), rounds.end(), std::uint64_t{0})});
+    if (request.candidates_size() > 0) {
+      std::vector<Grasp> candidates;
+      candidates.reserve(static_cast<std::size_t>(request.candidates_size()));
+      for (int i = 0; i < request.candidates_size(); ++i) {
+        const std::string field = "candidates[" + std::to_string(i) + "]";
+        Result<Grasp> grasp = FromProto(request.candidates(i), field);
+        if (!grasp.ok()) return grasp.status();
+        candidates.push_back(grasp.value());
+      }
+      job->model.candidates = std::move(candidates);
+    }
+    return std::shared_ptr<const CachedJob>(std::move(job));
+  });
+}
+
+grpc::Status WorkerService::EvaluateShard(grpc::ServerContext* context,
+                                          const v1::ShardRequest* request,
+                                          v1::ShardResponse* response) {
+  InFlight in_flight(in_flight_);
+  const auto start = std::chrono::steady_clock::now();
+  if (!request->has_job()) {
+    return {grpc::StatusCode::INVALID_ARGUMENT, "job: missing (a shard carries its whole job)"};
+  }
+  Result<std::shared_ptr<const CachedJob>> cached = Resolve(*request);
+  if (!cached.ok()) return ToGrpc(cached.status());
+  const CachedJob& job = *cached.value();
+
+  const v1::IndexRange& r = request->range();
+  if (r.begin() >= r.end()) {
+    return {grpc::StatusCode::INVALID_ARGUMENT,
+            "range: must be non-empty [begin, end), got [" + std::to_string(r.begin()) + ", " +
+                std::to_string(r.end()) + ")"};
+  }
+  if (r.end() > job.perturbations_total) {
+    return {grpc::StatusCode::INVALID_ARGUMENT,
+            "range.end: " + std::to_string(r.end()) + " exceeds the job's " +
+                std::to_string(job.perturbations_total) + " perturbations"};
+  }
+  const std::size_t num_candidates = job.model.candidates.size();
+  std::vector<std::uint32_t> active(request->active().begin(), request->active().end());
+  if (active.empty()) {
+    active.resize(num_candidates);
+    std::iota(active.begin(), active.end(), std::uint32_t{0});
+  }
+  for (std::size_t i = 0; i < active.size(); ++i) {
+    if (active[i] >= num_candidates) {
+      return {grpc::StatusCode::INVALID_ARGUMENT,
+              "active[" + std::to_string(i) + "]: candidate " + std::to_string(active[i]) +
+                  " out of range (the job has " + std::to_string(num_candidates) +
+                  " candidates)"};
+    }
+    if (i > 0 && active[i] <= active[i - 1]) {
+      return {grpc::StatusCode::INVALID_ARGUMENT,
+              "active[" + std::to_string(i) + "]: must be strictly ascending, got " +
+                  std::to_string(active[i]) + " after " + std::to_string(active[i - 1])};
+    }
+  }
+  // Threads: the worker's pool is shared by its concurrent shards (the coordinator sends up
+  // to `threads` at once, each then runs on one); a lone shard gets all of them.
+  const int concurrent = static_cast<int>(std::max<std::uint64_t>(1, in_flight_.load()));
+  int threads = std::max(1, options_.threads / concurrent);
+  if (request->threads() > 0) {
+    threads = std::min(options_.threads, static_cast<int>(request->threads()));
+  }
+
+  std::atomic<bool> cancel{false};
+  const std::uint64_t watch_id = watcher_.Register(context, &cancel);
+  Result<ShardCounts> counts = tolgrasp::EvaluateShard(job.model, IndexRange{r.begin(), r.end()},
+                                                       active, threads, &cancel);
+  watcher_.Unregister(watch_id);
+  if (cancel.load() || context->IsCancelled()) {
+    ++cancelled_;
+    return {grpc::StatusCode::CANCELLED, "shard cancelled"};
+  }
+  if (!counts.ok()) return ToGrpc(counts.status());
+
+  response->mutable_successes()->Assign(counts->successes.begin(), counts->successes.end());
+  response->set_evaluated(counts->evaluated);
+  response->set_rejected(counts->rejected);
+  response->set_compute_seconds(
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  response->set_worker(options_.name);
+  ++served_;
+  return grpc::Status::OK;
+}
+
+grpc::Status WorkerService::Info(grpc::ServerContext* /*context*/,
+                                 const v1::InfoRequest* /*request*/,
+                                 v1::InfoResponse* response) {
+  response->set_version(TOLGRASP_VERSION);
+  response->set_cores(std::max(1u, std::thread::hardware_concurrency()));
+  response->set_threads(static_cast<std::uint32_t>(options_.threads));
+  response->set_hostname(Hostname());
+  response->set_shards_served(served_.load());
+  response->set_shards_cancelled(cancelled_.load());
+  response->set_shards_in_flight(in_flight_.load());
+  return grpc::Status::OK;
+}
+
+}  // namespace tolgrasp::worker
