@@ -1,0 +1,128 @@
+// f_alpha (Section IV-A1, Figs. 4-5, MECHANICS.md section 4): does the first jaw's push,
+// starting from the first contact f_C found, rotate the part into a stable aligned push, and
+// where along the part can the aligned jaw end up?
+//
+// Quasi-static planar pushing, Coulomb friction mu at the jaw, friction cone half-angle
+// atan(mu). All quantities in the perturbed part's frame P, lengths in part units. Q is a
+// lower bound: every case the model cannot vouch for is a failure.
+//
+// Notation. Contact point q, approach a (jaw normal into the part), C = part.p_PC.
+// The "C side" of the jaw is the half of the jaw face, from the contact, on C's side of the
+// push line {q + lambda a}: j = +-d_P with (C - q).j > 0, reach R = jaw length on that side.
+//
+// M1 Contact normal. Corner-on-edge: the contacted edge's inward normal n_e. Vertex-on-face:
+//    the jaw normal a. The contact sticks (zero slip) iff C lies in the friction cone about
+//    the normal at q: corner-on-edge |D| <= mu r, with r = (C - q).n_e the distance of C from
+//    the edge line and D the offset of q from the foot of C along the edge; vertex-on-face
+//    |l| <= mu h with h = (C - q).a, l = (C - q).d_P. C must lie strictly on the part side of
+//    the normal's base line (r > 0, h > 0), else no push can be vouched for (kComBehindContact).
+// M2 Rotation sense. The part turns so that the side of the contact toward C lags. While the
+//    contact sticks the sense is set by C's side of the push line; while it slides, by C's
+//    side of the normal line (both cone edges pass on the same side of C, so the torque about
+//    C has a fixed sign). Alignment needs the jaw body on the lagging side:
+//      corner-on-edge: the jaw body extends from q towards the foot of C (D > 0, measured in
+//      the jaw body direction) and, when sticking, (C - q).j > 0 as well; otherwise
+//      kRotatesAway (Fig. 4 centre, right), or kSlipsAwayFromCom when sliding (Fig. 4 left).
+//      vertex-on-face: the jaw extends beyond q on C's side (R > 0); l = 0 exactly gives no
+//      rotation sense (kComOnPushLine).
+// M3 Zero-slip pivot. With a sticking contact q is fixed on both part and jaw; the part
+//    rotates about q and, relative to the part, the C-side half of the jaw (length R) sweeps
+//    from its initial direction towards the part. The first thing it meets ends the pivot:
+//      - the edge to be aligned lying flush (the contacted edge, or for vertex-on-face the
+//        vertex's adjacent edge on C's side) -> aligned on that edge;
+//      - another polygon vertex within the reach R -> the jaw rests on q and that vertex
+//        (AlignedJaw::edge = -1, second_vertex set);
+//      - the jaw's far end (at distance R) meeting an edge -> kFarEndContact. The paper counts
+//        "contacts another edge" as success, but the far corner on an edge can slide along
+//        it and the model cannot vouch for the pose: a failure (conservative, documented).
+//    A pivot turning by >= 90 degrees is kRotatesAway. Corner-on-edge: the cone is fixed in
+//    the part, so sticking at the start means sticking throughout. Vertex-on-face: the cone
+//    turns with the jaw; the pivot is exact only if C is still inside the cone about the
+//    FINAL jaw normal (the angle between q->C and the jaw normal grows monotonically), else
+//    the push is analysed as a slip push (M5), whose range contains every outcome.
+// M4 Coverage. The aligned push is stable iff the foot of C on the jaw line lies strictly
+//    inside the support: between q and the second vertex, or inside the flush contact section
+//    (edge intersected with the jaw) -- by more than kCoverageTol * w -- and C is strictly on
+//    the part side (kComNotCovered otherwise).
+// M5 Conservative slip (Fig. 5). Configuration space of the edge e that will align: sigma =
+//    position along e's line of the jaw's end on the far side from C (measured towards the
+//    foot of C, sigma_f the foot), and the angle theta between jaw and e. Outside the sticking
+//    band the contact slides towards the foot and theta only decreases; the motion ends no
+//    later than entering the band |sigma_f - sigma| <= mu r. So the aligned jaw covers
+//    [sigma, sigma + w] along e for some sigma in
+//      corner-on-edge:  [sigma_0, max(sigma_0, sigma_f - mu r)],  sigma_0 = the corner q;
+//      vertex-on-face:  [-(w - R), max(0, sigma_f - mu r)],      sigma = 0 at the vertex
+//        (the vertex slides along the jaw away from C until the jaw's end reaches it; from
+//        then on the jaw corner slides on e as in the corner-on-edge case).
+//    The push counts only if every sigma in the range aligns and covers C:
+//      - the sliding corner never leaves e before the band (else kSlipLeavesEdge);
+//      - nothing but e can touch the jaw on the way: the polygon does not meet the convex
+//        quadrilateral B = {sigma_0 <= s <= sigma_hi + w, 0 < h <= min(w sin theta,
+//        (s - sigma_0) tan theta)} above e's line that contains every intermediate jaw
+//        (else kSlipObstructed; no second-vertex contact is credited while slipping);
+//      - the foot of C is strictly inside jaw intersected with e for every sigma: sigma_hi <
+//        sigma_f < min(sigma_0 + w, end of e) (else kSlipRangeFails; with mu = 0 this always
+//        fails, as the corner may reach the foot).
+//    The placement range is exact for this model: the aligned pose is known only to lie in it.
+// M6 Flush first contact: already aligned, no rotation; success iff M4 holds on the flush
+//    section.
+#pragma once
+
+#include "core/aligned_jaw.h"
+#include "core/first_contact.h"
+#include "core/grasp.h"
+#include "core/gripper.h"
+#include "core/perturbation.h"
+
+namespace tolgrasp {
+
+// Coverage and obstruction margins, relative to the jaw width w (scale-free). Failing inside
+// the margin is the conservative side; 1e-9 w is far below any tolerance a part is made to
+// and far above the rounding of the dot products that produce the compared values.
+inline constexpr double kCoverageTol = 1e-9;     // foot of C must be this far inside
+inline constexpr double kObstructionTol = 1e-9;  // heights above e's line below this are e itself
+
+enum class PushFailure {
+  kNone,               // success
+  kNoContact,          // f_C found no contact: the jaw misses the part
+  kComBehindContact,   // C not strictly on the part side of the contact normal's base line
+                       // (r <= 0 or h <= 0): no push about this contact can be vouched for
+  kComOnPushLine,      // vertex-on-face with C exactly on the push line: no rotation sense
+  kRotatesAway,        // sticking, but the part turns the contacted edge away from the jaw
+                       // (jaw body on the side away from C; Fig. 4 centre/right), or a pivot
+                       // of >= 90 degrees, or no adjacent edge on C's side to align
+  kSlipsAwayFromCom,   // contact outside the friction cone and the jaw body extends away from
+                       // the foot of C: the contact slides off towards C and the edge lifts
+                       // (Fig. 4 left)
+  kFarEndContact,      // zero-slip pivot: the jaw's far end meets an edge first (not credited)
+  kComNotCovered,      // aligned, but the foot of C is not strictly inside the support
+  kSlipLeavesEdge,     // slip: the sliding corner could run off the aligning edge's end
+  kSlipObstructed,     // slip: another feature could touch the jaw before alignment
+  kSlipRangeFails,     // slip: some placement in the range does not cover C
+  kSlipNotGuaranteed,  // slip: no slip-analysis applies (degenerate geometry: zero-length
+                       // aligning edge, zero angle with a sliding contact)
+};
+const char* ToString(PushFailure failure);
+
+struct PushOutcome {
+  bool ok = false;
+  PushFailure failure = PushFailure::kNoContact;
+  bool slip = false;        // the push went through the conservative-slip analysis (M5)
+  AlignedJaw jaw;           // valid when ok; jaw.slip == slip
+  int second_vertex = -1;   // vertex that became the second contact, -1 if flush on an edge
+  // Explanation (valid from the point the analysis reached; NaN-free defaults otherwise):
+  int aligned_edge = -1;    // edge analysed for alignment (the contacted edge, or the C-side
+                            // adjacent edge for vertex-on-face), -1 if none
+  double r = 0;             // distance of C from the aligned line (part side positive)
+  double foot_s = 0;        // foot of C on the aligned line, in jaw.o_P/u_P's s coordinate
+  double stick_lo = 0;      // sticking band of the aligning edge in s: [foot - mu r, foot + mu r]
+  double stick_hi = 0;
+  double pivot_angle = 0;   // angle (rad) the part turns relative to the jaw until aligned
+};
+
+// REQUIRES: contact == FindFirstContact(part.v_P, grasp, gripper.width); gripper valid.
+// Allocation-free.
+PushOutcome Push(const PerturbedPart& part, const Grasp& grasp, const FirstContact& contact,
+                 const Gripper& gripper);
+
+}  // namespace tolgrasp
