@@ -9,6 +9,29 @@
 // With convergence enabled, rounds are cut into blocks of check_every perturbations and the plan
 // stops early once Q* moved less than `tolerance` over the last `window` perturbations
 // (Section V-D). Block boundaries are fixed indices, so early stopping is shard-independent.
+//
+// Exact rules (docs/model.md repeats them):
+//   - Q so far = successes / trials. All candidates active in a round have the same trials,
+//     so ranking compares integer counts exactly (cross-multiplied), never rounded doubles.
+//   - Cut after round m (0-based) unless it is the last: keep K = max(1, ceil(keep_fraction *
+//     |G_m|)) (a product within 1e-9 of an integer counts as that integer). Every candidate
+//     with Q above the K-th best survives; of those tied with it, the ones with the smallest
+//     TieKey(tie_seed, m, index) fill the remaining places (a SplitMix64 hash: a seeded random
+//     permutation of the tied set that depends on nothing but (tie_seed, m, index)).
+//   - Convergence: Q* = max Q over the active candidates (the best one always survives a cut,
+//     so a cut leaves Q* unchanged). Q* is recorded after every completed unit (block). The
+//     plan stops after a block when at least `window` perturbations have been evaluated and
+//     |Q*_now - Q*_then| < tolerance, where Q*_then is the record at the last block end with
+//     at most (evaluated - window) evaluated perturbations, and at least one. No cut is made
+//     once converged. Blocks are [j * check_every, (j + 1) * check_every) clipped to rounds.
+//   - Counts: Complete() accepts counts.evaluated <= Next().range.size() (first-k collection);
+//     the indices of the unit are consumed either way. Rejected perturbations count as
+//     evaluated failures for every active candidate (they are in `evaluated`, not in
+//     successes), so Q stays a lower bound.
+//   - Summary rank: survivors by Q desc, then q_lower desc, then index; after them the
+//     eliminated ones, later-eliminated first, each group ordered the same way. best = rank 1.
+// Preconditions are checked: violating one throws std::invalid_argument / std::logic_error
+// naming the values. Not thread-safe; drive it from one thread.
 #pragma once
 
 #include <cstdint>
@@ -80,20 +103,23 @@ class AdaptivePlan {
   void Complete(const ShardCounts& counts);
 
   std::uint64_t perturbations_total() const;  // N
-  std::uint64_t perturbations_done() const;
+  std::uint64_t perturbations_done() const;   // indices consumed (evaluated or not, first-k)
   std::size_t active_count() const;
   double q_star() const;
   PlanSummary Summarize() const;
 
  private:
+  void Eliminate();  // the cut after round round_ (REQUIRES: not the last round)
+
   std::vector<CandidateTally> tallies_;
-  std::vector<std::uint32_t> active_;
+  std::vector<std::uint32_t> active_;  // ascending
   ScheduleOptions schedule_;
   std::uint32_t round_ = 0;
-  std::uint64_t done_in_round_ = 0;    // perturbations of the current round completed
+  std::uint64_t done_in_round_ = 0;    // perturbation indices of the current round consumed
   std::uint64_t next_index_ = 0;       // first perturbation index of the next unit
   std::uint64_t evaluated_ = 0, rejected_ = 0, evaluations_ = 0;
   std::vector<double> q_star_history_;  // Q* after each completed block (convergence)
+  std::vector<std::uint64_t> q_star_history_done_;  // evaluated_ at that block's end
   bool converged_ = false;
   std::size_t num_candidates_ = 0;
 };

@@ -11,11 +11,17 @@
 
 namespace tolgrasp {
 
+// A jaw face within this angle (its sine, dimensionless) of the contacted S_0 edge counts as
+// flush: then either side keeps the jaw outside the part and the paper's fixed side (+1, left)
+// is used, or both with both_sides_at_zero. Unit vectors carry ~1e-16 rounding, so 1e-9 only
+// catches the exactly-flush case (phi = 0 on an unfiltered edge) and never a real tilt.
+inline constexpr double kFlushTolerance = 1e-9;
+
 struct CandidateParams {
   double filter_fraction = 0.0;  // d_C as a fraction of r_max; 0 = collinear merge only
   double density = 1.5;          // rho: contact points per mean S_C edge length
   std::vector<double> angles;    // Phi, radians, each in (-pi/2, pi/2)
-  bool both_sides_at_zero = false;  // at phi = 0 emit the jaw on both sides
+  bool both_sides_at_zero = false;  // at phi = 0 (flush jaw) emit the jaw on both sides
 };
 
 struct CandidateLimits {
@@ -31,7 +37,25 @@ std::vector<double> EvenAngles(int count, double range);
 // the result with the fewest vertices (ties: smaller max deviation, then lower edge index).
 std::vector<int> FilterPolygonRdp(const Polygon& outline, double d);
 
-// All candidate grasps, in a deterministic order (by S_C edge, contact point, then angle).
+// All candidate grasps, in a deterministic order (by S_C edge, contact point, angle, then side
+// +1 before -1). The model (docs/model.md repeats it):
+//   - S_C = FilterPolygonRdp(outline, filter_fraction * r_max).
+//   - S_C edge j gets count_j = max(1, llround(density * len_j / mean S_C edge length)) contact
+//     points (llround: halves round away from zero). Point k in [0, count_j) lies at arc-length
+//     fraction (k + 1/2) / count_j of the stretch of S_0 that edge j replaced (cell centres:
+//     evenly spaced, strictly inside, every point stands for an equal share of the edge). A
+//     point landing exactly on an S_0 vertex belongs to the edge starting there.
+//   - Approach: a_P = the inward normal of S_C edge j rotated CLOCKWISE by phi.
+//   - Side: the jaw extends to the side where it tilts away from the S_0 edge it touches,
+//     i.e. side = -sign(LeftPerp(a_P) . n_edge) with n_edge that edge's inward normal, so the
+//     jaw corner is what touches p_P. When the jaw is flush (|.| <= kFlushTolerance, which is
+//     phi = 0 whenever d_C = 0): side +1 (the paper's "left" at phi = 0), and also -1 when
+//     both_sides_at_zero. On the paper's edge frame this gives side -1 for phi > 0, +1 for
+//     phi < 0.
+//   - Contact points a jaw from infinity cannot reach (inside a U-channel's slot, where the
+//     arms are hit first) are kept: a grasp is a jaw pose, and the same pose is swept onto
+//     every perturbation by f_C, which reports whatever it really hits first. Dropping them
+//     would need a reachability rule of its own and changes nothing for correct mechanics.
 // Errors name "candidates.density", "candidates.angles[i]", "candidates.filter" and the value,
 // or RESOURCE_EXHAUSTED naming "candidates" and the limit.
 Result<std::vector<Grasp>> GenerateCandidates(const Part& part, const CandidateParams& params,

@@ -1,6 +1,14 @@
 // Part perturbations: sample k of a job is a pure function of (seed, k), drawn from a
 // counter-based generator (Random123 Philox4x32-10 keyed by the seed, counter = (k, draw)),
 // so any split of [0, N) into shards or threads yields identical draws.
+//
+// Draws: key = (seed low 32 bits, seed high 32 bits); draw d of perturbation k is the block
+// Philox4x32-10(counter = (k low, k high, d, 0)), whose four 32-bit words give two uniforms in
+// (0, 1) (53 bits each) and, by Box-Muller, two independent standard normals z. Vertex i uses
+// draw i, the centre of mass draw n (n = vertex count). x = nominal + L z with L L^T the
+// covariance (Cholesky, or eigen-decomposition when singular); a zero covariance gives exactly
+// the nominal value. com_at_centroid: C = the area centroid of the sampled polygon instead.
+// Sample is allocation-free once `out` has held a part of the same size.
 #pragma once
 
 #include <cstdint>

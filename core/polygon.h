@@ -51,15 +51,46 @@ class Polygon {
   std::vector<Vec2> v_P_;
 };
 
+// Exact sign of the orientation of (a, b, c): +1 when c lies strictly to the left of the
+// directed line a -> b (counter-clockwise turn), -1 to the right, 0 exactly collinear.
+// Floating-point filter with an exact expansion-arithmetic fallback (Shewchuk's orient2d), so
+// the combinatorial tests below never contradict one another.
+int Orientation(const Vec2& a, const Vec2& b, const Vec2& c);
+
 // Geometry on raw vertex lists (also used on perturbed parts, which are not Polygons).
 double SignedArea(std::span<const Vec2> v);
 Vec2 AreaCentroid(std::span<const Vec2> v);  // REQUIRES: SignedArea(v) != 0
 // True when the closed polygon v_0..v_{n-1} has no self-intersection, no repeated vertex and
 // no zero-length edge. O(n log n) or O(n^2) for small n; exact in the orientation predicate.
+// Allocation-free for n <= kSimpleCheckSmallN (the hot path: it runs on every perturbation);
+// larger inputs use an x-sorted sweep that allocates one index array.
 bool IsSimplePolygon(std::span<const Vec2> v);
+inline constexpr std::size_t kSimpleCheckSmallN = 64;
+
+// The first defect that makes v non-simple, for error messages. Edges are named by their
+// first vertex: edge i runs v_i -> v_{i+1 mod n}.
+struct SimplicityDefect {
+  enum class Kind { kNone, kTooFewVertices, kZeroLengthEdge, kOverlap, kCross };
+  Kind kind = Kind::kNone;
+  std::size_t edge_a = 0;  // kZeroLengthEdge, kOverlap (a then b = a + 1), kCross (a < b)
+  std::size_t edge_b = 0;
+};
+SimplicityDefect FindSimplicityDefect(std::span<const Vec2> v);
 // Convex hull, counter-clockwise, no collinear points.
 std::vector<Vec2> ConvexHull(std::span<const Vec2> points);
-// True when p is inside or on the boundary of the CCW convex polygon `hull`.
+// True when p is inside or on the boundary of the CCW convex polygon `hull` (a hull of 1 or 2
+// points, from collinear input, contains exactly its points / its segment).
 bool InsideConvex(std::span<const Vec2> hull, const Vec2& p);
+// True when p is inside or on the boundary of the convex hull of `points`, without building
+// the hull: O(n), allocation-free, exact (p is outside iff all points fit in an open
+// half-plane whose boundary passes through p). Used on every perturbation.
+bool InsideConvexHull(std::span<const Vec2> points, const Vec2& p);
+
+// Relative size of the collinear-merge tolerance: a vertex whose distance from the segment
+// joining its neighbours is at most this times the polygon's bounding-box diagonal is merged
+// away. 1e-9 is seven orders above double rounding of typical inputs (decimal coordinates
+// like 0.1 carry ~1e-17 relative error, a few operations ~1e-15) so intended collinear points
+// always merge, and far below any real feature (0.1 nm on a 100 mm part).
+inline constexpr double kCollinearMergeTolerance = 1e-9;
 
 }  // namespace tolgrasp

@@ -10,6 +10,18 @@
 
 namespace tolgrasp {
 
+// The paper's defaults (Section V): variance = factor * r_max, in squared part units. Read
+// literally: the parts were traced in pixels with r_max ~ 100, giving sigma of a few percent
+// of r_max (sqrt(0.2 * 100) = 4.5 px); in other units this preset is scale-dependent, so plain
+// sigmas (Isotropic) are the unit-safe choice.
+inline constexpr double kPaperVertexVarianceFactor = 0.2;
+inline constexpr double kPaperComVarianceFactor = 0.7;
+
+// Relative tolerance of the symmetry and PSD checks: |c01 - c10| and the most negative
+// eigenvalue may be this times the largest entry. 1e-12 absorbs the rounding of a covariance
+// computed as R diag R^T from a rotation (a few ulps) and rejects any real indefiniteness.
+inline constexpr double kCovarianceTolerance = 1e-12;
+
 struct ToleranceModel {
   std::vector<Mat2> vertex_covariance;  // one per outline vertex, squared part units, PSD
   Mat2 com_covariance = Mat2::Zero();   // squared part units, PSD
@@ -24,7 +36,8 @@ struct ToleranceModel {
   bool IsZero() const;
 };
 
-// Checks sizes, finiteness and positive semi-definiteness; errors name
+// Checks sizes, finiteness, symmetry and positive semi-definiteness (to kCovarianceTolerance);
+// errors name
 // "tolerance.vertex_covariance[i]" / "tolerance.com_covariance" and the value.
 Status ValidateTolerance(const ToleranceModel& tolerance, std::size_t num_vertices);
 

@@ -1,0 +1,256 @@
+#include "core/candidates.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <string>
+#include <utility>
+
+#include "core/format.h"
+
+namespace tolgrasp {
+namespace {
+
+double PointSegmentDistance(const Vec2& p, const Vec2& a, const Vec2& b) {
+  const Vec2 ab = b - a;
+  const double len2 = ab.squaredNorm();
+  double t = len2 > 0 ? (p - a).dot(ab) / len2 : 0.0;
+  t = std::clamp(t, 0.0, 1.0);
+  return (a + t * ab - p).norm();
+}
+
+struct RdpOpening {
+  std::vector<int> kept;  // indices into S_0, ascending (CCW order up to rotation)
+  double max_deviation = 0;
+};
+
+// RDP on the polyline obtained by removing edge `edge` (v_e -> v_e+1): it runs from v_e+1
+// around to v_e. Distances are to the replacing segment, not its line, so a point beyond the
+// segment's ends counts with its true distance. Iterative (explicit stack): no recursion depth
+// limit on 4096-vertex outlines.
+RdpOpening RdpOpen(const std::vector<Vec2>& v, std::size_t edge, double d,
+                   std::vector<std::pair<std::size_t, std::size_t>>& stack,
+                   std::vector<char>& keep) {
+  const std::size_t n = v.size();
+  const std::size_t last = n - 1;  // polyline positions 0..last
+  auto point = [&](std::size_t t) -> const Vec2& { return v[(edge + 1 + t) % n]; };
+  keep.assign(n, 0);
+  keep[0] = keep[last] = 1;
+  stack.clear();
+  stack.emplace_back(0, last);
+  double max_deviation = 0;
+  bool first_split = true;
+  while (!stack.empty()) {
+    const auto [a, b] = stack.back();
+    stack.pop_back();
+    double farthest = -1;
+    std::size_t at = a;
+    for (std::size_t t = a + 1; t < b; ++t) {
+      const double dist = PointSegmentDistance(point(t), point(a), point(b));
+      if (dist > farthest) {
+        farthest = dist;
+        at = t;
+      }
+    }
+    if (at == a) continue;  // no interior point
+    // The first split is forced: a polygon needs a third vertex even when the whole outline
+    // lies within d of the removed edge.
+    if (farthest > d || first_split) {
+      keep[at] = 1;
+      stack.emplace_back(a, at);
+      stack.emplace_back(at, b);
+    } else {
+      max_deviation = std::max(max_deviation, farthest);
+    }
+    first_split = false;
+  }
+  RdpOpening result;
+  result.max_deviation = max_deviation;
+  for (std::size_t t = 0; t <= last; ++t) {
+    if (keep[t]) result.kept.push_back(static_cast<int>((edge + 1 + t) % n));
+  }
+  std::sort(result.kept.begin(), result.kept.end());
+  return result;
+}
+
+// Inward-normal convention: for CCW polygons LeftPerp of an edge direction points inside.
+Vec2 Unit(const Vec2& a) { return a / a.norm(); }
+
+// Rotates `a` clockwise by phi (the paper's positive sense).
+Vec2 RotateClockwise(const Vec2& a, double phi) {
+  const double c = std::cos(phi), s = std::sin(phi);
+  return Vec2(c * a.x() + s * a.y(), -s * a.x() + c * a.y());
+}
+
+Status TooMany(std::size_t count, std::size_t limit) {
+  return Status::ResourceExhausted(
+      "candidates: " + std::to_string(count) + " or more candidate grasps exceed the limit of " +
+      std::to_string(limit) + " (lower candidates.density or the number of candidates.angles)");
+}
+
+}  // namespace
+
+std::vector<double> EvenAngles(int count, double range) {
+  std::vector<double> angles;
+  if (count <= 0) return angles;
+  if (count == 1) return {0.0};
+  const int steps = count - 1;
+  angles.reserve(static_cast<std::size_t>(count));
+  for (int i = 0; i < count; ++i) {
+    // 2i - steps is an exact integer, so the middle angle is exactly 0 and the set symmetric.
+    angles.push_back(range * static_cast<double>(2 * i - steps) / static_cast<double>(steps));
+  }
+  return angles;
+}
+
+std::vector<int> FilterPolygonRdp(const Polygon& outline, double d) {
+  const std::vector<Vec2>& v = outline.vertices();
+  const std::size_t n = v.size();
+  std::vector<int> all(n);
+  for (std::size_t i = 0; i < n; ++i) all[i] = static_cast<int>(i);
+  // d = 0 keeps every vertex at a positive distance from its replacing segment, and a Polygon
+  // has no (near-)collinear vertex left, so the filter is the identity.
+  if (!(d > 0)) return all;
+  std::vector<std::pair<std::size_t, std::size_t>> stack;
+  std::vector<char> keep;
+  std::vector<Vec2> filtered;
+  std::vector<int> best = all;
+  double best_deviation = std::numeric_limits<double>::infinity();
+  bool have_best = false;
+  for (std::size_t edge = 0; edge < n; ++edge) {
+    RdpOpening opening = RdpOpen(v, edge, d, stack, keep);
+    if (have_best && (opening.kept.size() > best.size() ||
+                      (opening.kept.size() == best.size() &&
+                       !(opening.max_deviation < best_deviation)))) {
+      continue;  // not better; equal results keep the lower edge index
+    }
+    // RDP may cut corners into a self-intersecting outline; such an S_C is no polygon and
+    // would give meaningless normals, so that opening is skipped.
+    filtered.clear();
+    for (int i : opening.kept) filtered.push_back(v[static_cast<std::size_t>(i)]);
+    if (!IsSimplePolygon(filtered) || !(SignedArea(filtered) > 0)) continue;
+    best = std::move(opening.kept);
+    best_deviation = opening.max_deviation;
+    have_best = true;
+  }
+  return best;  // S_0 itself when no opening gave a simple polygon
+}
+
+Result<std::vector<Grasp>> GenerateCandidates(const Part& part, const CandidateParams& params,
+                                              const CandidateLimits& limits) {
+  if (!std::isfinite(params.filter_fraction) || !(params.filter_fraction >= 0)) {
+    return Status::InvalidArgument("candidates.filter: must be finite and >= 0, got " +
+                                   FormatDouble(params.filter_fraction));
+  }
+  if (!std::isfinite(params.density) || !(params.density > 0)) {
+    return Status::InvalidArgument("candidates.density: must be finite and > 0, got " +
+                                   FormatDouble(params.density));
+  }
+  if (params.angles.empty()) {
+    return Status::InvalidArgument("candidates.angles: needs at least one approach angle");
+  }
+  for (std::size_t i = 0; i < params.angles.size(); ++i) {
+    const double phi = params.angles[i];
+    const std::string field = "candidates.angles[" + std::to_string(i) + "]";
+    if (!std::isfinite(phi) || !(std::abs(phi) < std::numbers::pi / 2)) {
+      return Status::InvalidArgument(field + ": must be in (-pi/2, pi/2) radians, got " +
+                                     FormatDouble(phi));
+    }
+    for (std::size_t j = 0; j < i; ++j) {
+      if (params.angles[j] == phi) {
+        return Status::InvalidArgument(field + ": repeats candidates.angles[" +
+                                       std::to_string(j) + "] = " + FormatDouble(phi));
+      }
+    }
+  }
+
+  const Polygon& outline = part.outline;
+  const std::size_t n = outline.size();
+  const double d_C = params.filter_fraction * outline.MaxRadius();
+  const std::vector<int> s_C = FilterPolygonRdp(outline, d_C);
+  const std::size_t m = s_C.size();
+  auto filtered_vertex = [&](std::size_t j) -> const Vec2& {
+    return outline.vertex(static_cast<std::size_t>(s_C[j % m]));
+  };
+  double total_length = 0;
+  for (std::size_t j = 0; j < m; ++j) {
+    total_length += (filtered_vertex(j + 1) - filtered_vertex(j)).norm();
+  }
+  const double mean_length = total_length / static_cast<double>(m);
+
+  // Points per S_C edge, guarded against overflow before the conversion to an integer.
+  std::vector<std::size_t> counts(m);
+  double total_points = 0;
+  for (std::size_t j = 0; j < m; ++j) {
+    const double len = (filtered_vertex(j + 1) - filtered_vertex(j)).norm();
+    const double exact = params.density * len / mean_length;
+    if (!(exact <= static_cast<double>(limits.max_candidates))) {
+      return TooMany(limits.max_candidates + 1, limits.max_candidates);
+    }
+    counts[j] = std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(exact)));
+    total_points += static_cast<double>(counts[j]);
+  }
+  const double lower_bound = total_points * static_cast<double>(params.angles.size());
+  if (lower_bound > static_cast<double>(limits.max_candidates)) {
+    return TooMany(static_cast<std::size_t>(lower_bound), limits.max_candidates);
+  }
+
+  std::vector<Grasp> grasps;
+  grasps.reserve(static_cast<std::size_t>(lower_bound));
+  for (std::size_t j = 0; j < m; ++j) {
+    const std::size_t first = static_cast<std::size_t>(s_C[j]);
+    const std::size_t stretch = (static_cast<std::size_t>(s_C[(j + 1) % m]) + n - first) % n;
+    // The stretch of S_0 this S_C edge replaced: S_0 edges first, ..., first + stretch - 1.
+    const std::size_t stretch_edges = stretch == 0 ? n : stretch;
+    double stretch_length = 0;
+    for (std::size_t e = 0; e < stretch_edges; ++e) {
+      stretch_length += (outline.vertex(first + e + 1) - outline.vertex(first + e)).norm();
+    }
+    const Vec2 n_in = LeftPerp(Unit(filtered_vertex(j + 1) - filtered_vertex(j)));
+    for (std::size_t k = 0; k < counts[j]; ++k) {
+      // Cell centres: point k sits at fraction (k + 1/2) / count of the stretch's arc length.
+      const double s = stretch_length * (static_cast<double>(k) + 0.5) /
+                       static_cast<double>(counts[j]);
+      std::size_t e = 0;
+      double start = 0;
+      for (; e + 1 < stretch_edges; ++e) {
+        const double len = (outline.vertex(first + e + 1) - outline.vertex(first + e)).norm();
+        if (s < start + len) break;
+        start += len;
+      }
+      const Vec2& v0 = outline.vertex(first + e);
+      const Vec2& v1 = outline.vertex(first + e + 1);
+      const double len = (v1 - v0).norm();
+      const Vec2 p_P = v0 + std::clamp((s - start) / len, 0.0, 1.0) * (v1 - v0);
+      const Vec2 n_edge = LeftPerp((v1 - v0) / len);  // inward normal of the touched S_0 edge
+      for (double phi : params.angles) {
+        Grasp g;
+        g.p_P = p_P;
+        g.a_P = RotateClockwise(n_in, phi);
+        g.phi = phi;
+        g.edge_filtered = static_cast<int>(j);
+        g.edge = static_cast<int>((first + e) % n);
+        // The jaw must not enter the part beside p: jaw_dir . n_edge <= 0.
+        const double tilt = LeftPerp(g.a_P).dot(n_edge);
+        int sides[2] = {+1, 0};
+        if (tilt > kFlushTolerance) {
+          sides[0] = -1;
+        } else if (tilt >= -kFlushTolerance && params.both_sides_at_zero) {
+          sides[1] = -1;
+        }
+        for (int side : sides) {
+          if (side == 0) continue;
+          g.side = side;
+          if (grasps.size() >= limits.max_candidates) {
+            return TooMany(limits.max_candidates + 1, limits.max_candidates);
+          }
+          grasps.push_back(g);
+        }
+      }
+    }
+  }
+  return grasps;
+}
+
+}  // namespace tolgrasp
