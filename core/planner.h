@@ -31,6 +31,11 @@ struct LocalPlanOutput {
   double wall_time_seconds = 0;
 };
 
+// Units come from AdaptivePlan::Next() and are evaluated with EvaluateShard on
+// options.threads threads; the summary is bit-identical for any thread count (and equal to
+// any sharding of the same units, see tests/core/determinism_test.cc). Errors: the schedule's
+// (ValidateSchedule), "candidates" when there are none, "threads", EvaluateShard's, or
+// FAILED_PRECONDITION "cancelled".
 Result<LocalPlanOutput> PlanLocal(const JobModel& job, const ScheduleOptions& schedule,
                                   const LocalPlanOptions& options);
 

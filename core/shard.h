@@ -38,7 +38,8 @@ struct ShardCounts {
   std::uint64_t evaluated = 0;           // perturbations evaluated (rejected ones included)
   std::uint64_t rejected = 0;            // of those, invalid samples (failures for all)
 
-  // this += other. REQUIRES: same active list (same successes.size()).
+  // this += other. REQUIRES: same active list (same successes.size()); a default-constructed
+  // ShardCounts adopts other's size. Throws std::invalid_argument on a size mismatch.
   void Add(const ShardCounts& other);
 };
 
@@ -46,7 +47,12 @@ struct ShardCounts {
 // `threads` threads (>= 1; the result does not depend on it). `cancel`, if given, is polled
 // between perturbations; on cancellation returns FAILED_PRECONDITION "cancelled".
 // `progress`, if given, is called (from any thread, serialised) with perturbations done so far.
-// Errors: INVALID_ARGUMENT naming "active[i]" for an out-of-range index, or "range".
+// Errors: INVALID_ARGUMENT naming "active[i]" for an out-of-range index, "range" (begin >
+// end), "threads", or the tolerance / gripper field that fails validation; INTERNAL if the
+// evaluator throws. Threads claim blocks of a few consecutive perturbations from a shared
+// counter, each with its own GraspEvaluator and counts, summed at the end. Rejected
+// perturbations (PerturbationStatus != kValid) count in `evaluated` and `rejected` and are a
+// failure for every active grasp. Cancellation is honoured within one perturbation per thread.
 Result<ShardCounts> EvaluateShard(const JobModel& job, IndexRange range,
                                   std::span<const std::uint32_t> active, int threads,
                                   const std::atomic<bool>* cancel = nullptr,
