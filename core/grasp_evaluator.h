@@ -1,38 +1,87 @@
 // f_gamma (Section III-D): does grasp g achieve a conservative-slip push grasp with force
-// closure on a perturbed part? Two implementations that must agree exactly:
+// closure on a perturbed part? f_gamma(g) = 1 iff f_C finds a contact, the push f_alpha
+// succeeds, and closure f_beta holds at EVERY placement t in the push's range [t_lo, t_hi].
+// Two implementations that must agree exactly:
 //   - GraspSucceedsReference: per-grasp brute force (f_C, f_alpha, then f_beta evaluated
-//     directly at the ends and every breakpoint of the placement range);
+//     directly -- ClosureGeometry::ClosureAt, slip by brute force -- at t_lo, t_hi and every
+//     breakpoint and midpoint between them; closure is constant between breakpoints);
 //   - GraspEvaluator: the fast path, computing closure once per (perturbation, edge) as a set
-//     of placement intervals and testing every grasp's range against it (the paper's T_q,psi).
-// Tested against each other on >= 100,000 random (part, perturbation, grasp) triples.
+//     of placement intervals (core/closure_intervals.h, the paper's T_q,psi) and testing every
+//     grasp's range against it.
+// Tested against each other on >= 100,000 random (part, perturbation, grasp) triples
+// (tests/core/grasp_evaluator_test.cc).
 #pragma once
 
+#include <cstdint>
 #include <span>
 #include <string>
 #include <vector>
 
 #include "core/aligned_jaw.h"
+#include "core/closure.h"
+#include "core/closure_intervals.h"
+#include "core/first_contact.h"
 #include "core/grasp.h"
 #include "core/gripper.h"
 #include "core/perturbation.h"
+#include "core/push.h"
 
 namespace tolgrasp {
 
 bool GraspSucceedsReference(const PerturbedPart& part, const Grasp& grasp,
                             const Gripper& gripper);
 
-// Not thread-safe: one evaluator per thread. Reset() per perturbation, then ask for any number
-// of grasps. REQUIRES: the part passed to Reset outlives the calls to Succeeds.
+// Everything that happened to one grasp on one perturbation (`tolgrasp explain`).
+struct GraspTrace {
+  enum class Stage { kFirstContact, kPush, kClosure, kSuccess };
+  using ClosureSample = tolgrasp::ClosureSample;
+  FirstContact first_contact;          // f_C
+  PushOutcome push;                    // f_alpha: ok/failure, slip, jaw (line, contact
+                                       // section, placement range [t_lo, t_hi])
+  std::vector<ClosureSample> closure;  // f_beta at every tested placement, increasing t
+                                       // (t_lo, breakpoints and midpoints, t_hi)
+  int failing_sample = -1;             // first sample that did not close, -1 if none
+  Stage stage = Stage::kFirstContact;  // where the grasp stopped (kSuccess if it closed)
+  bool success = false;                // f_gamma
+  std::string verdict;                 // one line, e.g. "push failed: rotates_away"
+};
+const char* ToString(GraspTrace::Stage stage);
+
+// The reference by construction: GraspSucceedsReference(...) == ExplainGrasp(...).success.
+GraspTrace ExplainGrasp(const PerturbedPart& part, const Grasp& grasp, const Gripper& gripper);
+
+// Not thread-safe: one evaluator per thread. Reset() per perturbation (O(1): the per-edge
+// closure caches are invalidated by a generation counter and keep their storage, so steady
+// state allocates nothing), then ask for any number of grasps. REQUIRES: the part passed to
+// Reset outlives the calls to Succeeds; gripper valid (ValidateGripper).
 class GraspEvaluator {
  public:
   explicit GraspEvaluator(const Gripper& gripper);
   void Reset(const PerturbedPart& part);
   bool Succeeds(const Grasp& grasp);
 
+  // Counters since construction (for benchmarks and tests): closure interval sets built, and
+  // jaws whose closure was evaluated directly (edge == -1, or a jaw whose line or contact
+  // section differs from the one cached for its edge).
+  std::uint64_t intervals_built() const { return intervals_built_; }
+  std::uint64_t direct_evaluations() const { return direct_evaluations_; }
+
  private:
+  struct EdgeCache {
+    std::uint64_t generation = 0;  // valid iff == generation_
+    AlignedJaw key;                // line and contact section the intervals were built for
+    ClosureIntervals intervals;
+  };
+  bool ClosesDirectly(const AlignedJaw& jaw);
+
   Gripper gripper_;
   const PerturbedPart* part_ = nullptr;
-  // Per-perturbation caches (closure intervals per edge, ...) live in grasp_evaluator.cc.
+  std::uint64_t generation_ = 0;
+  std::vector<EdgeCache> edge_cache_;  // indexed by edge of the perturbed polygon
+  ClosureGeometry geometry_;           // scratch, rebuilt per cache fill / direct evaluation
+  std::vector<double> points_, scratch_;
+  std::uint64_t intervals_built_ = 0;
+  std::uint64_t direct_evaluations_ = 0;
 };
 
 }  // namespace tolgrasp

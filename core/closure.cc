@@ -1,0 +1,377 @@
+#include "core/closure.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace tolgrasp {
+
+const char* ToString(ClosureMode mode) {
+  switch (mode) {
+    case ClosureMode::kNone: return "none";
+    case ClosureMode::kFriction: return "friction";
+    case ClosureMode::kConvexVertex: return "convex_vertex";
+    case ClosureMode::kSlip: return "slip";
+  }
+  return "unknown";
+}
+
+const char* ToString(ClosureFailure failure) {
+  switch (failure) {
+    case ClosureFailure::kNone: return "none";
+    case ClosureFailure::kNoJawOneSupport: return "no_jaw1_support";
+    case ClosureFailure::kNoJawTwoContact: return "no_jaw2_contact";
+    case ClosureFailure::kFrictionLineMissesSupport: return "friction_line_misses_support";
+    case ClosureFailure::kVertexNotOpposite: return "vertex_not_opposite";
+    case ClosureFailure::kVertexNotConvex: return "vertex_not_convex";
+    case ClosureFailure::kSlipBlocked: return "slip_blocked";
+    case ClosureFailure::kSlipEndFails: return "slip_end_fails";
+    case ClosureFailure::kSteepTie: return "steep_tie";
+  }
+  return "unknown";
+}
+
+const char* ToString(JawTwoContactKind kind) {
+  switch (kind) {
+    case JawTwoContactKind::kNone: return "none";
+    case JawTwoContactKind::kVertex: return "vertex";
+    case JawTwoContactKind::kCornerOnEdge: return "corner_on_edge";
+    case JawTwoContactKind::kFlushEdge: return "flush_edge";
+  }
+  return "unknown";
+}
+
+void ClosureGeometry::Reset(std::span<const Vec2> v_P, const AlignedJaw& jaw,
+                            const Gripper& gripper) {
+  const std::size_t n = v_P.size();
+  o_P_ = jaw.o_P;
+  u_P_ = jaw.u_P;
+  n_P_ = LeftPerp(jaw.u_P);
+  contact_lo_ = jaw.contact_lo;
+  contact_hi_ = jaw.contact_hi;
+  width_ = gripper.width;
+  s_.resize(n);
+  h_.resize(n);
+  convex_.resize(n);
+  edge_class_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec2 d = v_P[i] - o_P_;
+    s_[i] = d.dot(u_P_);
+    h_[i] = d.dot(n_P_);
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t ip = i == 0 ? n - 1 : i - 1;
+    const std::size_t in = i + 1 == n ? 0 : i + 1;
+    convex_[i] = Cross(v_P[i] - v_P[ip], v_P[in] - v_P[i]) > 0 ? 1 : 0;
+    const double ds = std::abs(s_[in] - s_[i]);
+    const double dh = std::abs(h_[in] - h_[i]);
+    if (ds == 0) {
+      edge_class_[i] = EdgeClass::kVertical;
+    } else if (dh <= kFlushSlope * ds) {
+      edge_class_[i] = EdgeClass::kFlush;
+    } else if (dh <= gripper.mu * ds) {
+      edge_class_[i] = EdgeClass::kFriction;
+    } else {
+      edge_class_[i] = EdgeClass::kSteep;
+    }
+  }
+}
+
+int ClosureGeometry::Contacts(double t, std::array<Candidate, kMaxTies>* out) const {
+  const double t_end = t + width_;
+  double best = -std::numeric_limits<double>::infinity();
+  int count = 0;
+  const auto offer = [&](const Candidate& c) {
+    if (c.h > best) {
+      best = c.h;
+      (*out)[0] = c;
+      count = 1;
+    } else if (c.h == best && static_cast<std::size_t>(count) < kMaxTies) {
+      (*out)[static_cast<std::size_t>(count)] = c;
+      ++count;
+    }
+  };
+  const std::size_t n = s_.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (s_[i] >= t && s_[i] <= t_end) {
+      offer({JawTwoContactKind::kVertex, static_cast<int>(i), 0, s_[i], h_[i]});
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t j = next(i);
+    const double sa = s_[i], sb = s_[j];
+    const double lo = std::min(sa, sb), hi = std::max(sa, sb);
+    for (int end = -1; end <= 1; end += 2) {
+      const double x = end < 0 ? t : t_end;
+      if (x > lo && x < hi) {
+        const double h = h_[i] + (h_[j] - h_[i]) * ((x - sa) / (sb - sa));
+        offer({JawTwoContactKind::kCornerOnEdge, static_cast<int>(i), end, x, h});
+      }
+    }
+  }
+  return count;
+}
+
+bool ClosureGeometry::FlushOverlaps(int edge, double t) const {
+  const std::size_t i = static_cast<std::size_t>(edge);
+  const double a = std::min(s_[i], s_[next(i)]);
+  const double b = std::max(s_[i], s_[next(i)]);
+  const double lo = std::max({a, contact_lo_, t});
+  const double hi = std::min({b, contact_hi_, t + width_});
+  return lo <= hi;
+}
+
+ClosureOutcome ClosureGeometry::Judge(const Candidate& c, double t) const {
+  ClosureOutcome o;
+  o.contact.kind = c.kind;
+  o.contact.feature = c.feature;
+  o.contact.band_end = c.band_end;
+  o.contact.s = c.s;
+  o.contact.h = c.h;
+  o.contact.p_P = PointAt(c.s, c.h);
+  const std::size_t f = static_cast<std::size_t>(c.feature);
+  if (c.kind == JawTwoContactKind::kVertex) {
+    const std::size_t e_before = prev(f), e_after = f;
+    const bool flush_before = edge_class_[e_before] == EdgeClass::kFlush;
+    const bool flush_after = edge_class_[e_after] == EdgeClass::kFlush;
+    if (flush_before || flush_after) {
+      o.contact.kind = JawTwoContactKind::kFlushEdge;
+      int closing = -1;
+      if (flush_after && FlushOverlaps(static_cast<int>(e_after), t)) {
+        closing = static_cast<int>(e_after);
+      } else if (flush_before && FlushOverlaps(static_cast<int>(e_before), t)) {
+        closing = static_cast<int>(e_before);
+      }
+      if (closing >= 0) {
+        o.contact.feature = closing;
+        o.mode = ClosureMode::kFriction;
+      } else {
+        o.contact.feature = static_cast<int>(flush_after ? e_after : e_before);
+        o.failure = ClosureFailure::kFrictionLineMissesSupport;
+      }
+      return o;
+    }
+    if (!convex_[f]) {
+      o.failure = ClosureFailure::kVertexNotConvex;
+      return o;
+    }
+    // The foot s is in the band by construction; C(t) = [max(lo, t), min(hi, t + w)].
+    if (c.s >= contact_lo_ && c.s <= contact_hi_) {
+      o.mode = ClosureMode::kConvexVertex;
+    } else {
+      o.failure = ClosureFailure::kVertexNotOpposite;
+    }
+    return o;
+  }
+  switch (edge_class_[f]) {
+    case EdgeClass::kFlush:
+      o.contact.kind = JawTwoContactKind::kFlushEdge;
+      if (FlushOverlaps(c.feature, t)) {
+        o.mode = ClosureMode::kFriction;
+      } else {
+        o.failure = ClosureFailure::kFrictionLineMissesSupport;
+      }
+      return o;
+    case EdgeClass::kFriction:
+      if (c.s >= contact_lo_ && c.s <= contact_hi_) {
+        o.mode = ClosureMode::kFriction;
+      } else {
+        o.failure = ClosureFailure::kFrictionLineMissesSupport;
+      }
+      return o;
+    case EdgeClass::kSteep:
+    case EdgeClass::kVertical:
+      return o;  // slip candidate: mode kNone, failure kNone
+  }
+  return o;
+}
+
+ClosureOutcome ClosureGeometry::StaticClosureAt(double t) const {
+  ClosureOutcome result;
+  if (!(t >= domain_lo() && t <= domain_hi())) {
+    result.failure = ClosureFailure::kNoJawOneSupport;
+    return result;
+  }
+  std::array<Candidate, kMaxTies> contacts;
+  const int count = Contacts(t, &contacts);
+  if (count == 0) {
+    result.failure = ClosureFailure::kNoJawTwoContact;
+    return result;
+  }
+  bool have_failure = false;
+  for (int k = 0; k < count; ++k) {
+    ClosureOutcome o = Judge(contacts[static_cast<std::size_t>(k)], t);
+    o.contact_count = count;
+    if (o.ok()) return o;
+    if (!have_failure) {
+      result = o;
+      have_failure = true;
+    }
+  }
+  if (count > 1 && result.failure == ClosureFailure::kNone) {
+    result.failure = ClosureFailure::kSteepTie;  // a steep corner tied with another contact
+  }
+  return result;
+}
+
+double ClosureGeometry::SlipTarget(const JawTwoContact& corner) const {
+  const std::size_t i = static_cast<std::size_t>(corner.feature);
+  const std::size_t j = next(i);
+  // The lower end of the edge lies toward the band's interior: larger s for the left corner.
+  if (corner.band_end < 0) return std::max(s_[i], s_[j]);
+  return std::min(s_[i], s_[j]) - width_;
+}
+
+bool ClosureGeometry::SameSlipCandidate(const ClosureOutcome& a, const ClosureOutcome& b) {
+  return IsSlipCandidate(a) && IsSlipCandidate(b) && a.contact.feature == b.contact.feature &&
+         a.contact.band_end == b.contact.band_end;
+}
+
+ClosureOutcome ClosureGeometry::ClosureAt(double t) const {
+  ClosureOutcome start = StaticClosureAt(t);
+  if (!IsSlipCandidate(start)) return start;
+  const double target = SlipTarget(start.contact);
+  start.slip_end_t = target;
+  // The domain is an interval containing t, so the slide stays in it iff its end does.
+  if (!(target >= domain_lo() && target <= domain_hi())) {
+    start.failure = ClosureFailure::kSlipEndFails;
+    start.slip_end_failure = ClosureFailure::kNoJawOneSupport;
+    return start;
+  }
+  const double lo = std::min(t, target), hi = std::max(t, target);
+  std::vector<double> points, scratch;
+  points.push_back(lo);
+  Breakpoints(lo, hi, &points, &scratch);
+  points.push_back(hi);
+  // Every placement of the slide except its end must keep the same single steep corner.
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    if (points[k] != target && !SameSlipCandidate(start, StaticClosureAt(points[k]))) {
+      start.failure = ClosureFailure::kSlipBlocked;
+      return start;
+    }
+    if (k + 1 < points.size()) {
+      const double mid = 0.5 * (points[k] + points[k + 1]);
+      if (!SameSlipCandidate(start, StaticClosureAt(mid))) {
+        start.failure = ClosureFailure::kSlipBlocked;
+        return start;
+      }
+    }
+  }
+  const ClosureOutcome end = StaticClosureAt(target);
+  start.slip_end_contact = end.contact;
+  start.slip_end_mode = end.mode;
+  start.slip_end_failure = end.failure;
+  if (end.ok()) {
+    start.mode = ClosureMode::kSlip;
+  } else {
+    start.failure = ClosureFailure::kSlipEndFails;
+  }
+  return start;
+}
+
+void ClosureGeometry::Breakpoints(double a, double b, std::vector<double>* out,
+                                  std::vector<double>* scratch) const {
+  if (!(a < b)) return;
+  const std::size_t n = s_.size();
+  const double w = width_;
+  scratch->clear();
+  const auto keep = [&](double x) {
+    if (x > a && x < b) scratch->push_back(x);
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    keep(s_[i]);
+    keep(s_[i] - w);
+  }
+  keep(contact_lo_);
+  keep(contact_hi_);
+  keep(contact_lo_ - w);
+  keep(contact_hi_ - w);
+  std::sort(scratch->begin(), scratch->end());
+  scratch->erase(std::unique(scratch->begin(), scratch->end()), scratch->end());
+
+  // Between consecutive vertex/section breakpoints the vertices inside the band and the edges
+  // at both band ends are fixed; the highest of the three heights changes at most 3 times.
+  const std::size_t first_out = out->size();
+  const std::size_t m_count = scratch->size();
+  for (std::size_t k = 0; k <= m_count; ++k) {
+    const double x = k == 0 ? a : (*scratch)[k - 1];
+    const double y = k == m_count ? b : (*scratch)[k];
+    const double m = 0.5 * (x + y);
+    // Top edge crossing each band end, as height = base + k * tau in the placement tau.
+    int edge[2] = {-1, -1};
+    double best_h[2] = {0, 0}, slope[2] = {0, 0}, base[2] = {0, 0};
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::size_t j = next(i);
+      const double sa = s_[i], sb = s_[j];
+      const double lo = std::min(sa, sb), hi = std::max(sa, sb);
+      for (std::size_t end = 0; end < 2; ++end) {
+        const double shift = end == 0 ? 0.0 : w;
+        const double xs = m + shift;
+        if (xs > lo && xs < hi) {
+          const double k_slope = (h_[j] - h_[i]) / (sb - sa);
+          const double h = h_[i] + k_slope * (xs - sa);
+          if (edge[end] < 0 || h > best_h[end]) {
+            edge[end] = static_cast<int>(i);
+            best_h[end] = h;
+            slope[end] = k_slope;
+            base[end] = h_[i] + k_slope * (shift - sa);
+          }
+        }
+      }
+    }
+    const auto keep_cross = [&](double tau) {
+      if (tau > x && tau < y && std::isfinite(tau)) out->push_back(tau);
+    };
+    for (std::size_t end = 0; end < 2; ++end) {
+      if (edge[end] < 0 || slope[end] == 0) continue;
+      // Highest vertex in the band other than the edge's own endpoints: an edge meets its
+      // endpoint's height only at that endpoint's projection, a sub-range boundary already
+      // (computing that crossover would only add a rounding-shifted copy of the boundary).
+      const std::size_t e0 = static_cast<std::size_t>(edge[end]), e1 = next(e0);
+      double vertex_max = -std::numeric_limits<double>::infinity();
+      for (std::size_t i = 0; i < n; ++i) {
+        if (i != e0 && i != e1 && s_[i] >= m && s_[i] <= m + w) {
+          vertex_max = std::max(vertex_max, h_[i]);
+        }
+      }
+      if (std::isfinite(vertex_max)) keep_cross((vertex_max - base[end]) / slope[end]);
+    }
+    if (edge[0] >= 0 && edge[1] >= 0 && slope[0] != slope[1]) {
+      keep_cross((base[1] - base[0]) / (slope[0] - slope[1]));
+    }
+  }
+  out->insert(out->end(), scratch->begin(), scratch->end());
+  std::sort(out->begin() + static_cast<std::ptrdiff_t>(first_out), out->end());
+  out->erase(std::unique(out->begin() + static_cast<std::ptrdiff_t>(first_out), out->end()),
+             out->end());
+}
+
+bool ClosureHoldsOverRange(const ClosureGeometry& geometry, double t_lo, double t_hi,
+                           std::vector<ClosureSample>* samples,
+                           std::vector<double>* points, std::vector<double>* scratch) {
+  points->clear();
+  points->push_back(t_lo);
+  geometry.Breakpoints(t_lo, t_hi, points, scratch);
+  if (t_hi > t_lo) points->push_back(t_hi);
+  bool holds = true;
+  const auto test = [&](double t) {
+    const ClosureOutcome outcome = geometry.ClosureAt(t);
+    if (samples != nullptr) samples->push_back({t, outcome});
+    if (!outcome.ok()) holds = false;
+    return outcome.ok() || samples != nullptr;  // keep going only when tracing
+  };
+  for (std::size_t k = 0; k < points->size(); ++k) {
+    if (!test((*points)[k])) return false;
+    if (k + 1 < points->size() && !test(0.5 * ((*points)[k] + (*points)[k + 1]))) return false;
+  }
+  return holds;
+}
+
+ClosureOutcome EvaluateClosureAt(const PerturbedPart& part, const AlignedJaw& jaw, double t,
+                                 const Gripper& gripper) {
+  ClosureGeometry geometry;
+  geometry.Reset(part.v_P, jaw, gripper);
+  return geometry.ClosureAt(t);
+}
+
+}  // namespace tolgrasp

@@ -1,0 +1,196 @@
+// Force closure f_beta (Section IV-A3, Fig. 6; MECHANICS.md section 5): once jaw 1 has been
+// aligned on a line of the perturbed part (core/aligned_jaw.h), does jaw 2, closing from the far
+// side over the same lateral band, complete force closure?
+//
+// Line coordinates. For the aligned line { o_P + s u_P } with squeeze direction n_P =
+// LeftPerp(u_P), a point p_P of the part has lateral coordinate s = (p_P - o_P) . u_P and height
+// h = (p_P - o_P) . n_P above jaw 1 (part units). For a placement t jaw 1 covers s in [t, t + w]
+// (w = gripper width) and touches the part on its contact section
+//   C(t) = [contact_lo, contact_hi] intersected with [t, t + w].
+// Jaw 2 is parallel to jaw 1, covers the same band [t, t + w] and closes along -n_P.
+//
+// The model, decision by decision (every rule below errs toward "no closure": Q is a lower bound):
+//
+//  J2-contact. The part is a solid; jaw 2 first touches the points of the part with s in the
+//    closed band [t, t + w] of greatest height H(t). H(t) is attained at a vertex with s in the
+//    band, or where an edge crosses a band end s = t or s = t + w strictly inside the edge (jaw 2's
+//    corner on that edge). Heights are compared exactly; every candidate whose height equals H is
+//    a contact (ties have measure zero except in hand-built parts).
+//  Flush. An edge whose height changes by at most kFlushSlope per unit of s is parallel to the jaws.
+//    A contact on a flush edge (corner on it, or a vertex at either end of it) is a flush contact:
+//    jaw 2 lies on the edge's whole projection within the band.
+//  Support. If C(t) is empty (t outside [contact_lo - w, contact_hi]) jaw 1 does not touch the
+//    part inside the band and nothing closes.
+//  Rule 1, friction closure. (a) Corner on a non-flush edge whose outward normal is within
+//    atan(mu) of n_P, i.e. |dh| <= mu |ds| along the edge, and the squeeze line through the
+//    corner (s = t or t + w) meets C(t), i.e. contact_lo <= s <= contact_hi. (b) Flush contact:
+//    the flush section's projection (within the band) overlaps C(t) in at least one point; the
+//    two jaws then press along collinear, opposite lines, which closes even with mu = 0.
+//  Rule 2, convex-vertex closure. A contact at a strictly convex vertex (cross product of its
+//    edges > 0; near-collinear but strictly convex counts, collinear or reflex does not) whose
+//    foot s lies in C(t): jaw 2's force along -n_P and jaw 1's along +n_P are collinear. This
+//    holds also for a vertex exactly at a band end (jaw 2's corner on the vertex). A vertex whose
+//    foot is outside C(t) would turn the part: failure, whatever mu (conservative: the friction
+//    cone would allow a small offset, we do not use it).
+//  Several contacts (ties): closure if any one contact satisfies rule 1 or 2 (the paper: "there
+//    need be only one successful contact point").
+//  Rule 3, slip closure. Only when the single contact is jaw 2's corner at a band end on an edge
+//    too steep for friction (|dh| > mu |ds|). The squeeze drives the corner downhill along the
+//    edge, which is toward the band's interior (the edge is the highest point of the band, so it
+//    descends into it). We model the slide as a relative translation of the gripper along the
+//    jaw line while jaw 1 stays flush on its line: the corner follows the edge to its lower end
+//    vertex v_end, which it reaches at the placement t' = s(v_end) (corner at the left end) or
+//    t' = s(v_end) - w (right end), independent of the starting t. Slip closure holds iff
+//      (a) for every placement tau between t (inclusive) and t' (exclusive) the single contact is
+//          still that corner on that edge (otherwise another feature is reached first: the
+//          configuration is unknown, failure), and
+//      (b) the configuration at t' (jaw 2's corner on v_end) satisfies rule 1 or 2 evaluated as
+//          above at placement t'. No chains of slides (conservative).
+//    Sliding does not re-check that jaw 1 still covers the centre of mass: closure is a force
+//    question, and jaw 1's contact section C(t') is recomputed at the new placement.
+//
+// Closure is piecewise constant in t between breakpoints (ClosureGeometry::Breakpoints):
+//  band ends crossing vertex projections (t = s_i, t = s_i - w), band ends crossing the contact
+//  section's ends (t = contact_lo, contact_hi, contact_lo - w, contact_hi - w) and, between those,
+//  the placements where the highest of {left-end edge, right-end edge, highest vertex inside}
+//  changes (at most three per sub-range, as the three heights are linear in t there).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "core/aligned_jaw.h"
+#include "core/gripper.h"
+#include "core/perturbation.h"
+#include "core/vec2.h"
+
+namespace tolgrasp {
+
+// An edge whose height along the jaw line changes by at most this much per unit of lateral
+// travel is treated as parallel to the jaws (flush). 1e-9 rad of tilt: far above double rounding
+// of h for coordinates up to 1e6 part units (~1e-16 relative, so a rotated hand-built rectangle's
+// top edge stays flush), far below any manufacturing tolerance (over a 1000-unit edge it is a
+// 1e-6-unit height difference, which any jaw compliance closes).
+inline constexpr double kFlushSlope = 1e-9;
+
+enum class ClosureMode : std::uint8_t { kNone, kFriction, kConvexVertex, kSlip };
+const char* ToString(ClosureMode mode);
+
+enum class ClosureFailure : std::uint8_t {
+  kNone,
+  kNoJawOneSupport,            // C(t) is empty: jaw 1 does not touch the part inside the band
+  kNoJawTwoContact,            // no part inside the band (only for jaws far off the part)
+  kFrictionLineMissesSupport,  // friction-eligible contact, squeeze line misses C(t)
+  kVertexNotOpposite,          // vertex contact whose foot is outside C(t)
+  kVertexNotConvex,            // vertex contact at a collinear or reflex vertex, not flush
+  kSlipBlocked,                // steep corner whose slide reaches another feature first
+  kSlipEndFails,               // the slide's end configuration satisfies neither rule 1 nor 2
+  kSteepTie,                   // a steep corner tied with another contact: no rule applies
+};
+const char* ToString(ClosureFailure failure);
+
+enum class JawTwoContactKind : std::uint8_t { kNone, kVertex, kCornerOnEdge, kFlushEdge };
+const char* ToString(JawTwoContactKind kind);
+
+// Where jaw 2 touches the part at one placement.
+struct JawTwoContact {
+  JawTwoContactKind kind = JawTwoContactKind::kNone;
+  int feature = -1;   // vertex index (kVertex) or edge index (kCornerOnEdge, kFlushEdge)
+  int band_end = 0;   // kCornerOnEdge: -1 at s = t, +1 at s = t + w; 0 otherwise
+  double s = 0;       // line coordinates of the contact point (for a flush edge: the point
+  double h = 0;       // that attained H, a vertex or a corner)
+  Vec2 p_P = Vec2::Zero();  // the same point in the part frame
+};
+
+// f_beta at one placement t.
+struct ClosureOutcome {
+  ClosureMode mode = ClosureMode::kNone;
+  ClosureFailure failure = ClosureFailure::kNone;  // kNone iff mode != kNone
+  JawTwoContact contact;   // the contact that closed, or the first contact examined
+  int contact_count = 0;   // contacts tied at the greatest height
+  // Slip (mode kSlip, or failure kSlipBlocked / kSlipEndFails): where the slide ends.
+  double slip_end_t = 0;
+  JawTwoContact slip_end_contact;
+  ClosureMode slip_end_mode = ClosureMode::kNone;
+  ClosureFailure slip_end_failure = ClosureFailure::kNone;
+
+  bool ok() const { return mode != ClosureMode::kNone; }
+};
+
+// The part seen from one aligned jaw line: vertex projections and per-edge classes. Built once
+// per (perturbation, line); evaluations are O(n). Reusable: Reset() keeps its storage.
+class ClosureGeometry {
+ public:
+  // REQUIRES: v_P simple and CCW (n >= 3), |jaw.u_P| = 1, gripper.width > 0, gripper.mu >= 0.
+  void Reset(std::span<const Vec2> v_P, const AlignedJaw& jaw, const Gripper& gripper);
+
+  // Rules 1 and 2 only. A single steep corner comes back with mode kNone, failure kNone and
+  // contact.kind kCornerOnEdge: a slip candidate, resolved by ClosureAt or ClosureIntervals.
+  ClosureOutcome StaticClosureAt(double t) const;
+  // Full f_beta at t, slip by brute force (static evaluation at every breakpoint and midpoint of
+  // the slide). The reference.
+  ClosureOutcome ClosureAt(double t) const;
+
+  // Appends to *out, sorted and without duplicates, every breakpoint strictly inside (a, b)
+  // (see the file comment). Uses *scratch as working storage.
+  void Breakpoints(double a, double b, std::vector<double>* out,
+                   std::vector<double>* scratch) const;
+
+  // The placement reached by the slide of a slip-candidate contact (see rule 3).
+  double SlipTarget(const JawTwoContact& corner) const;
+  // True when two static outcomes have the same single steep corner (same edge, same end).
+  static bool SameSlipCandidate(const ClosureOutcome& a, const ClosureOutcome& b);
+  static bool IsSlipCandidate(const ClosureOutcome& o) {
+    return o.mode == ClosureMode::kNone && o.failure == ClosureFailure::kNone &&
+           o.contact.kind == JawTwoContactKind::kCornerOnEdge;
+  }
+
+  double domain_lo() const { return contact_lo_ - width_; }  // C(t) non-empty iff t in
+  double domain_hi() const { return contact_hi_; }           // [domain_lo, domain_hi]
+  std::size_t size() const { return s_.size(); }
+
+ private:
+  enum class EdgeClass : std::uint8_t { kVertical, kFlush, kFriction, kSteep };
+  struct Candidate {
+    JawTwoContactKind kind;  // kVertex or kCornerOnEdge (flush is decided afterwards)
+    int feature;
+    int band_end;
+    double s, h;
+  };
+  static constexpr std::size_t kMaxTies = 6;  // ties beyond this are dropped (conservative)
+
+  int Contacts(double t, std::array<Candidate, kMaxTies>* out) const;  // returns the count
+  ClosureOutcome Judge(const Candidate& c, double t) const;           // rules 1, 2 for one
+  bool FlushOverlaps(int edge, double t) const;
+  Vec2 PointAt(double s, double h) const { return o_P_ + s * u_P_ + h * n_P_; }
+  std::size_t next(std::size_t i) const { return i + 1 == s_.size() ? 0 : i + 1; }
+  std::size_t prev(std::size_t i) const { return i == 0 ? s_.size() - 1 : i - 1; }
+
+  std::vector<double> s_, h_;           // vertex i in line coordinates
+  std::vector<std::uint8_t> convex_;    // vertex i strictly convex
+  std::vector<EdgeClass> edge_class_;   // edge i = (i, i + 1)
+  Vec2 o_P_ = Vec2::Zero(), u_P_ = Vec2::UnitX(), n_P_ = Vec2::UnitY();
+  double contact_lo_ = 0, contact_hi_ = 0, width_ = 0;
+};
+
+// One tested placement of a range (jaw 1 covers [t, t + w] on the jaw's line).
+struct ClosureSample {
+  double t = 0;
+  ClosureOutcome closure;  // mode or failure, jaw-2 contact, slip end
+};
+
+// Closure over a whole placement range [t_lo, t_hi] by direct evaluation (ClosureAt) at t_lo,
+// t_hi and every breakpoint and midpoint between them: the reference's method. Appends every
+// tested sample to *samples when given (and then tests them all); stops at the first failure
+// when `samples` is null. *points and *scratch are working storage.
+bool ClosureHoldsOverRange(const ClosureGeometry& geometry, double t_lo, double t_hi,
+                           std::vector<ClosureSample>* samples, std::vector<double>* points,
+                           std::vector<double>* scratch);
+
+// EvaluateClosureAt(part, jaw, t, gripper): the full f_beta at one placement, from scratch.
+ClosureOutcome EvaluateClosureAt(const PerturbedPart& part, const AlignedJaw& jaw, double t,
+                                 const Gripper& gripper);
+
+}  // namespace tolgrasp

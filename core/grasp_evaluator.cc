@@ -1,0 +1,112 @@
+#include "core/grasp_evaluator.h"
+
+#include <algorithm>
+
+namespace tolgrasp {
+
+const char* ToString(GraspTrace::Stage stage) {
+  switch (stage) {
+    case GraspTrace::Stage::kFirstContact: return "first_contact";
+    case GraspTrace::Stage::kPush: return "push";
+    case GraspTrace::Stage::kClosure: return "closure";
+    case GraspTrace::Stage::kSuccess: return "success";
+  }
+  return "unknown";
+}
+
+GraspTrace ExplainGrasp(const PerturbedPart& part, const Grasp& grasp, const Gripper& gripper) {
+  GraspTrace trace;
+  trace.first_contact = FindFirstContact(part.v_P, grasp, gripper.width);
+  if (trace.first_contact.kind == FirstContact::Kind::kNone) {
+    trace.stage = GraspTrace::Stage::kFirstContact;
+    trace.push.failure = PushFailure::kNoContact;
+    trace.verdict = "no contact: the jaw misses the part";
+    return trace;
+  }
+  trace.push = Push(part, grasp, trace.first_contact, gripper);
+  if (!trace.push.ok) {
+    trace.stage = GraspTrace::Stage::kPush;
+    trace.verdict = std::string("push failed: ") + ToString(trace.push.failure);
+    return trace;
+  }
+  ClosureGeometry geometry;
+  geometry.Reset(part.v_P, trace.push.jaw, gripper);
+  std::vector<double> points, scratch;
+  const bool closes = ClosureHoldsOverRange(geometry, trace.push.jaw.t_lo, trace.push.jaw.t_hi,
+                                            &trace.closure, &points, &scratch);
+  for (std::size_t k = 0; k < trace.closure.size(); ++k) {
+    if (!trace.closure[k].closure.ok()) {
+      trace.failing_sample = static_cast<int>(k);
+      break;
+    }
+  }
+  if (!closes) {
+    trace.stage = GraspTrace::Stage::kClosure;
+    const GraspTrace::ClosureSample& bad =
+        trace.closure[static_cast<std::size_t>(trace.failing_sample)];
+    trace.verdict = std::string("no closure at t = ") + std::to_string(bad.t) + ": " +
+                    ToString(bad.closure.failure);
+    return trace;
+  }
+  trace.stage = GraspTrace::Stage::kSuccess;
+  trace.success = true;
+  // Name the modes that closed, in order of first appearance.
+  std::string modes;
+  for (const auto& sample : trace.closure) {
+    const std::string mode = ToString(sample.closure.mode);
+    if (modes.find(mode) == std::string::npos) modes += (modes.empty() ? "" : ", ") + mode;
+  }
+  trace.verdict = std::string("success: ") + (trace.push.slip ? "slip" : "zero-slip") +
+                  " push, closure by " + modes;
+  return trace;
+}
+
+bool GraspSucceedsReference(const PerturbedPart& part, const Grasp& grasp,
+                            const Gripper& gripper) {
+  return ExplainGrasp(part, grasp, gripper).success;
+}
+
+GraspEvaluator::GraspEvaluator(const Gripper& gripper) : gripper_(gripper) {}
+
+void GraspEvaluator::Reset(const PerturbedPart& part) {
+  part_ = &part;
+  ++generation_;
+  if (edge_cache_.size() < part.v_P.size()) edge_cache_.resize(part.v_P.size());
+}
+
+bool GraspEvaluator::ClosesDirectly(const AlignedJaw& jaw) {
+  ++direct_evaluations_;
+  geometry_.Reset(part_->v_P, jaw, gripper_);
+  return ClosureHoldsOverRange(geometry_, jaw.t_lo, jaw.t_hi, nullptr, &points_, &scratch_);
+}
+
+namespace {
+bool SameLine(const AlignedJaw& a, const AlignedJaw& b) {
+  return a.o_P == b.o_P && a.u_P == b.u_P && a.contact_lo == b.contact_lo &&
+         a.contact_hi == b.contact_hi;
+}
+}  // namespace
+
+bool GraspEvaluator::Succeeds(const Grasp& grasp) {
+  const FirstContact contact = FindFirstContact(part_->v_P, grasp, gripper_.width);
+  if (contact.kind == FirstContact::Kind::kNone) return false;
+  const PushOutcome push = Push(*part_, grasp, contact, gripper_);
+  if (!push.ok) return false;
+  const AlignedJaw& jaw = push.jaw;
+  if (jaw.edge < 0 || static_cast<std::size_t>(jaw.edge) >= part_->v_P.size()) {
+    return ClosesDirectly(jaw);
+  }
+  EdgeCache& cache = edge_cache_[static_cast<std::size_t>(jaw.edge)];
+  if (cache.generation != generation_) {
+    geometry_.Reset(part_->v_P, jaw, gripper_);
+    cache.intervals.Build(geometry_);
+    cache.key = jaw;
+    cache.generation = generation_;
+    ++intervals_built_;
+  } else if (!SameLine(cache.key, jaw)) {
+    return ClosesDirectly(jaw);
+  }
+  return cache.intervals.Contains(jaw.t_lo, jaw.t_hi);
+}
+
+}  // namespace tolgrasp

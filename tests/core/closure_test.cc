@@ -1,0 +1,303 @@
+// f_beta on hand-built parts, each outcome worked out on paper in the comment, and the
+// interval set (fast path) against direct evaluation at many placements.
+#include "core/closure.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <random>
+#include <vector>
+
+#include "core/closure_intervals.h"
+#include "core/grasp_evaluator.h"
+
+namespace tolgrasp {
+namespace {
+
+// Jaw 1 flush on edge `e` of v: o = v_e, u = unit(v_e+1 - v_e), contact section the edge.
+AlignedJaw JawOnEdge(const std::vector<Vec2>& v, int e) {
+  const std::size_t i = static_cast<std::size_t>(e);
+  const Vec2 d = v[(i + 1) % v.size()] - v[i];
+  AlignedJaw jaw;
+  jaw.o_P = v[i];
+  jaw.u_P = d.normalized();
+  jaw.contact_lo = 0;
+  jaw.contact_hi = d.norm();
+  jaw.edge = e;
+  return jaw;
+}
+
+ClosureOutcome At(const std::vector<Vec2>& v, const AlignedJaw& jaw, double t, double w,
+                  double mu) {
+  PerturbedPart part;
+  part.v_P = v;
+  return EvaluateClosureAt(part, jaw, t, Gripper{w, mu});
+}
+
+// Rectangle 4 x 2, jaw 1 on the bottom edge (s along x, h = y), w = 1, t = 1: band [1, 2].
+// The highest points in the band are the top edge y = 2 (corners at s = 1 and s = 2 on edge 2,
+// which is parallel to the jaws: flush). Its projection [1, 2] overlaps C(1) = [0,4]^[1,2]:
+// friction closure, whatever mu (also mu = 0).
+TEST(ClosureTest, RectangleFrictionClosure) {
+  const std::vector<Vec2> v = {{0, 0}, {4, 0}, {4, 2}, {0, 2}};
+  const AlignedJaw jaw = JawOnEdge(v, 0);
+  for (double mu : {0.0, 0.3, 0.7}) {
+    const ClosureOutcome o = At(v, jaw, 1.0, 1.0, mu);
+    EXPECT_EQ(o.mode, ClosureMode::kFriction) << "mu " << mu;
+    EXPECT_EQ(o.contact.kind, JawTwoContactKind::kFlushEdge);
+    EXPECT_EQ(o.contact.feature, 2);
+    EXPECT_DOUBLE_EQ(o.contact.h, 2.0);
+  }
+  // Rotating the whole problem changes nothing (the rectangle's top stays flush within
+  // kFlushSlope despite rounding).
+  const double a = 0.7;
+  const Mat2 r = (Mat2() << std::cos(a), -std::sin(a), std::sin(a), std::cos(a)).finished();
+  std::vector<Vec2> rotated;
+  for (const Vec2& p : v) rotated.push_back(r * p + Vec2(3, -1));
+  const ClosureOutcome o = At(rotated, JawOnEdge(rotated, 0), 1.0, 1.0, 0.0);
+  EXPECT_EQ(o.mode, ClosureMode::kFriction);
+  // Placements with no jaw-1 support inside the band: t < 0 - w or t > 4.
+  EXPECT_EQ(At(v, jaw, -1.5, 1.0, 0.5).failure, ClosureFailure::kNoJawOneSupport);
+  EXPECT_EQ(At(v, jaw, 4.5, 1.0, 0.5).failure, ClosureFailure::kNoJawOneSupport);
+}
+
+// Trapezoid (0,0) (4,0) (4,3) (0,1); jaw 1 on the bottom (section [0, 4]), w = 1, t = 1.
+// The top edge 2 runs from (4,3) down to (0,1): slope 0.5, its normal is atan(0.5) = 26.6 deg
+// off the squeeze direction. Highest point of band [1, 2]: jaw 2's right corner at s = 2,
+// h = 2, on edge 2.
+//  - mu = 0.6 (cone 31 deg): inside the cone, corner foot s = 2 in [0, 4]: friction closure.
+//  - mu = 0.3 (cone 16.7 deg): too steep. The corner slides downhill (toward smaller s) to
+//    edge 2's lower end v3 = (0, 1), reached at t' = 0 - w = -1. On the way (t in (-1, 1]) the
+//    right corner on edge 2 stays the highest point of the band (v3 and v0 are lower). At
+//    t' = -1 the band is [-1, 0]: v3 is the highest point, strictly convex (cross of
+//    (-4,-2), (0,-1) = 4 > 0) and its foot s = 0 lies in C(-1) = [0, 0]: slip closure,
+//    ending in convex-vertex closure.
+TEST(ClosureTest, SteepFarEdgeFrictionOrSlip) {
+  const std::vector<Vec2> v = {{0, 0}, {4, 0}, {4, 3}, {0, 1}};
+  const AlignedJaw jaw = JawOnEdge(v, 0);
+  const ClosureOutcome friction = At(v, jaw, 1.0, 1.0, 0.6);
+  EXPECT_EQ(friction.mode, ClosureMode::kFriction);
+  EXPECT_EQ(friction.contact.kind, JawTwoContactKind::kCornerOnEdge);
+  EXPECT_EQ(friction.contact.feature, 2);
+  EXPECT_EQ(friction.contact.band_end, +1);
+  EXPECT_DOUBLE_EQ(friction.contact.s, 2.0);
+  EXPECT_DOUBLE_EQ(friction.contact.h, 2.0);
+
+  const ClosureOutcome slip = At(v, jaw, 1.0, 1.0, 0.3);
+  EXPECT_EQ(slip.mode, ClosureMode::kSlip);
+  EXPECT_DOUBLE_EQ(slip.slip_end_t, -1.0);
+  EXPECT_EQ(slip.slip_end_mode, ClosureMode::kConvexVertex);
+  EXPECT_EQ(slip.slip_end_contact.kind, JawTwoContactKind::kVertex);
+  EXPECT_EQ(slip.slip_end_contact.feature, 3);
+  // mu = 0: the same slide, still slip closure (the end is a convex vertex, no friction used).
+  EXPECT_EQ(At(v, jaw, 1.0, 1.0, 0.0).mode, ClosureMode::kSlip);
+}
+
+// The same tilted far edge but extended beyond jaw 1's section: (0,0) (4,0) (4,3) (-1,0.5).
+// Edge 2 from (4,3) to (-1,0.5), slope 0.5 > mu = 0.3. At t = 1 the right corner (s = 2, h = 2)
+// is highest; it slides down to v3 = (-1, 0.5), reached at t' = -1 - 1 = -2. C(-2) =
+// [0,4]^[-2,-1] is empty (the domain is [-1, 4]): jaw 1 would lose the part, so no closure.
+TEST(ClosureTest, SteepFarEdgeSlidingOffTheSectionFails) {
+  const std::vector<Vec2> v = {{0, 0}, {4, 0}, {4, 3}, {-1, 0.5}};
+  const ClosureOutcome o = At(v, JawOnEdge(v, 0), 1.0, 1.0, 0.3);
+  EXPECT_EQ(o.mode, ClosureMode::kNone);
+  EXPECT_EQ(o.failure, ClosureFailure::kSlipEndFails);
+  EXPECT_EQ(o.slip_end_failure, ClosureFailure::kNoJawOneSupport);
+  EXPECT_DOUBLE_EQ(o.slip_end_t, -2.0);
+}
+
+// Slide blocked: (0,0) (4,0) (4,3) (1,1.5) (0,2.5), jaw 1 on the bottom, w = 1, mu = 0.3.
+// At t = 2 (band [2, 3]) the highest point is the right corner on edge 2 ((4,3)->(1,1.5),
+// slope 0.5, steep) at s = 3, h = 2.5. Its slide runs to v3 = (1, 1.5), t' = 0. On the way, at
+// t = 0.5 (band [0.5, 1.5]) the right corner is at h = 1.75 while edge 3 ((1,1.5)->(0,2.5))
+// at the left end s = 0.5 has h = 2.0: another feature is reached first -> slip blocked.
+TEST(ClosureTest, SlipBlockedByAnotherFeature) {
+  const std::vector<Vec2> v = {{0, 0}, {4, 0}, {4, 3}, {1, 1.5}, {0, 2.5}};
+  const ClosureOutcome o = At(v, JawOnEdge(v, 0), 2.0, 1.0, 0.3);
+  EXPECT_EQ(o.failure, ClosureFailure::kSlipBlocked);
+  EXPECT_EQ(o.contact.kind, JawTwoContactKind::kCornerOnEdge);
+  EXPECT_EQ(o.contact.feature, 2);
+}
+
+// Pentagon (0,0) (4,0) (4,1) (2,3) (0,1), jaw 1 on the bottom (section [0, 4]), w = 3,
+// t = 0.5: band [0.5, 3.5]. Highest point: v3 = (2, 3) (the corners at s = 0.5 and 3.5 are at
+// h = 1.5). v3 is convex, its foot s = 2 lies in C = [0.5, 3.5]: convex-vertex closure, also
+// with mu = 0 and although both its edges (slope 1) are outside a mu = 0.1 cone.
+TEST(ClosureTest, ConvexVertexOppositeSection) {
+  const std::vector<Vec2> v = {{0, 0}, {4, 0}, {4, 1}, {2, 3}, {0, 1}};
+  for (double mu : {0.0, 0.1}) {
+    const ClosureOutcome o = At(v, JawOnEdge(v, 0), 0.5, 3.0, mu);
+    EXPECT_EQ(o.mode, ClosureMode::kConvexVertex);
+    EXPECT_EQ(o.contact.kind, JawTwoContactKind::kVertex);
+    EXPECT_EQ(o.contact.feature, 3);
+    EXPECT_DOUBLE_EQ(o.contact.s, 2.0);
+    EXPECT_DOUBLE_EQ(o.contact.h, 3.0);
+    EXPECT_TRUE(o.contact.p_P.isApprox(Vec2(2, 3)));
+  }
+}
+
+// The same apex but jaw 1 only touches s in [0, 1]: (0,0) (1,0) (4,0.5) (4,1) (2,3) (0,1),
+// jaw 1 on edge 0 (section [0, 1]), w = 3, t = 0: band [0, 3], C(0) = [0, 1]. Highest point
+// v4 = (2, 3) (the right corner on edge 3 at s = 3 has h = 2), convex, foot s = 2 outside
+// [0, 1]: the squeeze would turn the part -> failure (vertex not opposite).
+TEST(ClosureTest, ConvexVertexOutsideSectionFails) {
+  const std::vector<Vec2> v = {{0, 0}, {1, 0}, {4, 0.5}, {4, 1}, {2, 3}, {0, 1}};
+  const ClosureOutcome o = At(v, JawOnEdge(v, 0), 0.0, 3.0, 0.5);
+  EXPECT_EQ(o.mode, ClosureMode::kNone);
+  EXPECT_EQ(o.failure, ClosureFailure::kVertexNotOpposite);
+  EXPECT_EQ(o.contact.feature, 4);
+}
+
+// Corner inside the friction cone but its squeeze line misses jaw 1's section:
+// (0,0) (1,0) (4,0.5) (4,3) (0,2), jaw 1 on edge 0 (section [0, 1]), w = 1, mu = 0.5, t = 0.5:
+// band [0.5, 1.5]. Edge 3 ((4,3)->(0,2), slope 0.25 < 0.5) is highest at the right corner
+// s = 1.5, h = 2.375. Foot 1.5 is outside [0, 1]: failure. At t = 0 the corner is at s = 1,
+// inside [0, 1]: friction closure (closed end of the interval).
+TEST(ClosureTest, FrictionCornerMissingSectionFails) {
+  const std::vector<Vec2> v = {{0, 0}, {1, 0}, {4, 0.5}, {4, 3}, {0, 2}};
+  const AlignedJaw jaw = JawOnEdge(v, 0);
+  EXPECT_EQ(At(v, jaw, 0.5, 1.0, 0.5).failure, ClosureFailure::kFrictionLineMissesSupport);
+  EXPECT_EQ(At(v, jaw, 0.0, 1.0, 0.5).mode, ClosureMode::kFriction);
+  // The fast path gives the same closed end: intervals = [-1, 0] exactly.
+  ClosureGeometry geometry;
+  geometry.Reset(v, jaw, Gripper{1.0, 0.5});
+  ClosureIntervals intervals;
+  intervals.Build(geometry);
+  ASSERT_EQ(intervals.intervals().size(), 1u);
+  EXPECT_DOUBLE_EQ(intervals.intervals()[0].lo, -1.0);
+  EXPECT_DOUBLE_EQ(intervals.intervals()[0].hi, 0.0);
+  EXPECT_TRUE(intervals.intervals()[0].lo_closed);
+  EXPECT_TRUE(intervals.intervals()[0].hi_closed);
+  EXPECT_TRUE(intervals.Contains(-1.0, 0.0));
+  EXPECT_FALSE(intervals.Contains(-1.0, std::nextafter(0.0, 1.0)));
+}
+
+// U-channel (0,0) (5,0) (5,3) (3.5,3) (3.5,1) (1.5,1) (1.5,3) (0,3), jaw 1 on the bottom
+// (section [0, 5]). The part is a solid: jaw 2 meets the arm tops (h = 3), not the notch
+// floor (h = 1).
+//  - w = 3, t = 1: band [1, 4] straddles the notch [1.5, 3.5]; highest points h = 3 on both
+//    arm tops (flush edges 6 and 2): their projections overlap C = [1, 4]: friction closure.
+//  - w = 2, t = 2.5: band [2.5, 4.5] holds only the right arm top (edge 2, projection
+//    [3.5, 4.5] overlaps C): friction closure on edge 2 at h = 3.
+//  - w = 1, t = 2: band [2, 3] is inside the notch: jaw 2 reaches the floor (edge 4, h = 1).
+TEST(ClosureTest, NonConvexNotch) {
+  const std::vector<Vec2> v = {{0, 0}, {5, 0},   {5, 3}, {3.5, 3},
+                               {3.5, 1}, {1.5, 1}, {1.5, 3}, {0, 3}};
+  const AlignedJaw jaw = JawOnEdge(v, 0);
+  const ClosureOutcome straddle = At(v, jaw, 1.0, 3.0, 0.5);
+  EXPECT_EQ(straddle.mode, ClosureMode::kFriction);
+  EXPECT_DOUBLE_EQ(straddle.contact.h, 3.0);
+  EXPECT_GE(straddle.contact_count, 2);
+
+  const ClosureOutcome one_arm = At(v, jaw, 2.5, 2.0, 0.5);
+  EXPECT_EQ(one_arm.mode, ClosureMode::kFriction);
+  EXPECT_EQ(one_arm.contact.kind, JawTwoContactKind::kFlushEdge);
+  EXPECT_EQ(one_arm.contact.feature, 2);
+  EXPECT_DOUBLE_EQ(one_arm.contact.h, 3.0);
+
+  const ClosureOutcome floor = At(v, jaw, 2.0, 1.0, 0.5);
+  EXPECT_EQ(floor.mode, ClosureMode::kFriction);
+  EXPECT_EQ(floor.contact.feature, 4);
+  EXPECT_DOUBLE_EQ(floor.contact.h, 1.0);
+}
+
+// mu = 0: friction closure needs a flush contact; a corner on any tilted edge is "steep".
+// Tilted roof (0,0) (4,0) (4,2.2) (2,2.4) (0,2.2), jaw on the bottom, w = 1, t = 0.25:
+// band [0.25, 1.25]; highest point the right corner on edge 3 ((2,2.4)->(0,2.2), slope 0.1).
+//  - mu = 0.2: friction closure (foot 1.25 in [0, 4]).
+//  - mu = 0: steep; it slides down to v4 = (0, 2.2) at t' = -1; at t' the band [-1, 0] holds
+//    v4 (convex, foot 0 in C(-1) = [0, 0]): slip closure.
+//  - mu = 0, t = 1.5: band [1.5, 2.5] holds the apex v3 = (2, 2.4), convex, foot 2: convex-vertex.
+TEST(ClosureTest, ZeroFrictionRules) {
+  const std::vector<Vec2> v = {{0, 0}, {4, 0}, {4, 2.2}, {2, 2.4}, {0, 2.2}};
+  const AlignedJaw jaw = JawOnEdge(v, 0);
+  EXPECT_EQ(At(v, jaw, 0.25, 1.0, 0.2).mode, ClosureMode::kFriction);
+  const ClosureOutcome slip = At(v, jaw, 0.25, 1.0, 0.0);
+  EXPECT_EQ(slip.mode, ClosureMode::kSlip);
+  EXPECT_DOUBLE_EQ(slip.slip_end_t, -1.0);
+  EXPECT_EQ(slip.slip_end_mode, ClosureMode::kConvexVertex);
+  EXPECT_EQ(At(v, jaw, 1.5, 1.0, 0.0).mode, ClosureMode::kConvexVertex);
+}
+
+// ---- Fast path against direct evaluation -------------------------------------------------
+
+// Random star-shaped polygon (simple, CCW, often non-convex), with occasional near-collinear
+// vertices and exactly axis-parallel edges.
+std::vector<Vec2> RandomPolygon(std::mt19937_64& rng) {
+  std::uniform_int_distribution<int> count(3, 14);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const int n = count(rng);
+  std::vector<double> angles;
+  for (int i = 0; i < n; ++i) angles.push_back(unit(rng) * 2 * std::numbers::pi);
+  std::sort(angles.begin(), angles.end());
+  std::vector<Vec2> v;
+  const bool convexish = unit(rng) < 0.3;
+  for (int i = 0; i < n; ++i) {
+    const double r = convexish ? 1.0 : 0.3 + 0.7 * unit(rng);
+    v.emplace_back(r * std::cos(angles[static_cast<std::size_t>(i)]),
+                   r * std::sin(angles[static_cast<std::size_t>(i)]));
+  }
+  if (unit(rng) < 0.2 && n >= 3) {
+    // Near-collinear: insert a vertex just off the midpoint of edge 0.
+    const Vec2 mid = 0.5 * (v[0] + v[1]);
+    const Vec2 off = LeftPerp(v[1] - v[0]) * ((unit(rng) - 0.5) * 1e-7);
+    v.insert(v.begin() + 1, mid + off);
+  }
+  return v;
+}
+
+bool Simple(const std::vector<Vec2>& v) { return IsSimplePolygon(v) && SignedArea(v) > 0; }
+
+TEST(ClosureTest, IntervalsMatchDirectEvaluation) {
+  std::mt19937_64 rng(20240611);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  int checked = 0, closing = 0, failing = 0, slips = 0, ranges_closing = 0;
+  ClosureGeometry geometry;
+  ClosureIntervals intervals;
+  std::vector<double> points, scratch;
+  for (int trial = 0; trial < 400; ++trial) {
+    const std::vector<Vec2> v = RandomPolygon(rng);
+    if (!Simple(v)) continue;
+    const Gripper gripper{0.2 + 1.3 * unit(rng), unit(rng) < 0.15 ? 0.0 : 1.2 * unit(rng)};
+    for (std::size_t e = 0; e < v.size(); ++e) {
+      const AlignedJaw jaw = JawOnEdge(v, static_cast<int>(e));
+      geometry.Reset(v, jaw, gripper);
+      intervals.Build(geometry);
+      const double lo = geometry.domain_lo() - 0.2, hi = geometry.domain_hi() + 0.2;
+      // Uniform placements (independent of the breakpoints) and the breakpoints themselves.
+      std::vector<double> ts;
+      for (int k = 0; k < 60; ++k) ts.push_back(lo + (hi - lo) * unit(rng));
+      points.clear();
+      geometry.Breakpoints(lo, hi, &points, &scratch);
+      ts.insert(ts.end(), points.begin(), points.end());
+      for (double t : ts) {
+        const ClosureOutcome direct = geometry.ClosureAt(t);
+        ASSERT_EQ(intervals.Contains(t, t), direct.ok())
+            << "trial " << trial << " edge " << e << " t " << t << " mode "
+            << ToString(direct.mode) << " failure " << ToString(direct.failure);
+        ++checked;
+        (direct.ok() ? closing : failing)++;
+        if (direct.mode == ClosureMode::kSlip) ++slips;
+      }
+      // Ranges: contained in one interval iff closure holds at every placement.
+      for (int k = 0; k < 10; ++k) {
+        double a = lo + (hi - lo) * unit(rng);
+        double b = a + 0.3 * unit(rng) * unit(rng);
+        const bool direct = ClosureHoldsOverRange(geometry, a, b, nullptr, &points, &scratch);
+        ASSERT_EQ(intervals.Contains(a, b), direct) << "trial " << trial << " [" << a << ", "
+                                                    << b << "]";
+        ranges_closing += direct ? 1 : 0;
+      }
+    }
+  }
+  EXPECT_GT(checked, 50000);
+  EXPECT_GT(closing, 1000);
+  EXPECT_GT(failing, 1000);
+  EXPECT_GT(slips, 100);
+  EXPECT_GT(ranges_closing, 100);
+}
+
+}  // namespace
+}  // namespace tolgrasp
