@@ -1,0 +1,155 @@
+#include "core/first_contact.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <limits>
+
+namespace tolgrasp {
+
+const char* ToString(FirstContact::Kind kind) {
+  switch (kind) {
+    case FirstContact::Kind::kNone: return "none";
+    case FirstContact::Kind::kCornerOnEdge: return "corner-on-edge";
+    case FirstContact::Kind::kVertexOnFace: return "vertex-on-face";
+    case FirstContact::Kind::kFlush: return "flush";
+  }
+  return "unknown";
+}
+
+namespace {
+
+// Flush test for edge (A, B) given in jaw coordinates (lat, along) once the first-contact
+// travel tau is known: parallel within kFlushSlopeTol and overlapping the face [0, w] over a
+// positive length. On success writes the overlap.
+bool FlushOverlap(double lat_a, double along_a, double lat_b, double along_b, double tau,
+                  double w, double* u_lo, double* u_hi) {
+  const double dlat = lat_b - lat_a;
+  const double dalong = along_b - along_a;
+  const double len = std::hypot(dlat, dalong);
+  if (!(len > 0)) return false;
+  if (std::abs(dalong) > kFlushSlopeTol * len) return false;
+  // Both endpoints must lie on the contact line too (the edge might be parallel but behind).
+  if (std::abs(along_a - tau) > kFlushSlopeTol * len ||
+      std::abs(along_b - tau) > kFlushSlopeTol * len) {
+    return false;
+  }
+  const double lo = std::max(0.0, std::min(lat_a, lat_b));
+  const double hi = std::min(w, std::max(lat_a, lat_b));
+  if (!(hi > lo)) return false;
+  *u_lo = lo;
+  *u_hi = hi;
+  return true;
+}
+
+}  // namespace
+
+FirstContact FindFirstContact(std::span<const Vec2> v_P, const Grasp& grasp, double width) {
+  FirstContact out;
+  const std::size_t n = v_P.size();
+  if (n < 3 || !(width > 0)) return out;
+  const Vec2 a_P = grasp.a_P;
+  const Vec2 d_P = grasp.jaw_dir_P();
+  const Vec2& p_P = grasp.p_P;
+  const double w = width;
+
+  // Best candidate so far. kind_code: 0 none, 1 vertex i, 2 edge i at corner u.
+  double best_along = std::numeric_limits<double>::infinity();
+  int best_code = 0;
+  std::size_t best_index = 0;
+  double best_u = 0;
+
+  Vec2 rel0 = v_P[0] - p_P;
+  double lat0 = rel0.dot(d_P);
+  double along0 = rel0.dot(a_P);
+  const double lat_first = lat0;
+  const double along_first = along0;
+  for (std::size_t i = 0; i < n; ++i) {
+    double lat1, along1;
+    if (i + 1 < n) {
+      const Vec2 rel1 = v_P[i + 1] - p_P;
+      lat1 = rel1.dot(d_P);
+      along1 = rel1.dot(a_P);
+    } else {
+      lat1 = lat_first;
+      along1 = along_first;
+    }
+    // Vertex i on the face (corners included).
+    if (lat0 >= 0 && lat0 <= w && along0 < best_along) {
+      best_along = along0;
+      best_code = 1;
+      best_index = i;
+      best_u = lat0;
+    }
+    // Edge i under a jaw corner, strictly inside the edge.
+    const double dlat = lat1 - lat0;
+    if (dlat != 0) {
+      // Corner u = 0.
+      if ((lat0 < 0) != (lat1 < 0) && lat0 != 0 && lat1 != 0) {
+        const double t = -lat0 / dlat;
+        const double along = along0 + t * (along1 - along0);
+        if (along < best_along) {
+          best_along = along;
+          best_code = 2;
+          best_index = i;
+          best_u = 0;
+        }
+      }
+      // Corner u = w.
+      if ((lat0 < w) != (lat1 < w) && lat0 != w && lat1 != w) {
+        const double t = (w - lat0) / dlat;
+        const double along = along0 + t * (along1 - along0);
+        if (along < best_along) {
+          best_along = along;
+          best_code = 2;
+          best_index = i;
+          best_u = w;
+        }
+      }
+    }
+    lat0 = lat1;
+    along0 = along1;
+  }
+  if (best_code == 0) return out;
+
+  const auto jaw_coords = [&](std::size_t k, double* lat, double* along) {
+    const Vec2 rel = v_P[k % n] - p_P;
+    *lat = rel.dot(d_P);
+    *along = rel.dot(a_P);
+  };
+  // Flush check on the edge(s) through the contact: the contacted edge for a corner, both
+  // neighbouring edges for a vertex.
+  const std::size_t first_edge = best_code == 1 ? (best_index + n - 1) % n : best_index;
+  const int edges_to_check = best_code == 1 ? 2 : 1;
+  for (int k = 0; k < edges_to_check; ++k) {
+    const std::size_t e = (first_edge + static_cast<std::size_t>(k)) % n;
+    double lat_a, along_a, lat_b, along_b, u_lo, u_hi;
+    jaw_coords(e, &lat_a, &along_a);
+    jaw_coords(e + 1, &lat_b, &along_b);
+    if (FlushOverlap(lat_a, along_a, lat_b, along_b, best_along, w, &u_lo, &u_hi)) {
+      out.kind = FirstContact::Kind::kFlush;
+      out.edge = static_cast<int>(e);
+      out.travel = best_along;
+      out.u_lo = u_lo;
+      out.u_hi = u_hi;
+      out.u = 0.5 * (u_lo + u_hi);
+      out.q_P = p_P + best_along * a_P + out.u * d_P;
+      return out;
+    }
+  }
+
+  out.travel = best_along;
+  out.u = best_u;
+  if (best_code == 1) {
+    out.kind = FirstContact::Kind::kVertexOnFace;
+    out.vertex = static_cast<int>(best_index);
+    out.q_P = v_P[best_index];
+  } else {
+    out.kind = FirstContact::Kind::kCornerOnEdge;
+    out.edge = static_cast<int>(best_index);
+    out.q_P = p_P + best_along * a_P + best_u * d_P;
+  }
+  return out;
+}
+
+}  // namespace tolgrasp

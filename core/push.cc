@@ -1,0 +1,428 @@
+#include "core/push.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <initializer_list>
+#include <span>
+
+namespace tolgrasp {
+
+const char* ToString(PushFailure failure) {
+  switch (failure) {
+    case PushFailure::kNone: return "none";
+    case PushFailure::kNoContact: return "no-contact";
+    case PushFailure::kComBehindContact: return "com-behind-contact";
+    case PushFailure::kComOnPushLine: return "com-on-push-line";
+    case PushFailure::kRotatesAway: return "rotates-away";
+    case PushFailure::kSlipsAwayFromCom: return "slips-away-from-com";
+    case PushFailure::kFarEndContact: return "far-end-contact";
+    case PushFailure::kComNotCovered: return "com-not-covered";
+    case PushFailure::kSlipLeavesEdge: return "slip-leaves-edge";
+    case PushFailure::kSlipObstructed: return "slip-obstructed";
+    case PushFailure::kSlipRangeFails: return "slip-range-fails";
+    case PushFailure::kSlipNotGuaranteed: return "slip-not-guaranteed";
+  }
+  return "unknown";
+}
+
+namespace {
+
+// Two pivot candidates closer in angle than this (sine of the angle between them) count as a
+// tie, and a tie between the aligning edge and another vertex resolves to the edge: the flush
+// support then is the edge alone, a subset of the true support (edge plus the collinear
+// vertex), so the coverage test can only become stricter. 1e-12 is three orders above the
+// rounding of a cross product of unit-scaled vectors and far below any real angle.
+constexpr double kPivotTieTol = 1e-12;
+
+inline std::size_t Next(std::size_t i, std::size_t n) { return i + 1 == n ? 0 : i + 1; }
+inline std::size_t Prev(std::size_t i, std::size_t n) { return i == 0 ? n - 1 : i - 1; }
+
+PushOutcome Fail(PushOutcome out, PushFailure failure) {
+  out.ok = false;
+  out.failure = failure;
+  return out;
+}
+
+// M4 on a line {o + s u} (part on the left) whose support is [contact_lo, contact_hi] and on
+// which jaw 1 covers [t, t + w] for every t in [t_lo, t_hi]. Fills out->jaw and the
+// explanation fields, and decides.
+PushOutcome Cover(const PerturbedPart& part, PushOutcome out, const Vec2& o, const Vec2& u,
+                  double contact_lo, double contact_hi, double t_lo, double t_hi, double w,
+                  double mu, int edge, bool slip) {
+  out.jaw.o_P = o;
+  out.jaw.u_P = u;
+  out.jaw.contact_lo = contact_lo;
+  out.jaw.contact_hi = contact_hi;
+  out.jaw.t_lo = t_lo;
+  out.jaw.t_hi = t_hi;
+  out.jaw.edge = edge;
+  out.jaw.slip = slip;
+  out.slip = slip;
+  const Vec2 rel = part.p_PC - o;
+  out.foot_s = rel.dot(u);
+  out.r = Cross(u, rel);  // = rel . LeftPerp(u)
+  out.stick_lo = out.foot_s - mu * std::max(out.r, 0.0);
+  out.stick_hi = out.foot_s + mu * std::max(out.r, 0.0);
+  const double margin = kCoverageTol * w;
+  if (!(out.r > margin)) return Fail(out, PushFailure::kComBehindContact);
+  const double lo = std::max(t_hi, contact_lo);      // worst case over the range
+  const double hi = std::min(t_lo + w, contact_hi);
+  if (!(out.foot_s > lo + margin && out.foot_s < hi - margin)) {
+    return Fail(out, slip ? PushFailure::kSlipRangeFails : PushFailure::kComNotCovered);
+  }
+  out.ok = true;
+  out.failure = PushFailure::kNone;
+  return out;
+}
+
+// Jaw 1 flush on polygon edge e, covering sigma in [sig, sig + w] of the line {o + sigma s}
+// (s = +-unit edge direction, o on the edge line) for every sig in [sig_lo, sig_hi].
+PushOutcome AlignOnEdge(const PerturbedPart& part, PushOutcome out, std::size_t e,
+                        const Vec2& o, const Vec2& s, double sig_lo, double sig_hi, double w,
+                        double mu, bool slip) {
+  const std::size_t n = part.v_P.size();
+  const Vec2& a = part.v_P[e];
+  const Vec2 edge = part.v_P[Next(e, n)] - a;
+  const double len = edge.norm();
+  const Vec2 u = edge / len;
+  const double s_o = (o - a).dot(u);
+  double t_lo, t_hi;
+  if (s.dot(u) > 0) {
+    t_lo = s_o + sig_lo;
+    t_hi = s_o + sig_hi;
+  } else {
+    t_lo = s_o - sig_hi - w;
+    t_hi = s_o - sig_lo - w;
+  }
+  out.aligned_edge = static_cast<int>(e);
+  return Cover(part, out, a, u, 0.0, len, t_lo, t_hi, w, mu, static_cast<int>(e), slip);
+}
+
+// Jaw 1 resting on pivot q and second vertex v2. The jaw extends `reach` from q towards v2 and
+// w - reach the other way. part_left: whether the part lies left of the direction q -> v2.
+PushOutcome AlignOnTwoPoints(const PerturbedPart& part, PushOutcome out, const Vec2& q,
+                             const Vec2& v2, double reach, bool part_left, double w, double mu) {
+  const Vec2 g = v2 - q;
+  const double len = g.norm();
+  const Vec2 dir = g / len;
+  if (part_left) {
+    return Cover(part, out, q, dir, 0.0, len, -(w - reach), -(w - reach), w, mu, -1, false);
+  }
+  return Cover(part, out, q, -dir, -len, 0.0, -reach, -reach, w, mu, -1, false);
+}
+
+// Result of the zero-slip pivot sweep (M3).
+struct SweepHit {
+  enum class Kind { kTarget, kVertex, kFarEnd } kind = Kind::kTarget;
+  std::size_t vertex = 0;  // kVertex
+  double x = 0, y = 0;     // the hit in the pivot frame (x along j, y along a)
+};
+
+// Relative to the part, the jaw half {q + rho j : 0 <= rho <= reach} turns about q towards
+// +a. Finds what it meets first: the target direction (x_t, y_t) (the aligning edge, angle
+// in (0, 90 deg)), a polygon vertex within reach, or an edge at radius `reach`. Edges
+// `skip_a`, `skip_b` (those through q) and their endpoints are not candidates: they lie on
+// rays from q, the target's own ray or rays turned further.
+SweepHit PivotSweep(std::span<const Vec2> v, const Vec2& q, const Vec2& j, const Vec2& a,
+                    double reach, double x_t, double y_t, std::size_t skip_a,
+                    std::size_t skip_b) {
+  const std::size_t n = v.size();
+  const double r2 = reach * reach;
+  // Best candidate strictly before the target (by more than the tie tolerance).
+  SweepHit best;
+  double bx = x_t, by = y_t;
+  const double t_norm = std::hypot(x_t, y_t);
+  const auto consider = [&](double x, double y, SweepHit::Kind kind, std::size_t vertex) {
+    if (!(x > 0)) return;     // turned >= 90 degrees: never before the target
+    if (y < 0) y = 0;         // only rounding can put a reachable point behind the face
+    // Before the target by more than the tie tolerance?
+    const double c_t = Cross(Vec2(x, y), Vec2(x_t, y_t));
+    if (!(c_t > kPivotTieTol * std::hypot(x, y) * t_norm)) return;
+    if (best.kind != SweepHit::Kind::kTarget && !(Cross(Vec2(x, y), Vec2(bx, by)) > 0)) {
+      return;
+    }
+    best.kind = kind;
+    best.vertex = vertex;
+    best.x = bx = x;
+    best.y = by = y;
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t i1 = Next(i, n);
+    const bool skip_vertex = i == skip_a || i == skip_b || i == Next(skip_a, n) ||
+                             i == Next(skip_b, n);
+    const Vec2 A = v[i] - q;
+    const double a2 = A.squaredNorm();
+    if (!skip_vertex && a2 <= r2 && a2 > 0) {
+      consider(A.dot(j), A.dot(a), SweepHit::Kind::kVertex, i);
+    }
+    if (i == skip_a || i == skip_b) continue;
+    // Crossings of edge i with the circle |x - q| = reach.
+    const Vec2 B = v[i1] - q;
+    const double b2 = B.squaredNorm();
+    if (a2 <= r2 && b2 <= r2) continue;
+    const Vec2 D = B - A;
+    const double dd = D.squaredNorm();
+    if (!(dd > 0)) continue;
+    const double half_b = A.dot(D);
+    const double c = a2 - r2;
+    const double disc = half_b * half_b - dd * c;
+    if (disc < 0) continue;
+    const double sq = std::sqrt(disc);
+    for (const double t : {(-half_b - sq) / dd, (-half_b + sq) / dd}) {
+      if (t < 0 || t > 1) continue;
+      const Vec2 X = A + t * D;
+      consider(X.dot(j), X.dot(a), SweepHit::Kind::kFarEnd, i);
+    }
+  }
+  return best;
+}
+
+// Does any polygon edge meet B = {s0 <= sigma <= s_max, h_min < h <= h_top,
+// (sigma - s0) sin - h cos >= 0}, in the frame (o, s, m) with m the outward normal of the
+// aligning edge? (M5; Cyrus-Beck clipping of each edge against B's half-planes.)
+bool Obstructed(std::span<const Vec2> v, const Vec2& o, const Vec2& s, const Vec2& m,
+                double s0, double s_max, double sin_t, double cos_t, double w) {
+  const double h_min = kObstructionTol * w;
+  const double h_top = w * sin_t;
+  const std::size_t n = v.size();
+  Vec2 p0 = v[0] - o;
+  double sg0 = p0.dot(s), h0 = p0.dot(m);
+  const double sg_first = sg0, h_first = h0;
+  for (std::size_t i = 0; i < n; ++i) {
+    double sg1, h1;
+    if (i + 1 < n) {
+      const Vec2 p1 = v[i + 1] - o;
+      sg1 = p1.dot(s);
+      h1 = p1.dot(m);
+    } else {
+      sg1 = sg_first;
+      h1 = h_first;
+    }
+    // Half-planes f(P) >= 0 (f3 strict, but a boundary touch at h_min is harmless).
+    const double f0[4] = {s_max - sg0, h0 - h_min, h_top - h0,
+                          (sg0 - s0) * sin_t - h0 * cos_t};
+    const double f1[4] = {s_max - sg1, h1 - h_min, h_top - h1,
+                          (sg1 - s0) * sin_t - h1 * cos_t};
+    double t_in = 0, t_out = 1;
+    bool empty = false;
+    for (int k = 0; k < 4 && !empty; ++k) {
+      if (f0[k] < 0 && f1[k] < 0) {
+        empty = true;
+      } else if (f0[k] < 0) {
+        t_in = std::max(t_in, f0[k] / (f0[k] - f1[k]));
+      } else if (f1[k] < 0) {
+        t_out = std::min(t_out, f0[k] / (f0[k] - f1[k]));
+      }
+    }
+    if (!empty && t_in <= t_out) return true;
+    sg0 = sg1;
+    h0 = h1;
+  }
+  return false;
+}
+
+// M5 on aligning edge e. Frame: o on e's line (the corner q, or the pivot vertex), s the unit
+// direction along e towards C's side, theta the angle between jaw and e (sin_t, cos_t > 0).
+// The jaw's far-from-C end may end anywhere in [sig_lo, max(0, sigma_f - mu r)].
+PushOutcome SlipOnEdge(const PerturbedPart& part, PushOutcome out, std::size_t e,
+                       const Vec2& o, const Vec2& s, double sin_t, double cos_t,
+                       double sig_lo, const Gripper& gripper) {
+  const double w = gripper.width;
+  const double mu = gripper.mu;
+  const std::size_t n = part.v_P.size();
+  out.slip = true;
+  out.aligned_edge = static_cast<int>(e);
+  const Vec2& va = part.v_P[e];
+  const Vec2& vb = part.v_P[Next(e, n)];
+  const Vec2 e_dir = (vb - va).normalized();
+  const Vec2 n_in = LeftPerp(e_dir);
+  const Vec2 rel = part.p_PC - o;
+  const double r = rel.dot(n_in);
+  const double sig_f = rel.dot(s);
+  // Explanation in the edge's s coordinate, as AlignOnEdge would report it.
+  out.r = r;
+  out.foot_s = (part.p_PC - va).dot(e_dir);
+  out.stick_lo = out.foot_s - mu * std::max(r, 0.0);
+  out.stick_hi = out.foot_s + mu * std::max(r, 0.0);
+  out.pivot_angle = std::atan2(sin_t, cos_t);
+  if (!(r > kCoverageTol * w)) return Fail(out, PushFailure::kComBehindContact);
+  if (!(cos_t > 0) || !(sin_t >= 0)) return Fail(out, PushFailure::kRotatesAway);
+  if (!(sin_t > 0)) return Fail(out, PushFailure::kSlipNotGuaranteed);
+  const double sig_hi = std::max(0.0, sig_f - mu * r);
+  // Entering the sticking band the push line takes over the vote on the rotation sense
+  // (Mason's voting theorem); it must still turn e onto the jaw at every angle <= theta:
+  // offset from the foot at entry > r tan(theta).
+  const double d_entry = std::min(sig_f, mu * r);
+  if (!(d_entry * cos_t > r * sin_t)) return Fail(out, PushFailure::kSlipNotGuaranteed);
+  // The corner slides on e from 0 to sig_hi: e must reach that far (its end towards s).
+  const double end_a = (va - o).dot(s), end_b = (vb - o).dot(s);
+  if (sig_hi > std::max(end_a, end_b)) return Fail(out, PushFailure::kSlipLeavesEdge);
+  if (Obstructed(part.v_P, o, s, -n_in, 0.0, sig_hi + w, sin_t, cos_t, w)) {
+    return Fail(out, PushFailure::kSlipObstructed);
+  }
+  return AlignOnEdge(part, out, e, o, s, sig_lo, sig_hi, w, mu, /*slip=*/true);
+}
+
+PushOutcome PushFlush(const PerturbedPart& part, const Grasp& grasp,
+                      const FirstContact& contact, const Gripper& gripper, PushOutcome out) {
+  const std::size_t n = part.v_P.size();
+  const std::size_t e = static_cast<std::size_t>(contact.edge);
+  const Vec2& va = part.v_P[e];
+  const Vec2 edge = part.v_P[Next(e, n)] - va;
+  const double len = edge.norm();
+  const Vec2 u = edge / len;
+  const Vec2 corner0 = grasp.p_P + contact.travel * grasp.a_P;
+  const double s0 = (corner0 - va).dot(u);
+  const double sw = s0 + gripper.width * grasp.jaw_dir_P().dot(u);
+  const double t = std::min(s0, sw);
+  out.aligned_edge = contact.edge;
+  return Cover(part, out, va, u, 0.0, len, t, t, gripper.width, gripper.mu, contact.edge,
+               false);
+}
+
+PushOutcome PushCornerOnEdge(const PerturbedPart& part, const Grasp& grasp,
+                             const FirstContact& contact, const Gripper& gripper,
+                             PushOutcome out) {
+  const double w = gripper.width;
+  const double mu = gripper.mu;
+  const std::size_t n = part.v_P.size();
+  const std::size_t e = static_cast<std::size_t>(contact.edge);
+  const Vec2& q = contact.q_P;
+  const Vec2& a = grasp.a_P;
+  // Jaw body direction from the corner.
+  const Vec2 j = contact.u > 0.5 * w ? Vec2(-grasp.jaw_dir_P()) : grasp.jaw_dir_P();
+  const Vec2& va = part.v_P[e];
+  const Vec2& vb = part.v_P[Next(e, n)];
+  const Vec2 e_dir = (vb - va).normalized();
+  const Vec2 n_in = LeftPerp(e_dir);
+  const Vec2 s = e_dir.dot(j) >= 0 ? e_dir : Vec2(-e_dir);  // along e, on the jaw side
+  const double sin_t = s.dot(a), cos_t = s.dot(j);
+  const Vec2 rel = part.p_PC - q;
+  const double r = rel.dot(n_in);
+  const double d = rel.dot(s);  // foot of C from q, towards the jaw body
+  out.aligned_edge = contact.edge;
+  out.r = r;
+  out.foot_s = (part.p_PC - va).dot(e_dir);
+  out.stick_lo = out.foot_s - mu * std::max(r, 0.0);
+  out.stick_hi = out.foot_s + mu * std::max(r, 0.0);
+  if (!(r > kCoverageTol * w)) return Fail(out, PushFailure::kComBehindContact);
+  const bool sticks = std::abs(d) <= mu * r;
+  if (!(d > 0)) {
+    return Fail(out, sticks ? PushFailure::kRotatesAway : PushFailure::kSlipsAwayFromCom);
+  }
+  if (!sticks) return SlipOnEdge(part, out, e, q, s, sin_t, cos_t, 0.0, gripper);
+  // Sticking: C's side of the push line decides (M2).
+  if (!(rel.dot(j) > 0)) return Fail(out, PushFailure::kRotatesAway);
+  const SweepHit hit =
+      PivotSweep(part.v_P, q, j, a, w, cos_t, sin_t, e, e);
+  const bool part_left = Cross(j, a) > 0;
+  switch (hit.kind) {
+    case SweepHit::Kind::kTarget:
+      out.pivot_angle = std::atan2(sin_t, cos_t);
+      return AlignOnEdge(part, out, e, q, s, 0.0, 0.0, w, mu, false);
+    case SweepHit::Kind::kVertex:
+      out.pivot_angle = std::atan2(hit.y, hit.x);
+      out.second_vertex = static_cast<int>(hit.vertex);
+      out.aligned_edge = -1;
+      return AlignOnTwoPoints(part, out, q, part.v_P[hit.vertex], w, part_left, w, mu);
+    case SweepHit::Kind::kFarEnd:
+      out.pivot_angle = std::atan2(hit.y, hit.x);
+      return Fail(out, PushFailure::kFarEndContact);
+  }
+  return Fail(out, PushFailure::kRotatesAway);
+}
+
+PushOutcome PushVertexOnFace(const PerturbedPart& part, const Grasp& grasp,
+                             const FirstContact& contact, const Gripper& gripper,
+                             PushOutcome out) {
+  const double w = gripper.width;
+  const double mu = gripper.mu;
+  const std::size_t n = part.v_P.size();
+  const std::size_t i = static_cast<std::size_t>(contact.vertex);
+  const Vec2& q = part.v_P[i];
+  const Vec2& a = grasp.a_P;
+  const Vec2 d_P = grasp.jaw_dir_P();
+  const Vec2 rel = part.p_PC - q;
+  const double h = rel.dot(a);
+  const double l = rel.dot(d_P);
+  if (!(h > kCoverageTol * w)) return Fail(out, PushFailure::kComBehindContact);
+  if (l == 0) return Fail(out, PushFailure::kComOnPushLine);
+  const Vec2 j = l > 0 ? d_P : Vec2(-d_P);
+  const double reach = l > 0 ? w - contact.u : contact.u;
+  if (!(reach > kCoverageTol * w)) return Fail(out, PushFailure::kRotatesAway);
+  // The adjacent edge on C's side that the pivot brings down first.
+  const std::size_t ip = Prev(i, n), in = Next(i, n);
+  const Vec2 to_prev = part.v_P[ip] - q, to_next = part.v_P[in] - q;
+  const double xp = to_prev.dot(j), yp = to_prev.dot(a);
+  const double xn = to_next.dot(j), yn = to_next.dot(a);
+  bool use_next;
+  if (xn > 0 && xp > 0) {
+    use_next = Cross(Vec2(xn, yn), Vec2(xp, yp)) > 0;  // next turned less than prev
+  } else if (xn > 0) {
+    use_next = true;
+  } else if (xp > 0) {
+    use_next = false;
+  } else {
+    return Fail(out, PushFailure::kRotatesAway);
+  }
+  const std::size_t e_c = use_next ? i : ip;  // edge index
+  const Vec2 s = (use_next ? to_next : to_prev).normalized();
+  const double sin_t = std::max(0.0, s.dot(a)), cos_t = s.dot(j);
+  out.aligned_edge = static_cast<int>(e_c);
+  const double sig_lo = -(w - reach);
+  const bool sticks = std::abs(l) <= mu * h;
+  if (!sticks) return SlipOnEdge(part, out, e_c, q, s, sin_t, cos_t, sig_lo, gripper);
+
+  const SweepHit hit = PivotSweep(part.v_P, q, j, a, reach, cos_t, sin_t, ip, i);
+  const bool part_left = Cross(j, a) > 0;
+  // Pivot exact only if C is still in the cone about the final jaw normal (M3).
+  Vec2 u_final = Vec2::Zero();
+  switch (hit.kind) {
+    case SweepHit::Kind::kTarget: {
+      const Vec2 e_dir = (part.v_P[Next(e_c, n)] - part.v_P[e_c]).normalized();
+      u_final = e_dir;
+      break;
+    }
+    case SweepHit::Kind::kVertex: {
+      const Vec2 g = (part.v_P[hit.vertex] - q).normalized();
+      u_final = part_left ? g : Vec2(-g);
+      break;
+    }
+    case SweepHit::Kind::kFarEnd:
+      out.pivot_angle = std::atan2(hit.y, hit.x);
+      return Fail(out, PushFailure::kFarEndContact);
+  }
+  const double l_f = rel.dot(u_final), h_f = Cross(u_final, rel);
+  if (!(std::abs(l_f) <= mu * h_f)) {
+    return SlipOnEdge(part, out, e_c, q, s, sin_t, cos_t, sig_lo, gripper);
+  }
+  if (hit.kind == SweepHit::Kind::kTarget) {
+    out.pivot_angle = std::atan2(sin_t, cos_t);
+    return AlignOnEdge(part, out, e_c, q, s, sig_lo, sig_lo, w, mu, false);
+  }
+  out.pivot_angle = std::atan2(hit.y, hit.x);
+  out.second_vertex = static_cast<int>(hit.vertex);
+  out.aligned_edge = -1;
+  return AlignOnTwoPoints(part, out, q, part.v_P[hit.vertex], reach, part_left, w, mu);
+}
+
+}  // namespace
+
+PushOutcome Push(const PerturbedPart& part, const Grasp& grasp, const FirstContact& contact,
+                 const Gripper& gripper) {
+  PushOutcome out;
+  switch (contact.kind) {
+    case FirstContact::Kind::kNone:
+      return Fail(out, PushFailure::kNoContact);
+    case FirstContact::Kind::kFlush:
+      return PushFlush(part, grasp, contact, gripper, out);
+    case FirstContact::Kind::kCornerOnEdge:
+      return PushCornerOnEdge(part, grasp, contact, gripper, out);
+    case FirstContact::Kind::kVertexOnFace:
+      return PushVertexOnFace(part, grasp, contact, gripper, out);
+  }
+  return Fail(out, PushFailure::kNoContact);
+}
+
+}  // namespace tolgrasp
