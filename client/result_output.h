@@ -34,12 +34,12 @@ void PrintResultTable(std::ostream& out, const v1::PlanResult& result, std::size
 // q,q_lower,successes,trials,eliminated_round
 void WriteCandidatesCsv(std::ostream& out, const v1::PlanResult& result);
 
-// Writes every file named in `flags` (result JSON, CSV, SVG). Throws RuntimeFailure naming
-// the path if a file cannot be written.
+// Writes every file named in `flags` (result JSON, CSV, SVG). Throws UsageError naming the
+// path if it cannot be created (bad directory, permissions), RuntimeFailure if writing fails.
 void WriteResultFiles(const OutputFlags& flags, const v1::PlanResult& result);
 
-// Writes `text` to `path` atomically enough for a CLI (write then rename). Throws
-// RuntimeFailure naming the path.
+// Writes `text` to `path` (to path.tmp, then renamed, so readers never see half a file).
+// Throws as WriteResultFiles does.
 void WriteTextFile(const std::string& path, const std::string& text);
 
 // Reads a result file written by --out. Throws UsageError naming the path on any problem.

@@ -16,6 +16,10 @@
 
 namespace tolgrasp {
 
+struct GraspTrace;
+struct PerturbedPart;
+enum class PerturbationStatus;
+
 namespace v1 = ::tolgrasp::v1;
 
 // Documented size limits (docs/formats.md). Exceeding one is RESOURCE_EXHAUSTED naming it.
@@ -67,5 +71,13 @@ Result<Grasp> FromProto(const v1::GraspPose& pose, std::string_view field);
 // Q*, evaluation and rejection counts, eta_hat, the seed.
 v1::PlanResult MakePlanResult(const ResolvedJob& job, const PlanSummary& summary,
                               double wall_time_seconds, std::string_view collection);
+
+// `tolgrasp explain` (proto/explain_convert.cc): what happened to candidate `grasp` on
+// perturbation `perturbation` (or on the nominal part), as a message. `trace` is null when the
+// perturbation was rejected (no mechanics ran: a failure for every grasp).
+v1::GraspExplanation MakeGraspExplanation(const ResolvedJob& job, std::uint32_t grasp,
+                                          std::uint64_t perturbation, bool nominal,
+                                          PerturbationStatus status, const PerturbedPart& part,
+                                          const GraspTrace* trace);
 
 }  // namespace tolgrasp

@@ -1,0 +1,132 @@
+// The commands that run in this process: plan (the whole Monte Carlo on local cores),
+// explain (what happened to one grasp on one perturbation) and render (whisker diagrams).
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include "client/commands.h"
+#include "client/explain.h"
+#include "client/plan_options.h"
+#include "client/progress_bar.h"
+#include "client/render.h"
+#include "client/result_output.h"
+#include "core/planner.h"
+
+namespace tolgrasp::cli {
+namespace {
+
+// Set by SIGINT/SIGTERM; the planner polls it between perturbations and stops cleanly.
+std::atomic<bool> g_cancel{false};
+static_assert(std::atomic<bool>::is_always_lock_free, "used from a signal handler");
+
+extern "C" void OnInterrupt(int /*signal*/) { g_cancel.store(true); }
+
+struct PlanCommand {
+  JobFlags job;
+  OutputFlags output;
+  int threads = 0;
+};
+
+std::string Fixed(double value, int digits) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof(buffer), "%.*f", digits, value);
+  return buffer;
+}
+
+void RunPlan(const PlanCommand& command) {
+  const ResolvedJob job = ResolveOrThrow(BuildJobSpec(command.job));
+  const int threads = LocalThreads(command.threads);
+  if (!command.output.quiet) {
+    std::cerr << "tolgrasp plan: " << (job.spec.part().name().empty() ? "part" : job.spec.part().name())
+              << ": " << job.model.part.outline.size() << " vertices, "
+              << job.model.candidates.size() << " candidate grasps, "
+              << job.spec.perturbations() << " perturbations in "
+              << job.schedule.perturbations_per_round.size() << " round(s), " << threads
+              << " threads\n";
+  }
+
+  ProgressBar bar("plan", "perturbations", command.output.quiet);
+  g_cancel.store(false);
+  std::signal(SIGINT, OnInterrupt);
+  std::signal(SIGTERM, OnInterrupt);
+  LocalPlanOptions options;
+  options.threads = threads;
+  options.cancel = &g_cancel;
+  const std::size_t rounds = job.schedule.perturbations_per_round.size();
+  options.progress = [&bar, rounds](const PlanProgress& p) {
+    bar.Update(p.perturbations_done, p.perturbations_total,
+               "round " + std::to_string(p.round + 1) + "/" + std::to_string(rounds) + ", " +
+                   std::to_string(p.active) + " active, Q* " + Fixed(p.q_star, 3));
+  };
+  Result<LocalPlanOutput> planned = PlanLocal(job.model, job.schedule, options);
+  bar.Finish();
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
+  if (!planned.ok()) {
+    if (g_cancel.load()) throw RuntimeFailure("plan: cancelled");
+    throw RuntimeFailure("plan: " + planned.status().message());
+  }
+  v1::PlanResult result =
+      MakePlanResult(job, planned->summary, planned->wall_time_seconds, "local");
+  result.set_threads(static_cast<std::uint32_t>(threads));
+  result.set_workers(0);
+  if (!command.output.quiet) PrintResultTable(std::cout, result, command.output.top);
+  WriteResultFiles(command.output, result);
+}
+
+struct RenderCommand {
+  std::string result_path;
+  std::string svg_path;
+  std::string png_path;
+  RenderOptions options;
+};
+
+void RunRender(const RenderCommand& command) {
+  if (command.svg_path.empty() && command.png_path.empty()) {
+    throw UsageError("render: give --svg FILE and/or --png FILE, got neither");
+  }
+  const v1::PlanResult result = ReadResultFile(command.result_path);
+  RenderWhiskerDiagram(result, command.options, command.svg_path, command.png_path);
+}
+
+}  // namespace
+
+void AddLocalCommands(CLI::App& app) {
+  {
+    auto command = std::make_shared<PlanCommand>();
+    CLI::App* plan = app.add_subcommand(
+        "plan",
+        "Plan robust push-grasps for a part on all local cores: samples N perturbations of the "
+        "part, evaluates every candidate grasp on each, ranks them by Q and prints the best.\n"
+        "Example: tolgrasp plan examples/parts/l_bracket.json --out result.json --svg l.svg");
+    AddJobFlags(plan, &command->job);
+    AddOutputFlags(plan, &command->output);
+    plan->add_option("--threads,-t", command->threads,
+                     "Worker threads (default: all cores); the result does not depend on it")
+        ->check(CLI::NonNegativeNumber);
+    plan->callback([command] { RunPlan(*command); });
+  }
+  AddExplainCommand(app);
+  {
+    auto command = std::make_shared<RenderCommand>();
+    CLI::App* render = app.add_subcommand(
+        "render",
+        "Draw a result's whisker diagram: the part, its centre of mass, one segment per candidate "
+        "along its approach line (length = Q), g* with both jaws.\n"
+        "Example: tolgrasp render result.json --svg l.svg --png l.png --perturbations 40");
+    render->add_option("result", command->result_path, "Result file written by plan --out")
+        ->required();
+    render->add_option("--svg", command->svg_path, "Write the diagram as SVG to this file");
+    render->add_option("--png", command->png_path, "Write the diagram as PNG to this file");
+    render->add_option("--perturbations,-k", command->options.perturbations,
+                       "Draw K sampled perturbations in grey underneath (default 0)");
+    render->add_option("--size", command->options.size_px,
+                       "Picture width in pixels (SVG: points), 200..8000 (default 900)");
+    render->callback([command] { RunRender(*command); });
+  }
+}
+
+}  // namespace tolgrasp::cli

@@ -1,0 +1,191 @@
+// Job flags -> v1::JobSpec: job file, then part file, then flags (the highest precedence).
+#include "client/plan_options.h"
+
+#include <algorithm>
+#include <limits>
+#include <thread>
+
+#include "client/commands.h"
+
+namespace tolgrasp::cli {
+namespace {
+
+v1::Part ReadPart(const std::string& path) {
+  Result<std::string> text = ReadTextFile(path);
+  if (!text.ok()) throw UsageError(text.status().message());
+  Result<v1::Part> part = ParsePartJson(*text, path);
+  if (!part.ok()) throw UsageError(part.status().message());
+  return *part;
+}
+
+v1::JobSpec ReadJob(const std::string& path) {
+  Result<std::string> text = ReadTextFile(path);
+  if (!text.ok()) throw UsageError(text.status().message());
+  Result<v1::JobSpec> job = ParseJobJson(*text, path);
+  if (!job.ok()) throw UsageError(job.status().message());
+  return *job;
+}
+
+}  // namespace
+
+void AddJobFlags(CLI::App* command, JobFlags* flags) {
+  command->add_option("part", flags->part_path,
+                      "Part file (JSON, docs/formats.md); may be omitted if --job has a part");
+  command->add_option("--job", flags->job_path,
+                      "Job file (JSON JobSpec); flags override its fields, PART its part");
+  command->add_option("--perturbations,-n", flags->perturbations,
+                      "N: part perturbations to sample (default 500); replaces the job's rounds");
+  command->add_option("--seed", flags->seed, "Seed of the perturbation stream (default 1)");
+  command->add_option("--density", flags->density,
+                      "rho: contact points per mean edge length (default 1.5)");
+  command->add_option("--angles", flags->angle_count,
+                      "|Phi|: number of approach angles, odd (default 5)");
+  command->add_option("--angle-range", flags->angle_range,
+                      "Phi spans [-R, R] degrees (default 15)");
+  command->add_option("--filter", flags->filter,
+                      "d_C: RDP filter distance as a fraction of r_max, in [0, 1) (default 0)");
+  command->add_option("--gripper-width", flags->gripper_width,
+                      "Jaw width in part units (default 25% of the part diameter)");
+  command->add_option("--friction", flags->friction,
+                      "Coulomb friction coefficient mu (default 0.7)");
+  command->add_option("--vertex-sigma", flags->vertex_sigma,
+                      "Isotropic vertex standard deviation, part units (replaces the part's "
+                      "vertex tolerance and any preset)");
+  command->add_option("--com-sigma", flags->com_sigma,
+                      "Isotropic centre-of-mass standard deviation, part units");
+  command->add_option("--tolerance-preset", flags->tolerance_preset,
+                      "paper (the paper's variances 0.2 r_max / 0.7 r_max) or none (zero)");
+  command->add_flag("--com-at-centroid", flags->com_at_centroid,
+                    "Centre of mass of each perturbation = its own area centroid");
+  command->add_option("--rounds", flags->rounds,
+                      "Adaptive schedule M, comma separated (e.g. 20,480); sum = N")
+      ->delimiter(',');
+  command->add_option("--keep-fraction", flags->keep_fraction,
+                      "Fraction of candidates kept after each round, (0, 1] (default 0.1)");
+  command->add_option("--confidence", flags->confidence,
+                      "One-sided confidence of q_lower, (0.5, 1) (default 0.95)");
+  command->add_flag("--converge", flags->converge,
+                    "Stop early once Q* moves less than --converge-tolerance over the window");
+  command->add_option("--converge-window", flags->converge_window,
+                      "Convergence window in perturbations (default 50; implies --converge)");
+  command->add_option("--converge-tolerance", flags->converge_tolerance,
+                      "Convergence tolerance on Q* (default 0.01; implies --converge)");
+}
+
+v1::JobSpec BuildJobSpec(const JobFlags& flags) {
+  v1::JobSpec spec;
+  if (!flags.job_path.empty()) spec = ReadJob(flags.job_path);
+  if (!flags.part_path.empty()) {
+    *spec.mutable_part() = ReadPart(flags.part_path);
+  } else if (spec.part().vertices_size() == 0) {
+    throw UsageError(flags.job_path.empty()
+                         ? "PART: a part file is required, got none"
+                         : "PART: a part file is required (the job file has no part), got none");
+  }
+
+  if (flags.perturbations) {
+    if (*flags.perturbations > std::numeric_limits<std::uint32_t>::max()) {
+      throw UsageError("--perturbations: exceeds the limit, got " +
+                       std::to_string(*flags.perturbations));
+    }
+    spec.set_perturbations(static_cast<std::uint32_t>(*flags.perturbations));
+    spec.clear_perturbations_per_round();
+  }
+  if (!flags.rounds.empty()) {
+    spec.clear_perturbations_per_round();
+    for (std::size_t i = 0; i < flags.rounds.size(); ++i) {
+      if (flags.rounds[i] > std::numeric_limits<std::uint32_t>::max()) {
+        throw UsageError("--rounds[" + std::to_string(i) + "]: exceeds the limit, got " +
+                         std::to_string(flags.rounds[i]));
+      }
+      spec.add_perturbations_per_round(static_cast<std::uint32_t>(flags.rounds[i]));
+    }
+    if (!flags.perturbations) spec.clear_perturbations();
+  }
+  if (flags.seed) spec.set_seed(*flags.seed);
+
+  v1::CandidateOptions* candidates = spec.mutable_candidates();
+  if (flags.density) candidates->set_density(*flags.density);
+  if (flags.angle_count) {
+    candidates->set_angle_count(*flags.angle_count);
+    candidates->clear_angles();
+  }
+  if (flags.angle_range) {
+    candidates->set_angle_range(*flags.angle_range);
+    candidates->clear_angles();
+  }
+  if (flags.filter) candidates->set_filter(*flags.filter);
+
+  if (flags.gripper_width) spec.mutable_gripper()->set_width(*flags.gripper_width);
+  if (flags.friction) spec.mutable_gripper()->set_friction(*flags.friction);
+
+  v1::Tolerance* tolerance = spec.mutable_part()->mutable_tolerance();
+  if (!flags.tolerance_preset.empty()) {
+    v1::Tolerance::Preset preset;
+    if (flags.tolerance_preset == "paper") {
+      preset = v1::Tolerance::PRESET_PAPER;
+    } else if (flags.tolerance_preset == "none") {
+      preset = v1::Tolerance::PRESET_NONE;
+    } else {
+      throw UsageError("--tolerance-preset: must be paper or none, got " + flags.tolerance_preset);
+    }
+    tolerance->set_preset(preset);
+    tolerance->clear_vertex_sigma();
+    tolerance->clear_vertex_covariance();
+    tolerance->clear_com_sigma();
+    tolerance->clear_com_covariance();
+  }
+  if (flags.vertex_sigma || flags.com_sigma) {
+    if (!flags.tolerance_preset.empty()) {
+      throw UsageError(std::string(flags.vertex_sigma ? "--vertex-sigma" : "--com-sigma") +
+                       ": cannot be combined with --tolerance-preset, got " +
+                       flags.tolerance_preset);
+    }
+    tolerance->set_preset(v1::Tolerance::PRESET_UNSPECIFIED);
+  }
+  if (flags.vertex_sigma) {
+    tolerance->set_vertex_sigma(*flags.vertex_sigma);
+    tolerance->clear_vertex_covariance();
+  }
+  if (flags.com_sigma) {
+    tolerance->set_com_sigma(*flags.com_sigma);
+    tolerance->clear_com_covariance();
+  }
+  if (flags.com_at_centroid) {
+    tolerance->set_com_at_centroid(true);
+    tolerance->clear_com_sigma();
+    tolerance->clear_com_covariance();
+  }
+  // Explicit zero sigmas mean "no tolerance", not "no tolerance given" (which is the paper's
+  // preset, see ResolveJob).
+  if ((flags.vertex_sigma || flags.com_sigma) &&
+      tolerance->preset() == v1::Tolerance::PRESET_UNSPECIFIED && tolerance->vertex_sigma() == 0 &&
+      !tolerance->has_vertex_covariance() && tolerance->com_sigma() == 0 &&
+      !tolerance->has_com_covariance() && tolerance->vertex_overrides_size() == 0) {
+    tolerance->set_preset(v1::Tolerance::PRESET_NONE);
+  }
+
+  if (flags.keep_fraction) spec.set_keep_fraction(*flags.keep_fraction);
+  if (flags.confidence) spec.set_confidence(*flags.confidence);
+  v1::Convergence* convergence = spec.mutable_convergence();
+  if (flags.converge || flags.converge_window || flags.converge_tolerance) {
+    convergence->set_enabled(true);
+  }
+  if (flags.converge_window) convergence->set_window(*flags.converge_window);
+  if (flags.converge_tolerance) convergence->set_tolerance(*flags.converge_tolerance);
+  return spec;
+}
+
+ResolvedJob ResolveOrThrow(const v1::JobSpec& spec, const JobLimits& limits) {
+  Result<ResolvedJob> job = ResolveJob(spec, limits);
+  if (!job.ok()) throw UsageError(job.status().message());
+  return std::move(job).value();
+}
+
+int LocalThreads(int requested) {
+  if (requested > 0) return requested;
+  const unsigned hardware = std::thread::hardware_concurrency();
+  return hardware == 0 ? 1 : static_cast<int>(hardware);
+}
+
+}  // namespace tolgrasp::cli
