@@ -1,0 +1,265 @@
+// f_gamma: the fast path (GraspEvaluator, cached closure intervals per edge) against the
+// per-grasp brute-force reference (GraspSucceedsReference) on >= 100,000 random
+// (part, perturbation, grasp) triples, plus checks that the random cases exercise successes
+// and every kind of failure, so agreement cannot be vacuous.
+#include "core/grasp_evaluator.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <numbers>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "core/candidates.h"
+#include "core/part.h"
+#include "core/perturbation.h"
+#include "core/tolerance.h"
+
+#if defined(__SANITIZE_ADDRESS__)
+#define TOLGRASP_SANITIZED 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define TOLGRASP_SANITIZED 1
+#endif
+#endif
+
+namespace tolgrasp {
+namespace {
+
+#ifdef TOLGRASP_SANITIZED
+constexpr int kTriples = 30000;  // ASan/UBSan are ~10x slower; still thousands of each kind
+#else
+constexpr int kTriples = 200000;
+#endif
+
+// Example-like brackets (CCW), in part units.
+std::vector<std::vector<Vec2>> Brackets() {
+  return {
+      // L-bracket
+      {{0, 0}, {60, 0}, {60, 12}, {12, 12}, {12, 45}, {0, 45}},
+      // U-channel
+      {{0, 0}, {50, 0}, {50, 30}, {38, 30}, {38, 10}, {12, 10}, {12, 30}, {0, 30}},
+      // T-bracket
+      {{20, 0}, {34, 0}, {34, 30}, {54, 30}, {54, 42}, {0, 42}, {0, 30}, {20, 30}},
+      // Z-bracket with a chamfer
+      {{0, 0}, {40, 0}, {40, 10}, {18, 10}, {18, 30}, {44, 30}, {44, 40}, {4, 40}, {6, 10},
+       {0, 6}},
+  };
+}
+
+std::vector<Vec2> RandomStar(std::mt19937_64& rng) {
+  std::uniform_int_distribution<int> count(3, 24);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const int n = count(rng);
+  std::vector<double> angles;
+  for (int i = 0; i < n; ++i) angles.push_back(unit(rng) * 2 * std::numbers::pi);
+  std::sort(angles.begin(), angles.end());
+  const bool convexish = unit(rng) < 0.3;
+  std::vector<Vec2> v;
+  for (double a : angles) {
+    const double r = 40 * (convexish ? 1.0 : 0.35 + 0.65 * unit(rng));
+    v.emplace_back(r * std::cos(a), r * std::sin(a));
+  }
+  return v;
+}
+
+// Random grasp pose on the nominal outline: a boundary point, an approach within 70 degrees of
+// the inward normal, either side.
+Grasp RandomPose(const Polygon& outline, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const std::size_t n = outline.size();
+  const std::size_t e = std::min(n - 1, static_cast<std::size_t>(unit(rng) * static_cast<double>(n)));
+  const Vec2 a = outline.vertex(e), b = outline.vertex(e + 1);
+  Grasp g;
+  g.edge = static_cast<int>(e);
+  g.p_P = a + (0.05 + 0.9 * unit(rng)) * (b - a);
+  const Vec2 inward = LeftPerp((b - a).normalized());
+  g.phi = (unit(rng) - 0.5) * 2 * (70.0 * std::numbers::pi / 180.0);
+  if (unit(rng) < 0.15) g.phi = 0;
+  // Positive phi is clockwise from the inward normal.
+  const double c = std::cos(-g.phi), s = std::sin(-g.phi);
+  g.a_P = Vec2(c * inward.x() - s * inward.y(), s * inward.x() + c * inward.y());
+  g.side = unit(rng) < 0.5 ? +1 : -1;
+  return g;
+}
+
+struct Tally {
+  int triples = 0, successes = 0;
+  std::map<std::string, int> by_outcome;  // "push:<failure>", "closure:<failure>", "ok:<mode>"
+};
+
+void Record(const GraspTrace& trace, Tally* tally) {
+  ++tally->triples;
+  if (trace.success) {
+    ++tally->successes;
+    for (const auto& sample : trace.closure) {
+      ++tally->by_outcome[std::string("ok:") + ToString(sample.closure.mode)];
+    }
+    if (trace.push.slip) ++tally->by_outcome["ok:slip_push"];
+    return;
+  }
+  if (trace.stage == GraspTrace::Stage::kFirstContact) {
+    ++tally->by_outcome["first_contact:none"];
+  } else if (trace.stage == GraspTrace::Stage::kPush) {
+    ++tally->by_outcome[std::string("push:") + ToString(trace.push.failure)];
+  } else {
+    const auto& bad = trace.closure[static_cast<std::size_t>(trace.failing_sample)];
+    ++tally->by_outcome[std::string("closure:") + ToString(bad.closure.failure)];
+    if (trace.push.slip) ++tally->by_outcome["closure:after_slip_push"];
+  }
+}
+
+TEST(GraspEvaluatorTest, FastPathMatchesReferenceOnRandomTriples) {
+  std::mt19937_64 rng(0x5eed2026);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const auto brackets = Brackets();
+  Tally tally;
+  int mismatches = 0;
+  int part_index = 0;
+  std::uint64_t built = 0;
+  while (tally.triples < kTriples) {
+    const bool use_bracket = part_index % 3 == 0;
+    const std::vector<Vec2> outline =
+        use_bracket ? brackets[static_cast<std::size_t>(part_index / 3) % brackets.size()]
+                    : RandomStar(rng);
+    ++part_index;
+    Result<Part> part = MakePart("random", outline, std::nullopt);
+    if (!part.ok()) continue;
+    const double r_max = part->outline.MaxRadius();
+    const double sigma = r_max * (0.002 + 0.03 * unit(rng));
+    const ToleranceModel tolerance =
+        ToleranceModel::Isotropic(part->outline.size(), sigma, sigma * (1 + 2 * unit(rng)));
+    const PerturbationSampler sampler(*part, tolerance, rng());
+    const Gripper gripper{part->outline.Diameter() * (0.1 + 0.4 * unit(rng)),
+                          unit(rng) < 0.1 ? 0.0 : 0.1 + 0.9 * unit(rng)};
+
+    std::vector<Grasp> grasps;
+    CandidateParams params;
+    params.density = 1.0 + 2 * unit(rng);
+    params.angles = EvenAngles(5, 15.0 * std::numbers::pi / 180.0);
+    params.both_sides_at_zero = unit(rng) < 0.5;
+    Result<std::vector<Grasp>> candidates = GenerateCandidates(*part, params);
+    ASSERT_TRUE(candidates.ok()) << candidates.status().message();
+    grasps = *candidates;
+    for (int k = 0; k < 20; ++k) grasps.push_back(RandomPose(part->outline, rng));
+
+    GraspEvaluator evaluator(gripper);
+    PerturbedPart perturbed;
+    for (std::uint64_t k = 0; k < 6 && tally.triples < kTriples; ++k) {
+      if (sampler.Sample(k, &perturbed) != PerturbationStatus::kValid) continue;
+      evaluator.Reset(perturbed);
+      for (const Grasp& grasp : grasps) {
+        const bool fast = evaluator.Succeeds(grasp);
+        const GraspTrace trace = ExplainGrasp(perturbed, grasp, gripper);
+        const bool reference = GraspSucceedsReference(perturbed, grasp, gripper);
+        ASSERT_EQ(trace.success, reference);
+        if (fast != reference) {
+          ++mismatches;
+          ADD_FAILURE() << "part " << part_index << " k " << k << " grasp p=("
+                        << grasp.p_P.x() << ", " << grasp.p_P.y() << ") phi " << grasp.phi
+                        << " side " << grasp.side << ": fast " << fast << " reference "
+                        << reference << " (" << trace.verdict << ")";
+          if (mismatches > 10) return;
+        }
+        Record(trace, &tally);
+      }
+    }
+    built += evaluator.intervals_built();
+  }
+  std::string summary;
+  for (const auto& [key, count] : tally.by_outcome) {
+    summary += key + "=" + std::to_string(count) + " ";
+  }
+  std::printf("triples %d successes %d intervals built %llu\n%s\n", tally.triples,
+              tally.successes, static_cast<unsigned long long>(built), summary.c_str());
+  EXPECT_EQ(mismatches, 0);
+  EXPECT_GE(tally.triples, kTriples);
+  // Not vacuous: successes through every closure mode, and every major failure kind.
+  const auto count = [&](const std::string& key) {
+    const auto it = tally.by_outcome.find(key);
+    return it == tally.by_outcome.end() ? 0 : it->second;
+  };
+  EXPECT_GT(tally.successes, tally.triples / 50);
+  EXPECT_GT(tally.triples - tally.successes, tally.triples / 10);
+  EXPECT_GT(count("ok:friction"), 100);
+  EXPECT_GT(count("ok:convex_vertex"), 100);
+  EXPECT_GT(count("ok:slip"), 10);
+  EXPECT_GT(count("ok:slip_push"), 10);
+  EXPECT_GT(count("closure:friction_line_misses_support"), 10);
+  EXPECT_GT(count("closure:vertex_not_opposite"), 10);
+  EXPECT_GT(count("closure:slip_end_fails") + count("closure:slip_blocked"), 10);
+  EXPECT_GT(count("closure:after_slip_push"), 10);
+  EXPECT_GT(count("push:rotates-away"), 10);
+  EXPECT_GT(count("push:com-not-covered"), 10);
+  EXPECT_GT(count("push:slip-range-fails"), 10);
+}
+
+// The cache is per perturbation: after Reset on a different part the answers follow the new
+// part, and a grasp evaluated twice gives the same answer.
+TEST(GraspEvaluatorTest, ResetInvalidatesCache) {
+  const std::vector<Vec2> box = {{0, 0}, {40, 0}, {40, 20}, {0, 20}};
+  const std::vector<Vec2> wedge = {{0, 0}, {40, 0}, {40, 60}, {0, 20}};
+  Result<Part> part = MakePart("box", box, std::nullopt);
+  ASSERT_TRUE(part.ok());
+  CandidateParams params;
+  params.angles = EvenAngles(3, 10.0 * std::numbers::pi / 180.0);
+  Result<std::vector<Grasp>> grasps = GenerateCandidates(*part, params);
+  ASSERT_TRUE(grasps.ok());
+  const Gripper gripper{10, 0.3};
+  PerturbedPart a, b;
+  a.v_P = box;
+  a.p_PC = Vec2(20, 10);
+  b.v_P = wedge;
+  b.p_PC = Vec2(25, 20);
+  GraspEvaluator evaluator(gripper);
+  int differ = 0;
+  for (int round = 0; round < 3; ++round) {
+    for (const PerturbedPart* p : {&a, &b}) {
+      evaluator.Reset(*p);
+      for (const Grasp& g : *grasps) {
+        const bool reference = GraspSucceedsReference(*p, g, gripper);
+        EXPECT_EQ(evaluator.Succeeds(g), reference);
+        EXPECT_EQ(evaluator.Succeeds(g), reference);
+        if (p == &a && reference != GraspSucceedsReference(b, g, gripper)) ++differ;
+      }
+    }
+  }
+  EXPECT_GT(differ, 0);  // the two parts really disagree on some grasps
+}
+
+// Explain: a box grasped square on its long side succeeds by friction closure at a single
+// placement; the trace names every stage.
+TEST(GraspEvaluatorTest, ExplainBox) {
+  PerturbedPart box;
+  box.v_P = {{0, 0}, {40, 0}, {40, 20}, {0, 20}};
+  box.p_PC = Vec2(20, 10);
+  Grasp g;
+  g.p_P = Vec2(15, 0);
+  g.a_P = Vec2(0, 1);
+  g.side = -1;  // jaw_dir = -LeftPerp(a) = +x: covers [15, 25] from (15, 0), C's foot is 20
+  g.edge = 0;
+  const Gripper gripper{10, 0.5};
+  const GraspTrace trace = ExplainGrasp(box, g, gripper);
+  EXPECT_TRUE(trace.success) << trace.verdict;
+  EXPECT_EQ(trace.stage, GraspTrace::Stage::kSuccess);
+  EXPECT_EQ(trace.first_contact.kind, FirstContact::Kind::kFlush);
+  EXPECT_TRUE(trace.push.ok);
+  EXPECT_EQ(trace.push.jaw.edge, 0);
+  ASSERT_FALSE(trace.closure.empty());
+  EXPECT_EQ(trace.closure[0].closure.mode, ClosureMode::kFriction);
+  EXPECT_EQ(trace.closure[0].closure.contact.feature, 2);
+  EXPECT_EQ(trace.failing_sample, -1);
+  // Shifted so the jaw no longer covers C's foot: the push fails and the trace says so.
+  g.p_P = Vec2(2, 0);  // covers [2, 12]: misses C's foot
+  const GraspTrace miss = ExplainGrasp(box, g, gripper);
+  EXPECT_FALSE(miss.success);
+  EXPECT_NE(miss.stage, GraspTrace::Stage::kSuccess);
+  EXPECT_FALSE(miss.verdict.empty());
+}
+
+}  // namespace
+}  // namespace tolgrasp
