@@ -1,1 +1,23 @@
-# (coordinator: filled in by its owner)
+# tolgrasp-coordinator: accepts jobs, shards them over tolgrasp-worker processes, reduces the
+# counts with core's AdaptivePlan and persists jobs, shards and results in SQLite. One concept
+# per file: sqlite (RAII over the C API), job_store, sharding, worker_pool, scheduler, service.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
+find_package(CLI11 CONFIG REQUIRED)
+
+add_library(tolgrasp_coordinator_lib STATIC
+  job_store.cc
+  scheduler.cc
+  service.cc
+  sharding.cc
+  sqlite.cc
+  worker_pool.cc)
+target_link_libraries(tolgrasp_coordinator_lib PUBLIC tolgrasp_proto tolgrasp_core gRPC::grpc++
+  PkgConfig::SQLITE3)
+target_include_directories(tolgrasp_coordinator_lib PUBLIC ${PROJECT_SOURCE_DIR})
+tolgrasp_warnings(tolgrasp_coordinator_lib)
+
+add_executable(tolgrasp-coordinator main.cc)
+target_link_libraries(tolgrasp-coordinator PRIVATE tolgrasp_coordinator_lib CLI11::CLI11
+  gRPC::grpc++_reflection)
+tolgrasp_warnings(tolgrasp-coordinator)

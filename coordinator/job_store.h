@@ -1,0 +1,80 @@
+// The coordinator's durable state in one SQLite file: every accepted job (its SubmitRequest
+// bytes, state, timestamps, error), every reduced shard (job, unit, round, index range, counts
+// bytes) and every finished result. A coordinator restarted on the same file rebuilds each
+// unfinished job by replaying its shards in unit order (see Scheduler::Restore), so no shard
+// whose counts were stored is evaluated again.
+//
+// Durability: WAL journal with synchronous=NORMAL -- a commit survives the coordinator process
+// being killed (SIGKILL), which is the failure this store is for; a power loss may lose the
+// last commits, which then are simply recomputed.
+//
+// Thread safety: every method may be called from any thread (one internal mutex).
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "coordinator/sqlite.h"
+#include "core/shard.h"
+#include "proto/tolgrasp.pb.h"
+
+namespace tolgrasp::coordinator {
+
+namespace v1 = ::tolgrasp::v1;
+
+struct StoredJob {
+  std::string id;
+  v1::SubmitRequest request;     // as accepted (job spec, mode, shards, first, shard size)
+  v1::JobState state = v1::JOB_STATE_QUEUED;
+  double submitted_unix = 0;
+  double started_unix = 0;       // 0 until it first runs
+  double finished_unix = 0;      // 0 until it ends
+  std::string error;             // FAILED / CANCELLED reason
+  std::string part_name;
+  std::string mode;              // "sync" or "first-k"
+  double q_star = 0;
+};
+
+struct StoredShard {
+  std::uint64_t unit = 0;        // 0-based index of the AdaptivePlan work unit
+  std::uint32_t round = 0;
+  IndexRange range;
+  ShardCounts counts;
+  std::string worker;
+  double compute_seconds = 0;
+};
+
+class JobStore {
+ public:
+  static Result<std::unique_ptr<JobStore>> Open(const std::string& path);
+
+  // A fresh id, unique within this database ("job-000042").
+  Result<std::string> NextJobId();
+  Status InsertJob(const StoredJob& job);
+  Status SetRunning(const std::string& id, double started_unix);
+  // Terminal states other than DONE (which StoreResult sets).
+  Status SetEnded(const std::string& id, v1::JobState state, double finished_unix,
+                  const std::string& error);
+  Status InsertShard(const std::string& id, const StoredShard& shard);
+  // DONE with its result, in one transaction.
+  Status StoreResult(const std::string& id, const v1::PlanResult& result, double finished_unix);
+
+  Result<std::vector<StoredJob>> LoadJobs();
+  Result<std::optional<StoredJob>> LoadJob(const std::string& id);
+  // Ordered by unit, then range begin.
+  Result<std::vector<StoredShard>> LoadShards(const std::string& id);
+  Result<std::optional<v1::PlanResult>> LoadResult(const std::string& id);
+
+ private:
+  explicit JobStore(std::unique_ptr<Database> db) : db_(std::move(db)) {}
+  Result<std::vector<StoredJob>> QueryJobs(const std::string& where, const std::string& id);
+
+  std::mutex mu_;
+  std::unique_ptr<Database> db_;  // guarded by mu_
+};
+
+}  // namespace tolgrasp::coordinator

@@ -1,0 +1,663 @@
+#include "coordinator/scheduler.h"
+
+#include <algorithm>
+#include <iostream>
+
+#include "coordinator/sharding.h"
+
+namespace tolgrasp::coordinator {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double NowUnix() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+double Seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
+
+std::string RangeText(IndexRange r) {
+  std::string text = "[";  // appended: operator+ chains trip GCC 12's false -Wrestrict
+  text.append(std::to_string(r.begin)).append(", ").append(std::to_string(r.end)).append(")");
+  return text;
+}
+
+std::string CodeName(grpc::StatusCode code) {
+  switch (code) {
+    case grpc::StatusCode::CANCELLED: return "CANCELLED";
+    case grpc::StatusCode::UNKNOWN: return "UNKNOWN";
+    case grpc::StatusCode::INVALID_ARGUMENT: return "INVALID_ARGUMENT";
+    case grpc::StatusCode::DEADLINE_EXCEEDED: return "DEADLINE_EXCEEDED";
+    case grpc::StatusCode::NOT_FOUND: return "NOT_FOUND";
+    case grpc::StatusCode::RESOURCE_EXHAUSTED: return "RESOURCE_EXHAUSTED";
+    case grpc::StatusCode::FAILED_PRECONDITION: return "FAILED_PRECONDITION";
+    case grpc::StatusCode::UNIMPLEMENTED: return "UNIMPLEMENTED";
+    case grpc::StatusCode::INTERNAL: return "INTERNAL";
+    case grpc::StatusCode::UNAVAILABLE: return "UNAVAILABLE";
+    default: return "code " + std::to_string(static_cast<int>(code));
+  }
+}
+
+ShardCounts Zero(std::size_t active) {
+  ShardCounts counts;
+  counts.successes.assign(active, 0);
+  return counts;
+}
+
+}  // namespace
+
+struct Scheduler::Call {
+  std::string job_id;
+  std::uint64_t unit = 0;
+  std::size_t task = 0;
+  std::shared_ptr<WorkerPool::Worker> worker;
+  grpc::ClientContext context;
+  v1::ShardRequest request;
+  v1::ShardResponse response;
+  Clock::time_point start;
+  bool backup = false;
+  bool cancelled = false;  // cancelled by us (the result is not wanted); guarded by mu_
+};
+
+struct Scheduler::Task {
+  enum class State { kPending, kRunning, kDone, kDropped };
+  IndexRange range;
+  State state = State::kPending;
+  std::uint32_t failures = 0;
+  std::vector<std::string> failed_on;  // worker addresses, to retry elsewhere
+  std::vector<Call*> copies;           // in flight (owned by calls_)
+  Clock::time_point first_start;
+  bool backed_up = false;
+  std::string last_error;
+};
+
+struct Scheduler::Job {
+  Job(StoredJob s, std::shared_ptr<const ResolvedJob> r)
+      : stored(std::move(s)),
+        resolved(std::move(r)),
+        plan(resolved->model.candidates.size(), resolved->schedule),
+        first_k(stored.request.mode() == v1::COLLECTION_MODE_FIRST_K),
+        n(stored.request.shards()),
+        k(stored.request.first()) {}
+
+  StoredJob stored;
+  std::shared_ptr<const ResolvedJob> resolved;
+  AdaptivePlan plan;
+  const bool first_k;
+  const std::uint32_t n, k;  // first-k: shards per unit, shards reduced per unit
+
+  std::uint64_t unit_index = 0;  // units completed so far = index of the current one
+  WorkUnit unit;
+  v1::ShardRequest unit_request;  // job + active list of the current unit, range unset
+  std::vector<Task> tasks;
+  std::deque<std::size_t> pending;
+  std::uint32_t needed = 0;       // shards to reduce before the unit is complete
+  std::uint32_t unit_done = 0;
+  ShardCounts unit_counts;
+  std::uint64_t unit_perturbations_done = 0;
+  std::vector<double> unit_durations;  // seconds, shards of this unit that came back
+  std::vector<IndexRange> used;        // first-k: every reduced range so far
+  std::uint32_t retried = 0;
+  std::vector<std::string> workers_used;
+};
+
+struct Scheduler::Actions {
+  std::vector<std::shared_ptr<Call>> start;
+  std::vector<std::shared_ptr<Call>> cancel;
+};
+
+Scheduler::Scheduler(WorkerPool& pool, JobStore& store, SchedulerOptions options)
+    : pool_(pool), store_(store), options_(std::move(options)), ticker_([this] { Run(); }) {}
+
+Scheduler::~Scheduler() { Stop(); }
+
+void Scheduler::Touch() {
+  ++version_;
+  changed_.notify_all();
+}
+
+std::uint64_t Scheduler::WaitForChange(std::uint64_t seen,
+                                       std::chrono::milliseconds timeout) const {
+  std::unique_lock lock(mu_);
+  changed_.wait_for(lock, timeout, [&] { return version_ != seen || stopping_; });
+  return version_;
+}
+
+std::size_t Scheduler::ActiveJobs() const {
+  std::lock_guard lock(mu_);
+  return jobs_.size();
+}
+
+void Scheduler::Add(const StoredJob& stored, std::shared_ptr<const ResolvedJob> resolved) {
+  Actions actions;
+  {
+    std::lock_guard lock(mu_);
+    auto job = std::make_unique<Job>(stored, std::move(resolved));
+    const std::string id = stored.id;
+    jobs_.emplace(id, std::move(job));
+    queued_.push_back(id);
+    PromoteQueued();
+    Touch();
+    Dispatch(actions);
+  }
+  Perform(actions);
+}
+
+void Scheduler::PromoteQueued() {
+  while (!queued_.empty() && running_.size() < options_.max_running_jobs && !stopping_) {
+    Job& job = *jobs_.at(queued_.front());
+    queued_.pop_front();
+    if (job.stored.started_unix == 0) job.stored.started_unix = NowUnix();
+    job.stored.state = v1::JOB_STATE_RUNNING;
+    if (Status s = store_.SetRunning(job.stored.id, job.stored.started_unix); !s.ok()) {
+      std::cerr << "coordinator: " << s.message() << "\n";
+    }
+    running_.push_back(job.stored.id);
+    if (job.tasks.empty()) StartUnit(job);
+  }
+}
+
+std::vector<IndexRange> Scheduler::CutSync(const Job& job, IndexRange unit,
+                                           IndexRange part) const {
+  const v1::SubmitRequest& r = job.stored.request;
+  std::uint64_t size = r.shard_size();
+  if (size == 0 && r.shards() > 0) size = (unit.size() + r.shards() - 1) / r.shards();
+  if (size == 0) size = options_.shard_size;
+  if (size == 0) {
+    size = AutoShardSize(unit.size(), std::max<std::uint32_t>(1, pool_.TotalSlots()),
+                         options_.shards_per_slot);
+  }
+  return SplitBySize(part, size);
+}
+
+void Scheduler::StartUnit(Job& job, const std::vector<const StoredShard*>& done) {
+  job.unit = job.plan.Next();
+  job.unit_request.Clear();
+  job.unit_request.set_job_id(job.stored.id);
+  *job.unit_request.mutable_job() = job.stored.request.job();
+  // An empty active list means all candidates: round 0 of a dense set would otherwise carry
+  // every index in every shard.
+  if (job.unit.active.size() != job.resolved->model.candidates.size()) {
+    job.unit_request.mutable_active()->Assign(job.unit.active.begin(), job.unit.active.end());
+  }
+  job.unit_counts = Zero(job.unit.active.size());
+  job.unit_done = 0;
+  job.unit_perturbations_done = 0;
+  job.unit_durations.clear();
+  job.tasks.clear();
+  job.pending.clear();
+
+  std::vector<IndexRange> done_ranges;
+  for (const StoredShard* s : done) done_ranges.push_back(s->range);
+  std::vector<IndexRange> ranges;
+  if (job.first_k) {
+    ranges = SplitEven(job.unit.range, job.n);
+    job.needed = std::min<std::uint32_t>(job.k, static_cast<std::uint32_t>(ranges.size()));
+  } else {
+    ranges = done_ranges;
+    for (IndexRange part : Uncovered(job.unit.range, done_ranges)) {
+      for (IndexRange r : CutSync(job, job.unit.range, part)) ranges.push_back(r);
+    }
+    std::sort(ranges.begin(), ranges.end(),
+              [](const IndexRange& a, const IndexRange& b) { return a.begin < b.begin; });
+    job.needed = static_cast<std::uint32_t>(ranges.size());
+  }
+  for (IndexRange r : ranges) job.tasks.emplace_back().range = r;
+  for (std::size_t t = 0; t < job.tasks.size(); ++t) {
+    Task& task = job.tasks[t];
+    const auto it = std::find_if(done.begin(), done.end(), [&](const StoredShard* s) {
+      return s->range.begin == task.range.begin && s->range.end == task.range.end;
+    });
+    if (it != done.end()) {
+      task.state = Task::State::kDone;
+      job.unit_counts.Add((*it)->counts);
+      job.unit_perturbations_done += (*it)->counts.evaluated;
+      ++job.unit_done;
+      if (job.first_k) job.used.push_back(task.range);
+    } else {
+      job.pending.push_back(t);
+    }
+  }
+}
+
+Status Scheduler::Restore(const StoredJob& stored) {
+  Result<ResolvedJob> resolved = ResolveJob(stored.request.job(), options_.limits);
+  if (!resolved.ok()) {
+    const std::string error = "cannot resume: " + resolved.status().message();
+    (void)store_.SetEnded(stored.id, v1::JOB_STATE_FAILED, NowUnix(), error);
+    return Status::InvalidArgument(error);
+  }
+  Result<std::vector<StoredShard>> shards = store_.LoadShards(stored.id);
+  if (!shards.ok()) return shards.status();
+
+  Actions actions;
+  std::size_t replayed = 0, units = 0;
+  {
+    std::lock_guard lock(mu_);
+    auto owned = std::make_unique<Job>(
+        stored, std::make_shared<const ResolvedJob>(std::move(resolved).value()));
+    Job& job = *owned;
+    const std::vector<StoredShard>& all = shards.value();
+    std::size_t i = 0;
+    bool partial = false;
+    while (!job.plan.done()) {
+      const WorkUnit unit = job.plan.Next();
+      std::vector<const StoredShard*> group;
+      for (; i < all.size() && all[i].unit == job.unit_index; ++i) {
+        const StoredShard& s = all[i];
+        if (s.counts.successes.size() != unit.active.size() || s.range.begin < unit.range.begin ||
+            s.range.end > unit.range.end) {
+          const std::string error = "cannot resume: stored shard " + RangeText(s.range) +
+                                    " of unit " + std::to_string(s.unit) +
+                                    " does not match the job (database from another version?)";
+          (void)store_.SetEnded(stored.id, v1::JOB_STATE_FAILED, NowUnix(), error);
+          return Status::Internal(error);
+        }
+        group.push_back(&s);
+      }
+      std::vector<IndexRange> ranges;
+      for (const StoredShard* s : group) ranges.push_back(s->range);
+      const bool complete = job.first_k ? group.size() >= std::min<std::size_t>(
+                                                               job.k, SplitEven(unit.range, job.n).size())
+                                        : !group.empty() && Uncovered(unit.range, ranges).empty();
+      if (!complete) {
+        // This unit is the one that was running: keep what came back, queue the rest.
+        job.stored.state = v1::JOB_STATE_QUEUED;
+        StartUnit(job, group);
+        replayed += group.size();
+        partial = true;
+        break;
+      }
+      ShardCounts sum = Zero(unit.active.size());
+      std::size_t taken = 0;
+      for (const StoredShard* s : group) {
+        if (job.first_k && taken == job.k) break;
+        sum.Add(s->counts);
+        if (job.first_k) job.used.push_back(s->range);
+        if (std::find(job.workers_used.begin(), job.workers_used.end(), s->worker) ==
+            job.workers_used.end()) {
+          job.workers_used.push_back(s->worker);
+        }
+        ++taken;
+      }
+      replayed += taken;
+      job.plan.Complete(sum);
+      ++job.unit_index;
+      ++units;
+    }
+    const std::string id = stored.id;
+    jobs_.emplace(id, std::move(owned));
+    Job& placed = *jobs_.at(id);
+    if (!partial && placed.plan.done()) {
+      // Every shard was stored but the result was not: finish now.
+      running_.push_back(id);
+      Finish(placed);
+      EndJob(placed, actions);
+    } else {
+      queued_.push_back(id);
+      PromoteQueued();
+    }
+    Touch();
+    Dispatch(actions);
+  }
+  Perform(actions);
+  std::cerr << "coordinator: resumed " << stored.id << ": " << units << " units and " << replayed
+            << " shards replayed from the database\n";
+  return Status::Ok();
+}
+
+std::optional<v1::JobState> Scheduler::Cancel(const std::string& id) {
+  Actions actions;
+  {
+    std::lock_guard lock(mu_);
+    auto it = jobs_.find(id);
+    if (it == jobs_.end()) return std::nullopt;
+    Job& job = *it->second;
+    job.stored.state = v1::JOB_STATE_CANCELLED;
+    (void)store_.SetEnded(id, v1::JOB_STATE_CANCELLED, NowUnix(), "cancelled by a client");
+    EndJob(job, actions);
+    Touch();
+    Dispatch(actions);
+  }
+  Perform(actions);
+  return v1::JOB_STATE_CANCELLED;
+}
+
+std::optional<v1::ProgressEvent> Scheduler::Progress(const std::string& id) const {
+  std::lock_guard lock(mu_);
+  auto it = jobs_.find(id);
+  if (it == jobs_.end()) return std::nullopt;
+  const Job& job = *it->second;
+  v1::ProgressEvent event;
+  event.set_job_id(id);
+  event.set_state(job.stored.state);
+  event.set_round(job.unit.round + 1);
+  event.set_rounds(static_cast<std::uint32_t>(job.resolved->schedule.perturbations_per_round.size()));
+  event.set_perturbations_done(job.plan.perturbations_done() + job.unit_perturbations_done);
+  event.set_perturbations_total(job.plan.perturbations_total());
+  event.set_shards_done(job.unit_done);
+  event.set_shards_total(job.needed);
+  std::uint32_t in_flight = 0;
+  for (const Task& t : job.tasks) in_flight += static_cast<std::uint32_t>(t.copies.size());
+  event.set_shards_in_flight(in_flight);
+  event.set_shards_retried(job.retried);
+  event.set_workers(pool_.HealthyCount());
+  event.set_active_candidates(static_cast<std::uint32_t>(job.unit.active.size()));
+  event.set_q_star(job.plan.q_star());
+  if (job.stored.state == v1::JOB_STATE_QUEUED) {
+    event.set_message("queued behind " + std::to_string(running_.size()) + " running jobs");
+  } else if (event.workers() == 0) {
+    event.set_message("waiting for a healthy worker");
+  }
+  return event;
+}
+
+void Scheduler::Dispatch(Actions& actions) {
+  if (stopping_) return;
+  for (;;) {
+    bool launched = false;
+    const std::size_t count = running_.size();
+    for (std::size_t i = 0; i < count; ++i) {
+      const std::size_t index = (rr_ + i) % count;
+      Job& job = *jobs_.at(running_[index]);
+      if (job.pending.empty()) continue;
+      const std::size_t t = job.pending.front();
+      std::shared_ptr<WorkerPool::Worker> worker = pool_.Acquire(job.tasks[t].failed_on, false);
+      if (!worker) return;  // no free slot anywhere
+      job.pending.pop_front();
+      Launch(job, t, std::move(worker), false, actions);
+      rr_ = (index + 1) % count;
+      launched = true;
+      break;
+    }
+    if (!launched) break;
+  }
+  DispatchBackups(actions);
+}
+
+void Scheduler::DispatchBackups(Actions& actions) {
+  if (!options_.backups) return;
+  const Clock::time_point now = Clock::now();
+  for (const std::string& id : running_) {
+    Job& job = *jobs_.at(id);
+    // Only once a sync unit has nothing left to dispatch, and with a time to compare to.
+    if (job.first_k || !job.pending.empty() || job.unit_durations.empty()) continue;
+    std::vector<double> durations = job.unit_durations;
+    std::nth_element(durations.begin(), durations.begin() + static_cast<std::ptrdiff_t>(durations.size() / 2),
+                     durations.end());
+    const double threshold = std::max(
+        std::chrono::duration<double>(options_.backup_min_age).count(),
+        options_.backup_factor * durations[durations.size() / 2]);
+    for (std::size_t t = 0; t < job.tasks.size(); ++t) {
+      Task& task = job.tasks[t];
+      if (task.state != Task::State::kRunning || task.copies.size() != 1 || task.backed_up ||
+          Seconds(now - task.first_start) < threshold) {
+        continue;
+      }
+      std::shared_ptr<WorkerPool::Worker> worker =
+          pool_.Acquire({task.copies.front()->worker->address}, true);
+      if (!worker) return;  // no other worker has a free slot
+      task.backed_up = true;
+      Launch(job, t, std::move(worker), true, actions);
+    }
+  }
+}
+
+void Scheduler::Launch(Job& job, std::size_t task_index,
+                       std::shared_ptr<WorkerPool::Worker> worker, bool backup,
+                       Actions& actions) {
+  Task& task = job.tasks[task_index];
+  auto call = std::make_shared<Call>();
+  call->job_id = job.stored.id;
+  call->unit = job.unit_index;
+  call->task = task_index;
+  call->worker = std::move(worker);
+  call->request = job.unit_request;
+  call->request.set_shard(next_shard_id_++);
+  call->request.mutable_range()->set_begin(task.range.begin);
+  call->request.mutable_range()->set_end(task.range.end);
+  call->context.set_deadline(std::chrono::system_clock::now() + options_.rpc_timeout);
+  call->start = Clock::now();
+  call->backup = backup;
+  if (task.state == Task::State::kPending) {
+    task.state = Task::State::kRunning;
+    task.first_start = call->start;
+  }
+  task.copies.push_back(call.get());
+  calls_.emplace(call.get(), call);
+  actions.start.push_back(std::move(call));
+}
+
+void Scheduler::Perform(Actions& actions) {
+  for (auto& call : actions.start) {
+    Call* raw = call.get();
+    raw->worker->stub->async()->EvaluateShard(
+        &raw->context, &raw->request, &raw->response,
+        [this, raw](grpc::Status status) { OnCallDone(raw, std::move(status)); });
+  }
+  for (auto& call : actions.cancel) call->context.TryCancel();
+}
+
+void Scheduler::OnCallDone(Call* call, grpc::Status status) {
+  Actions actions;
+  {
+    std::lock_guard lock(mu_);
+    auto owned = calls_.find(call);
+    finished_calls_.push_back(std::move(owned->second));
+    calls_.erase(owned);
+
+    auto it = jobs_.find(call->job_id);
+    Job* job_ptr = it != jobs_.end() && it->second->stored.state == v1::JOB_STATE_RUNNING &&
+                           call->unit == it->second->unit_index
+                       ? it->second.get()
+                       : nullptr;
+    bool ok = status.ok();
+    std::string failure;
+    if (ok) {
+      const v1::ShardResponse& r = call->response;
+      const std::uint64_t range_size =
+          call->request.range().end() - call->request.range().begin();
+      const bool sizes_ok =
+          (job_ptr == nullptr ||
+           static_cast<std::size_t>(r.successes_size()) == job_ptr->unit.active.size()) &&
+          r.evaluated() == range_size && r.rejected() <= r.evaluated() &&
+          std::all_of(r.successes().begin(), r.successes().end(),
+                      [&](std::uint64_t n) { return n <= r.evaluated(); });
+      if (!sizes_ok) {
+        ok = false;
+        failure = call->worker->address + ": malformed counts (" +
+                  std::to_string(r.successes_size()) + " successes, " +
+                  std::to_string(r.evaluated()) + " evaluated for a shard of " +
+                  std::to_string(range_size) + ")";
+      }
+    } else {
+      failure = call->worker->address + ": " + CodeName(status.error_code()) + ": " +
+                status.error_message();
+    }
+    WorkerPool::Outcome outcome = WorkerPool::Outcome::kOk;
+    if (!ok) {
+      outcome = call->cancelled ? WorkerPool::Outcome::kCancelled
+                : status.error_code() == grpc::StatusCode::UNAVAILABLE
+                    ? WorkerPool::Outcome::kUnavailable
+                    : WorkerPool::Outcome::kFailed;
+    }
+    pool_.Release(call->worker, outcome);
+
+    if (job_ptr != nullptr) {
+      Job& job = *job_ptr;
+      Task& task = job.tasks[call->task];
+      std::erase(task.copies, call);
+      if (task.state == Task::State::kRunning && ok) {
+        ShardCounts counts;
+        const v1::ShardResponse& r = call->response;
+        counts.successes.assign(r.successes().begin(), r.successes().end());
+        counts.evaluated = r.evaluated();
+        counts.rejected = r.rejected();
+        const StoredShard stored{job.unit_index, job.unit.round, task.range, counts,
+                                 call->worker->address, r.compute_seconds()};
+        if (Status s = store_.InsertShard(job.stored.id, stored); !s.ok()) {
+          Fail(job, "database: " + s.message(), actions);
+        } else {
+          task.state = Task::State::kDone;
+          job.unit_counts.Add(counts);
+          job.unit_perturbations_done += counts.evaluated;
+          job.unit_durations.push_back(Seconds(Clock::now() - call->start));
+          ++job.unit_done;
+          if (std::find(job.workers_used.begin(), job.workers_used.end(),
+                        call->worker->address) == job.workers_used.end()) {
+            job.workers_used.push_back(call->worker->address);
+          }
+          if (job.first_k) job.used.push_back(task.range);
+          for (Call* other : task.copies) {  // the losing backup copy
+            other->cancelled = true;
+            actions.cancel.push_back(calls_.at(other));
+          }
+          if (job.unit_done >= job.needed) {
+            for (Task& rest : job.tasks) {  // first-k: the n - k others
+              if (rest.state == Task::State::kDone) continue;
+              rest.state = Task::State::kDropped;
+              for (Call* c : rest.copies) {
+                c->cancelled = true;
+                actions.cancel.push_back(calls_.at(c));
+              }
+            }
+            job.pending.clear();
+            CompleteUnit(job, actions);
+          }
+        }
+      } else if (task.state == Task::State::kRunning && !call->cancelled) {
+        ++task.failures;
+        task.failed_on.push_back(call->worker->address);
+        task.last_error = failure;
+        std::cerr << "coordinator: " << job.stored.id << " shard " << RangeText(task.range)
+                  << " failed (" << task.failures << "/" << options_.max_attempts
+                  << "): " << failure << "\n";
+        if (status.error_code() == grpc::StatusCode::INVALID_ARGUMENT) {
+          Fail(job, "worker rejected shard " + RangeText(task.range) + ": " + failure, actions);
+        } else if (task.copies.empty()) {
+          if (task.failures >= options_.max_attempts) {
+            Fail(job,
+                 "shard " + RangeText(task.range) + " of round " +
+                     std::to_string(job.unit.round + 1) + " failed " +
+                     std::to_string(task.failures) + " times (--max-attempts " +
+                     std::to_string(options_.max_attempts) + "); last error: " + failure,
+                 actions);
+          } else {
+            task.state = Task::State::kPending;
+            task.backed_up = false;
+            job.pending.push_front(call->task);
+            ++job.retried;
+          }
+        }
+      }
+    }
+    Touch();
+    Dispatch(actions);
+  }
+  Perform(actions);
+}
+
+void Scheduler::CompleteUnit(Job& job, Actions& actions) {
+  job.plan.Complete(job.unit_counts);
+  ++job.unit_index;
+  if (job.plan.done()) {
+    Finish(job);
+    EndJob(job, actions);
+  } else {
+    StartUnit(job);
+  }
+}
+
+void Scheduler::Finish(Job& job) {
+  const PlanSummary summary = job.plan.Summarize();
+  const double finished = NowUnix();
+  v1::PlanResult result = MakePlanResult(*job.resolved, summary,
+                                         finished - job.stored.started_unix,
+                                         job.first_k ? "first-k" : "sync");
+  result.set_workers(static_cast<std::uint32_t>(job.workers_used.size()));
+  result.set_threads(pool_.ThreadsOf(job.workers_used));
+  if (job.first_k) {
+    result.clear_perturbations_used();
+    for (IndexRange r : MergeRanges(job.used)) {
+      v1::IndexRange* used = result.add_perturbations_used();
+      used->set_begin(r.begin);
+      used->set_end(r.end);
+    }
+  }
+  job.stored.state = v1::JOB_STATE_DONE;
+  if (Status s = store_.StoreResult(job.stored.id, result, finished); !s.ok()) {
+    std::cerr << "coordinator: " << job.stored.id << ": " << s.message() << "\n";
+  }
+  std::cerr << "coordinator: " << job.stored.id << " done in " << result.wall_time_seconds()
+            << " s, Q* = " << result.q_star() << "\n";
+}
+
+void Scheduler::Fail(Job& job, const std::string& error, Actions& actions) {
+  std::cerr << "coordinator: " << job.stored.id << " FAILED: " << error << "\n";
+  job.stored.state = v1::JOB_STATE_FAILED;
+  (void)store_.SetEnded(job.stored.id, v1::JOB_STATE_FAILED, NowUnix(), error);
+  EndJob(job, actions);
+}
+
+void Scheduler::EndJob(Job& job, Actions& actions) {
+  for (Task& task : job.tasks) {
+    for (Call* c : task.copies) {
+      c->cancelled = true;
+      actions.cancel.push_back(calls_.at(c));
+    }
+    task.copies.clear();
+  }
+  const std::string id = job.stored.id;
+  std::erase(running_, id);
+  std::erase(queued_, id);
+  if (rr_ >= running_.size()) rr_ = 0;
+  jobs_.erase(id);  // `job` is gone from here on
+  PromoteQueued();
+}
+
+void Scheduler::Kick() {
+  Actions actions;
+  {
+    std::lock_guard lock(mu_);
+    PromoteQueued();
+    Dispatch(actions);
+  }
+  Perform(actions);
+}
+
+void Scheduler::Run() {
+  std::unique_lock lock(mu_);
+  while (!stopping_) {
+    changed_.wait_for(lock, options_.tick, [this] { return stopping_; });
+    std::vector<std::shared_ptr<Call>> freed;
+    freed.swap(finished_calls_);
+    Actions actions;
+    if (!stopping_) Dispatch(actions);
+    lock.unlock();
+    Perform(actions);
+    freed.clear();
+    lock.lock();
+  }
+}
+
+void Scheduler::Stop() {
+  Actions actions;
+  {
+    std::lock_guard lock(mu_);
+    if (stopping_ && !ticker_.joinable()) return;
+    stopping_ = true;
+    for (auto& [raw, call] : calls_) {
+      call->cancelled = true;
+      actions.cancel.push_back(call);
+    }
+    changed_.notify_all();
+  }
+  Perform(actions);
+  if (ticker_.joinable()) ticker_.join();
+  std::unique_lock lock(mu_);
+  // Callbacks still arrive for cancelled calls; wait for them so none outlives this object.
+  changed_.wait_for(lock, std::chrono::seconds(10), [this] { return calls_.empty(); });
+}
+
+}  // namespace tolgrasp::coordinator

@@ -1,0 +1,126 @@
+// Runs accepted jobs on the worker pool. Each job is an AdaptivePlan driven unit by unit (a
+// unit is a round, or a convergence block of one); each unit's index range is cut into shards
+// that go through one queue, served round-robin over the running jobs so several jobs share
+// the workers fairly.
+//
+// Collection per unit:
+//   sync     every shard must come back; the unit's counts are the integer sum over all of
+//            them, so the result is bit-identical to the local planner for any worker count
+//            and shard size.
+//   first-k  n shards are dispatched; the first k to come back are reduced (counts.evaluated
+//            is their sum) and the others are cancelled (ClientContext::TryCancel).
+// Faults: every call has a deadline; a failed, disconnected or late shard is queued again and
+// preferably sent to another worker, at most max_attempts failures per shard, then the job
+// FAILS naming the shard and the last error. When a sync unit has nothing left to dispatch,
+// a shard running much longer than the unit's typical shard gets a backup copy on another
+// idle worker; the first copy back wins and the other is cancelled.
+// Persistence: every reduced shard is written to the JobStore before it counts, so Restore()
+// can rebuild a job after a crash without evaluating it again.
+//
+// Thread safety: all public methods may be called from any thread; state is guarded by mu_.
+// Lock order: mu_ before the WorkerPool's and the JobStore's mutexes. RPCs are started and
+// cancelled only with mu_ released.
+#pragma once
+
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "coordinator/job_store.h"
+#include "coordinator/worker_pool.h"
+#include "core/adaptive_plan.h"
+#include "proto/convert.h"
+
+namespace tolgrasp::coordinator {
+
+struct SchedulerOptions {
+  std::uint32_t max_attempts = 3;                 // failures per shard before the job fails
+  std::chrono::milliseconds rpc_timeout{120000};  // deadline of every EvaluateShard call
+  std::uint64_t shard_size = 0;                   // sync default; 0: AutoShardSize
+  std::uint64_t shards_per_slot = 4;              // auto sharding target
+  bool backups = true;
+  double backup_factor = 3.0;        // straggler: running > factor x the unit's median shard
+  std::chrono::milliseconds backup_min_age{200};  // ... and at least this long
+  std::size_t max_running_jobs = 16;              // more accepted jobs wait QUEUED
+  std::chrono::milliseconds tick{20};             // backup / housekeeping period
+  JobLimits limits;                               // for re-resolving restored jobs
+};
+
+class Scheduler {
+ public:
+  Scheduler(WorkerPool& pool, JobStore& store, SchedulerOptions options);
+  ~Scheduler();
+  Scheduler(const Scheduler&) = delete;
+  Scheduler& operator=(const Scheduler&) = delete;
+
+  // A job accepted and persisted (QUEUED) by the service. REQUIRES: request validated.
+  void Add(const StoredJob& job, std::shared_ptr<const ResolvedJob> resolved);
+  // A job found unfinished in the store at startup: replays its persisted shards unit by unit
+  // (the same AdaptivePlan transitions as before the crash) and queues only what is missing.
+  Status Restore(const StoredJob& job);
+  // Cancels a queued or running job; returns its state afterwards (nullopt: not active here).
+  std::optional<v1::JobState> Cancel(const std::string& id);
+  // Progress of an active job (nullopt: not active; look in the store).
+  std::optional<v1::ProgressEvent> Progress(const std::string& id) const;
+  std::size_t ActiveJobs() const;
+
+  // A counter that changes whenever any job's progress changes; WaitForChange blocks until it
+  // differs from `seen` or `timeout` passes, and returns the current value.
+  std::uint64_t WaitForChange(std::uint64_t seen, std::chrono::milliseconds timeout) const;
+
+  // Dispatches what can be dispatched (called on worker health changes, too).
+  void Kick();
+  // Cancels every call in flight and waits for their callbacks; jobs stay RUNNING in the store
+  // so a restart resumes them.
+  void Stop();
+
+ private:
+  struct Call;
+  struct Task;
+  struct Job;
+  struct Actions;  // RPCs to start / cancel once mu_ is released
+
+  void Dispatch(Actions& actions);
+  void DispatchBackups(Actions& actions);
+  void Launch(Job& job, std::size_t task_index, std::shared_ptr<WorkerPool::Worker> worker,
+              bool backup, Actions& actions);
+  void Perform(Actions& actions);
+  void OnCallDone(Call* call, grpc::Status status);
+  // Makes Next() the job's current unit; `done` are shards of it already reduced (restore).
+  void StartUnit(Job& job, const std::vector<const StoredShard*>& done = {});
+  std::vector<IndexRange> CutSync(const Job& job, IndexRange unit, IndexRange part) const;
+  void CompleteUnit(Job& job, Actions& actions);
+  void Finish(Job& job);
+  void Fail(Job& job, const std::string& error, Actions& actions);
+  void EndJob(Job& job, Actions& actions);  // cancels its calls, drops it from the run list
+  void PromoteQueued();
+  void Touch();                              // bumps version_, wakes watchers
+  void Run();                                // ticker thread
+
+  WorkerPool& pool_;
+  JobStore& store_;
+  const SchedulerOptions options_;
+
+  mutable std::mutex mu_;
+  mutable std::condition_variable changed_;
+  std::map<std::string, std::unique_ptr<Job>> jobs_;  // active (queued or running); guarded by mu_
+  std::vector<std::string> running_;                  // round-robin order; guarded by mu_
+  std::deque<std::string> queued_;                    // guarded by mu_
+  std::size_t rr_ = 0;                                // next job to serve; guarded by mu_
+  std::uint64_t version_ = 0;                         // guarded by mu_
+  std::uint64_t next_shard_id_ = 1;                   // guarded by mu_
+  std::map<Call*, std::shared_ptr<Call>> calls_;      // in flight; guarded by mu_
+  std::vector<std::shared_ptr<Call>> finished_calls_;  // freed by the ticker; guarded by mu_
+  bool stopping_ = false;                             // guarded by mu_
+  std::thread ticker_;
+};
+
+}  // namespace tolgrasp::coordinator

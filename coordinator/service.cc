@@ -1,0 +1,221 @@
+#include "coordinator/service.h"
+
+#include <iostream>
+#include <thread>
+
+namespace tolgrasp::coordinator {
+namespace {
+
+double NowUnix() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+bool Terminal(v1::JobState state) {
+  return state == v1::JOB_STATE_DONE || state == v1::JOB_STATE_FAILED ||
+         state == v1::JOB_STATE_CANCELLED;
+}
+
+grpc::Status NotFound(const std::string& id) {
+  return {grpc::StatusCode::NOT_FOUND, "job_id: no job '" + id + "' on this coordinator"};
+}
+
+v1::ProgressEvent EventFor(const StoredJob& job) {
+  v1::ProgressEvent event;
+  event.set_job_id(job.id);
+  event.set_state(job.state);
+  event.set_q_star(job.q_star);
+  event.set_message(job.error);
+  return event;
+}
+
+}  // namespace
+
+grpc::Status ToGrpc(const Status& status) {
+  switch (status.code()) {
+    case Status::Code::kOk: return grpc::Status::OK;
+    case Status::Code::kInvalidArgument:
+      return {grpc::StatusCode::INVALID_ARGUMENT, status.message()};
+    case Status::Code::kResourceExhausted:
+      return {grpc::StatusCode::RESOURCE_EXHAUSTED, status.message()};
+    case Status::Code::kFailedPrecondition:
+      return {grpc::StatusCode::FAILED_PRECONDITION, status.message()};
+    case Status::Code::kInternal: return {grpc::StatusCode::INTERNAL, status.message()};
+  }
+  return {grpc::StatusCode::UNKNOWN, status.message()};
+}
+
+CoordinatorService::CoordinatorService(Scheduler& scheduler, JobStore& store, WorkerPool& pool,
+                                       ServiceOptions options)
+    : scheduler_(scheduler), store_(store), pool_(pool), options_(std::move(options)) {}
+
+grpc::Status CoordinatorService::ValidateCollection(const v1::SubmitRequest& request,
+                                                    const ResolvedJob& job) const {
+  const auto invalid = [](std::string message) {
+    return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, std::move(message));
+  };
+  if (request.shards() > options_.max_shards) {
+    return {grpc::StatusCode::RESOURCE_EXHAUSTED,
+            "shards: " + std::to_string(request.shards()) + " exceeds the limit max_shards = " +
+                std::to_string(options_.max_shards)};
+  }
+  switch (request.mode()) {
+    case v1::COLLECTION_MODE_UNSPECIFIED:
+    case v1::COLLECTION_MODE_SYNC:
+      if (request.first() != 0) {
+        return invalid("first: only meaningful with mode first-k, got " +
+                       std::to_string(request.first()));
+      }
+      return grpc::Status::OK;
+    case v1::COLLECTION_MODE_FIRST_K: break;
+    default: return invalid("mode: unknown collection mode " + std::to_string(request.mode()));
+  }
+  const std::uint32_t n = request.shards(), k = request.first();
+  if (n == 0) return invalid("shards: first-k needs the number of shards n >= 1, got 0");
+  if (k == 0 || k > n) {
+    return invalid("first: must be in [1, shards = " + std::to_string(n) + "], got " +
+                   std::to_string(k));
+  }
+  if (request.shard_size() != 0) {
+    return invalid("shard_size: first-k cuts each round into `shards` shards; got shard_size " +
+                   std::to_string(request.shard_size()));
+  }
+  const auto& rounds = job.schedule.perturbations_per_round;
+  for (std::size_t m = 0; m < rounds.size(); ++m) {
+    if (rounds[m] < n) {
+      return invalid("shards: " + std::to_string(n) + " shards do not fit round " +
+                     std::to_string(m) + " of " + std::to_string(rounds[m]) +
+                     " perturbations (perturbations_per_round[" + std::to_string(m) + "])");
+    }
+  }
+  if (job.schedule.convergence.enabled && job.schedule.convergence.check_every < n) {
+    return invalid("shards: " + std::to_string(n) +
+                   " shards do not fit a convergence block of convergence.check_every = " +
+                   std::to_string(job.schedule.convergence.check_every) + " perturbations");
+  }
+  return grpc::Status::OK;
+}
+
+grpc::Status CoordinatorService::Submit(grpc::ServerContext* /*context*/,
+                                        const v1::SubmitRequest* request,
+                                        v1::SubmitResponse* response) {
+  if (!request->has_job()) {
+    return {grpc::StatusCode::INVALID_ARGUMENT, "job: missing (SubmitRequest.job)"};
+  }
+  tolgrasp::Result<ResolvedJob> resolved = ResolveJob(request->job(), options_.limits);
+  if (!resolved.ok()) return ToGrpc(resolved.status());
+  if (grpc::Status s = ValidateCollection(*request, resolved.value()); !s.ok()) return s;
+  if (scheduler_.ActiveJobs() >= options_.max_jobs) {
+    return {grpc::StatusCode::RESOURCE_EXHAUSTED,
+            "max_jobs: " + std::to_string(options_.max_jobs) +
+                " unfinished jobs already accepted (coordinator --max-jobs); retry later"};
+  }
+  tolgrasp::Result<std::string> id = store_.NextJobId();
+  if (!id.ok()) return ToGrpc(id.status());
+  StoredJob job;
+  job.id = id.value();
+  job.request = *request;
+  job.state = v1::JOB_STATE_QUEUED;
+  job.submitted_unix = NowUnix();
+  job.part_name = request->job().part().name();
+  job.mode = request->mode() == v1::COLLECTION_MODE_FIRST_K ? "first-k" : "sync";
+  if (Status s = store_.InsertJob(job); !s.ok()) return ToGrpc(s);
+  std::cerr << "coordinator: accepted " << job.id << " (" << job.mode << ", part '"
+            << job.part_name << "', " << resolved->model.candidates.size() << " candidates)"
+            << (request->client().empty() ? "" : " from " + request->client()) << "\n";
+  scheduler_.Add(job, std::make_shared<const ResolvedJob>(std::move(resolved).value()));
+  response->set_job_id(job.id);
+  return grpc::Status::OK;
+}
+
+grpc::Status CoordinatorService::Watch(grpc::ServerContext* context, const v1::JobRef* request,
+                                       grpc::ServerWriter<v1::ProgressEvent>* writer) {
+  std::uint64_t seen = 0;
+  bool first = true;
+  auto last_write = std::chrono::steady_clock::now();
+  while (!context->IsCancelled() && !shutting_down_) {
+    std::optional<v1::ProgressEvent> event = scheduler_.Progress(request->job_id());
+    if (!event) {
+      tolgrasp::Result<std::optional<StoredJob>> stored = store_.LoadJob(request->job_id());
+      if (!stored.ok()) return ToGrpc(stored.status());
+      if (!stored.value()) return NotFound(request->job_id());
+      // Finished (or ended while we looked): one last event with the outcome.
+      writer->Write(EventFor(*stored.value()));
+      return grpc::Status::OK;
+    }
+    const auto now = std::chrono::steady_clock::now();
+    if (first || now - last_write >= options_.watch_min_period) {
+      if (!writer->Write(*event)) return grpc::Status::OK;  // client went away
+      last_write = now;
+      first = false;
+    }
+    if (Terminal(event->state())) return grpc::Status::OK;
+    seen = scheduler_.WaitForChange(seen, options_.watch_heartbeat);
+    // Coalesce bursts (thousands of shard completions a second) into one event.
+    std::this_thread::sleep_for(std::min(options_.watch_min_period,
+                                         std::chrono::milliseconds(50)));
+  }
+  return grpc::Status::OK;
+}
+
+grpc::Status CoordinatorService::Result(grpc::ServerContext* /*context*/,
+                                        const v1::JobRef* request,
+                                        v1::ResultResponse* response) {
+  tolgrasp::Result<std::optional<StoredJob>> stored = store_.LoadJob(request->job_id());
+  if (!stored.ok()) return ToGrpc(stored.status());
+  if (!stored.value()) return NotFound(request->job_id());
+  const StoredJob& job = *stored.value();
+  std::optional<v1::ProgressEvent> live = scheduler_.Progress(job.id);
+  response->set_state(live ? live->state() : job.state);
+  response->set_error(job.error);
+  if (job.state == v1::JOB_STATE_DONE) {
+    tolgrasp::Result<std::optional<v1::PlanResult>> result = store_.LoadResult(job.id);
+    if (!result.ok()) return ToGrpc(result.status());
+    if (result.value()) *response->mutable_result() = std::move(*result.value());
+  }
+  return grpc::Status::OK;
+}
+
+grpc::Status CoordinatorService::Cancel(grpc::ServerContext* /*context*/,
+                                        const v1::JobRef* request,
+                                        v1::CancelResponse* response) {
+  if (std::optional<v1::JobState> state = scheduler_.Cancel(request->job_id())) {
+    response->set_state(*state);
+    return grpc::Status::OK;
+  }
+  tolgrasp::Result<std::optional<StoredJob>> stored = store_.LoadJob(request->job_id());
+  if (!stored.ok()) return ToGrpc(stored.status());
+  if (!stored.value()) return NotFound(request->job_id());
+  response->set_state(stored.value()->state);  // already ended: cancelling changes nothing
+  return grpc::Status::OK;
+}
+
+grpc::Status CoordinatorService::ListJobs(grpc::ServerContext* /*context*/,
+                                          const v1::ListJobsRequest* /*request*/,
+                                          v1::ListJobsResponse* response) {
+  tolgrasp::Result<std::vector<StoredJob>> jobs = store_.LoadJobs();
+  if (!jobs.ok()) return ToGrpc(jobs.status());
+  for (const StoredJob& job : jobs.value()) {
+    v1::JobSummary* s = response->add_jobs();
+    s->set_job_id(job.id);
+    s->set_part_name(job.part_name);
+    s->set_mode(job.mode);
+    s->set_submitted_unix(job.submitted_unix);
+    s->set_finished_unix(job.finished_unix);
+    s->set_error(job.error);
+    s->set_client(job.request.client());
+    std::optional<v1::ProgressEvent> live = scheduler_.Progress(job.id);
+    s->set_state(live ? live->state() : job.state);
+    s->set_q_star(live ? live->q_star() : job.q_star);
+  }
+  return grpc::Status::OK;
+}
+
+grpc::Status CoordinatorService::ListWorkers(grpc::ServerContext* /*context*/,
+                                             const v1::ListWorkersRequest* /*request*/,
+                                             v1::ListWorkersResponse* response) {
+  for (v1::WorkerStatus& w : pool_.Status()) *response->add_workers() = std::move(w);
+  return grpc::Status::OK;
+}
+
+}  // namespace tolgrasp::coordinator

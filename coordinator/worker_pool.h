@@ -1,0 +1,99 @@
+// The coordinator's view of its workers: one gRPC channel per worker address, a periodic
+// grpc.health.v1 probe (with a deadline) per worker, the worker's Info (version, threads) and
+// the per-worker in-flight limit derived from it. Addresses come from a static list and/or
+// dns:///name:port targets, which are re-resolved periodically (getaddrinfo; every address is
+// one worker) so pods behind a Kubernetes headless service join and leave.
+//
+// A worker is dispatchable when its last probe (or last call) succeeded. A call that fails
+// with UNAVAILABLE marks it unhealthy at once; the next successful probe brings it back.
+//
+// Thread safety: all methods may be called from any thread (one internal mutex). The
+// on_change callback is invoked without the mutex held.
+#pragma once
+
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <grpcpp/generic/generic_stub.h>
+#include <grpcpp/grpcpp.h>
+
+#include "core/status.h"
+#include "proto/tolgrasp.grpc.pb.h"
+
+namespace tolgrasp::coordinator {
+
+namespace v1 = ::tolgrasp::v1;
+
+struct WorkerPoolOptions {
+  std::vector<std::string> targets;     // "host:port" or "dns:///name:port"
+  std::chrono::milliseconds health_interval{1000};
+  std::chrono::milliseconds health_timeout{1000};
+  std::chrono::milliseconds resolve_interval{5000};
+  int max_message_bytes = 64 * 1024 * 1024;
+  std::uint32_t slots_override = 0;     // > 0: in-flight limit per worker instead of its threads
+};
+
+// Parses "--workers a:1,b:2,dns:///svc:50051"; errors name "--workers" and the bad item.
+Result<std::vector<std::string>> ParseWorkerTargets(const std::string& list);
+
+class WorkerPool {
+ public:
+  struct Worker {
+    std::string address;
+    std::shared_ptr<grpc::Channel> channel;
+    std::unique_ptr<v1::Worker::Stub> stub;
+    std::unique_ptr<grpc::GenericStub> generic;  // for grpc.health.v1.Health/Check
+    // Guarded by the pool's mutex:
+    bool healthy = false;
+    bool info_known = false;
+    bool gone = false;             // no longer in DNS; dropped once idle
+    std::uint32_t cores = 0, threads = 0, limit = 0, in_flight = 0;
+    std::uint64_t done = 0, failed = 0;
+    std::string version;
+  };
+  enum class Outcome { kOk, kFailed, kUnavailable, kCancelled };
+
+  WorkerPool(WorkerPoolOptions options, std::function<void()> on_change);
+  ~WorkerPool();
+  WorkerPool(const WorkerPool&) = delete;
+  WorkerPool& operator=(const WorkerPool&) = delete;
+
+  // Resolves and probes once (synchronously), then keeps doing so in the background.
+  void Start();
+  void Stop();
+
+  // A healthy worker with a free slot, counted in flight; prefers workers not in `avoid` and
+  // the most lightly loaded. `strict`: never return one in `avoid`. nullptr if none.
+  std::shared_ptr<Worker> Acquire(const std::vector<std::string>& avoid, bool strict);
+  void Release(const std::shared_ptr<Worker>& worker, Outcome outcome);
+
+  std::uint32_t TotalSlots() const;    // sum of limits over healthy workers
+  std::uint32_t HealthyCount() const;
+  std::uint32_t FreeSlots() const;
+  std::vector<v1::WorkerStatus> Status() const;
+  // Threads of the named workers (for PlanResult.threads).
+  std::uint32_t ThreadsOf(const std::vector<std::string>& addresses) const;
+
+ private:
+  void Run();
+  void Resolve();
+  void ProbeAll();
+  std::shared_ptr<Worker> MakeWorker(const std::string& address) const;
+
+  const WorkerPoolOptions options_;
+  const std::function<void()> on_change_;
+  mutable std::mutex mu_;
+  std::condition_variable cv_;
+  std::vector<std::shared_ptr<Worker>> workers_;  // guarded by mu_
+  bool stop_ = false;                             // guarded by mu_
+  std::thread thread_;
+};
+
+}  // namespace tolgrasp::coordinator
