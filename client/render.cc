@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "client/commands.h"
+#include "core/grasp_evaluator.h"
 #include "core/perturbation.h"
 
 namespace tolgrasp::cli {
@@ -167,11 +168,35 @@ Scene BuildScene(const v1::PlanResult& result, const RenderOptions& options) {
     const Vec2 p(g.contact().x(), g.contact().y());
     const Vec2 a(g.approach().x(), g.approach().y());
     const Vec2 d = static_cast<double>(g.side() >= 0 ? 1 : -1) * LeftPerp(a);
-    scene.jaw1 = JawRect(p, d, w, -a, thickness);
-    const double depth = FarSideDepth(scene.outline, p, a, d, w);
-    scene.jaw2 = JawRect(p + depth * a, d, w, a, thickness);
-    scene.squeeze_from = p - 0.5 * scene.whisker_full * a;
-    scene.squeeze_to = p + (depth + 2 * thickness) * a;
+    // Prefer the grasp as the model says it ends on the nominal part: jaw 1 aligned flush
+    // (first placement of its range), jaw 2 at the height of its first contact. If it does
+    // not close on the nominal part, draw the approach pose and the far side of the band.
+    PerturbedPart nominal{scene.outline, scene.com};
+    const std::uint32_t best = result.best();
+    const GraspTrace trace =
+        best < job->model.candidates.size()
+            ? ExplainGrasp(nominal, job->model.candidates[best], job->model.gripper)
+            : GraspTrace{};
+    if (trace.push.ok && !trace.closure.empty() && trace.closure.front().closure.ok()) {
+      const AlignedJaw& jaw = trace.push.jaw;
+      const double t = trace.closure.front().t;
+      const double height = trace.closure.front().closure.contact.h;
+      const Vec2 n = LeftPerp(jaw.u_P);
+      const Vec2 corner = jaw.o_P + t * jaw.u_P;
+      scene.jaw1 = JawRect(corner, jaw.u_P, w, -n, thickness);
+      scene.jaw2 = JawRect(corner + height * n, jaw.u_P, w, n, thickness);
+      // The squeeze line through the middle of jaw 1's support within the band.
+      const double lo = std::max(t, jaw.contact_lo), hi = std::min(t + w, jaw.contact_hi);
+      const Vec2 middle = jaw.o_P + 0.5 * (lo + hi) * jaw.u_P;
+      scene.squeeze_from = middle - 3 * thickness * n;
+      scene.squeeze_to = middle + (height + 3 * thickness) * n;
+    } else {
+      scene.jaw1 = JawRect(p, d, w, -a, thickness);
+      const double depth = FarSideDepth(scene.outline, p, a, d, w);
+      scene.jaw2 = JawRect(p + depth * a, d, w, a, thickness);
+      scene.squeeze_from = p - 3 * thickness * a;
+      scene.squeeze_to = p + (depth + 3 * thickness) * a;
+    }
   }
 
   const v1::JobSpec& spec = result.job();
@@ -328,6 +353,7 @@ void Draw(cairo_t* cr, const Scene& scene, const View& view) {
     cairo_line_to(cr, view.X(w.to), view.Y(w.to));
     cairo_stroke(cr);
     // Contact dot: shows candidates with Q = 0 too.
+    cairo_new_path(cr);
     cairo_arc(cr, view.X(w.from), view.Y(w.from), 1.6 * px, 0, 2 * std::numbers::pi);
     cairo_fill(cr);
   }
@@ -342,6 +368,7 @@ void Draw(cairo_t* cr, const Scene& scene, const View& view) {
     cairo_move_to(cr, view.X(w.from), view.Y(w.from));
     cairo_line_to(cr, view.X(w.to), view.Y(w.to));
     cairo_stroke(cr);
+    cairo_new_path(cr);
     cairo_arc(cr, view.X(w.from), view.Y(w.from), 3.0 * px, 0, 2 * std::numbers::pi);
     cairo_fill(cr);
     cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_ITALIC, CAIRO_FONT_WEIGHT_BOLD);
@@ -366,6 +393,7 @@ void Draw(cairo_t* cr, const Scene& scene, const View& view) {
   const double r = std::max(5.0, view.font * 0.5);
   const double cx = view.X(scene.com), cy = view.Y(scene.com);
   cairo_set_line_width(cr, 1.2 * px);
+  cairo_new_path(cr);  // show_text leaves a current point; do not connect to it
   cairo_arc(cr, cx, cy, r, 0, 2 * std::numbers::pi);
   cairo_set_source_rgb(cr, 1, 1, 1);
   cairo_fill_preserve(cr);
