@@ -188,7 +188,10 @@ Result<std::vector<Grasp>> GenerateCandidates(const Part& part, const CandidateP
     if (!(exact <= static_cast<double>(limits.max_candidates))) {
       return TooMany(limits.max_candidates + 1, limits.max_candidates);
     }
-    counts[j] = std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(exact)));
+    // Halves round up; a value within kCountRoundingTolerance below a half counts as the half,
+    // so a rotated or translated copy of the part (lengths off by an ulp) gets the same count.
+    const double rounded = std::floor(exact * (1 + kCountRoundingTolerance) + 0.5);
+    counts[j] = std::max<std::size_t>(1, static_cast<std::size_t>(rounded));
     total_points += static_cast<double>(counts[j]);
   }
   const double lower_bound = total_points * static_cast<double>(params.angles.size());

@@ -17,6 +17,12 @@ namespace tolgrasp {
 // catches the exactly-flush case (phi = 0 on an unfiltered edge) and never a real tilt.
 inline constexpr double kFlushTolerance = 1e-9;
 
+// Relative slack when rounding density * len / mean_len to a point count: lengths computed
+// from rotated coordinates differ by a few ulps (1e-16 relative), so without slack an exact
+// half (4.5) could become 4.4999999999999991 and drop a point. 1e-9 is far above that and far
+// below any intended difference in density.
+inline constexpr double kCountRoundingTolerance = 1e-9;
+
 struct CandidateParams {
   double filter_fraction = 0.0;  // d_C as a fraction of r_max; 0 = collinear merge only
   double density = 1.5;          // rho: contact points per mean S_C edge length
@@ -40,8 +46,8 @@ std::vector<int> FilterPolygonRdp(const Polygon& outline, double d);
 // All candidate grasps, in a deterministic order (by S_C edge, contact point, angle, then side
 // +1 before -1). The model (docs/model.md repeats it):
 //   - S_C = FilterPolygonRdp(outline, filter_fraction * r_max).
-//   - S_C edge j gets count_j = max(1, llround(density * len_j / mean S_C edge length)) contact
-//     points (llround: halves round away from zero). Point k in [0, count_j) lies at arc-length
+//   - S_C edge j gets count_j = max(1, round(density * len_j / mean S_C edge length)) contact
+//     points (halves round up, with kCountRoundingTolerance of slack). Point k in [0, count_j) lies at arc-length
 //     fraction (k + 1/2) / count_j of the stretch of S_0 that edge j replaced (cell centres:
 //     evenly spaced, strictly inside, every point stands for an equal share of the edge). A
 //     point landing exactly on an S_0 vertex belongs to the edge starting there.

@@ -292,11 +292,10 @@ bool InsideConvex(std::span<const Vec2> hull, const Vec2& p) {
 bool InsideConvexHull(std::span<const Vec2> points, const Vec2& p) {
   // Maintain the smallest cone [lo, hi] (counter-clockwise, angle < pi) at p containing the
   // directions to all points seen so far; p is in the hull iff the cone ever reaches pi.
-  std::size_t first = 0;
-  while (first < points.size() && points[first] == p) ++first;
-  if (first == points.size()) return !points.empty();  // every point is p (or none)
-  std::size_t lo = first, hi = first;
-  for (std::size_t i = first + 1; i < points.size(); ++i) {
+  if (points.empty()) return false;
+  if (points[0] == p) return true;
+  std::size_t lo = 0, hi = 0;
+  for (std::size_t i = 1; i < points.size(); ++i) {
     const Vec2& q = points[i];
     if (q == p) return true;
     const int o_lo = Orientation(p, points[lo], q);  // > 0: q counter-clockwise of lo

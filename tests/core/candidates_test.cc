@@ -1,0 +1,263 @@
+#include "core/candidates.h"
+
+#include <cmath>
+#include <numbers>
+#include <vector>
+
+#include <Eigen/Geometry>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+namespace tolgrasp {
+namespace {
+
+using ::testing::ElementsAre;
+using ::testing::HasSubstr;
+
+constexpr double kDeg = std::numbers::pi / 180;
+
+Part MustPart(std::vector<Vec2> v, std::optional<Vec2> com = std::nullopt) {
+  Result<Part> part = MakePart("test", std::move(v), com);
+  EXPECT_TRUE(part.ok()) << part.status().message();
+  return std::move(part).value();
+}
+
+// 10 x 4 rectangle with a 0.1-high bump on its bottom edge (vertices 1-3).
+std::vector<Vec2> BumpedRectangle() {
+  return {{0, 0}, {4, 0}, {5, 0.1}, {6, 0}, {10, 0}, {10, 4}, {0, 4}};
+}
+
+TEST(CandidatesTest, EvenAnglesIncludeZeroAndAreSymmetric) {
+  const std::vector<double> a = EvenAngles(5, 15 * kDeg);
+  ASSERT_EQ(a.size(), 5u);
+  EXPECT_EQ(a[2], 0.0);
+  EXPECT_EQ(a[0], -a[4]);
+  EXPECT_EQ(a[1], -a[3]);
+  EXPECT_DOUBLE_EQ(a[4], 15 * kDeg);
+  EXPECT_DOUBLE_EQ(a[3], 7.5 * kDeg);
+  EXPECT_THAT(EvenAngles(1, 1.0), ElementsAre(0.0));
+  EXPECT_TRUE(EvenAngles(0, 1.0).empty());
+}
+
+TEST(CandidatesTest, RdpRemovesTheBumpAtLargeDistance) {
+  const Part part = MustPart(BumpedRectangle());
+  // The bump deviates 0.1 from the bottom edge: d = 0.2 removes it, d = 0.05 keeps it.
+  EXPECT_THAT(FilterPolygonRdp(part.outline, 0.2), ElementsAre(0, 4, 5, 6));
+  EXPECT_THAT(FilterPolygonRdp(part.outline, 0.05), ElementsAre(0, 1, 2, 3, 4, 5, 6));
+  EXPECT_THAT(FilterPolygonRdp(part.outline, 0.0), ElementsAre(0, 1, 2, 3, 4, 5, 6));
+}
+
+TEST(CandidatesTest, RdpKeepsAPolygonWhenEverythingIsWithinDistance) {
+  const Part part = MustPart(BumpedRectangle());
+  const std::vector<int> s_c = FilterPolygonRdp(part.outline, 100.0);
+  ASSERT_EQ(s_c.size(), 3u);  // the forced third vertex
+  std::vector<Vec2> v;
+  for (int i : s_c) v.push_back(part.outline.vertex(static_cast<std::size_t>(i)));
+  EXPECT_GT(SignedArea(v), 0);
+}
+
+TEST(CandidatesTest, RdpPrefersFewestEdgesThenSmallerDeviation) {
+  // An octagon-like outline: two nearly flat "roofs" of different heights. At d = 0.3 both
+  // roof vertices could be dropped only by openings that do not keep them as endpoints.
+  const Part part = MustPart({{0, 0}, {4, 0}, {8, 0}, {8, 4}, {4, 4.2}, {0, 4}});
+  // Vertex 1 is collinear with 0 and 2 and was merged by Polygon::Make: outline has 5 vertices.
+  ASSERT_EQ(part.outline.size(), 5u);
+  const std::vector<int> s_c = FilterPolygonRdp(part.outline, 0.3);
+  EXPECT_THAT(s_c, ElementsAre(0, 1, 2, 4));  // the roof apex (index 3, 0.2 high) is gone
+}
+
+TEST(CandidatesTest, ContactPointsOnARectangle) {
+  // 4 x 2 rectangle: edges 4, 2, 4, 2, mean 3. rho = 1.5: long edges round(2) = 2 points,
+  // short edges round(1) = 1 point, at cell centres (k + 1/2) / count.
+  const Part part = MustPart({{0, 0}, {4, 0}, {4, 2}, {0, 2}});
+  CandidateParams params;
+  params.density = 1.5;
+  params.angles = {0.0};
+  Result<std::vector<Grasp>> grasps = GenerateCandidates(part, params);
+  ASSERT_TRUE(grasps.ok()) << grasps.status().message();
+  ASSERT_EQ(grasps->size(), 6u);
+  const std::vector<Vec2> expected_p = {{1, 0}, {3, 0}, {4, 1}, {3, 2}, {1, 2}, {0, 1}};
+  const std::vector<Vec2> expected_a = {{0, 1}, {0, 1}, {-1, 0}, {0, -1}, {0, -1}, {1, 0}};
+  const std::vector<int> expected_edge = {0, 0, 1, 2, 2, 3};
+  for (std::size_t i = 0; i < 6; ++i) {
+    const Grasp& g = (*grasps)[i];
+    EXPECT_TRUE(g.p_P.isApprox(expected_p[i], 1e-12)) << i << ": " << g.p_P.transpose();
+    EXPECT_NEAR((g.a_P - expected_a[i]).norm(), 0, 1e-15) << i;
+    EXPECT_EQ(g.edge, expected_edge[i]);
+    EXPECT_EQ(g.edge_filtered, expected_edge[i]);
+    EXPECT_EQ(g.side, +1);  // flush at phi = 0: the paper's fixed (left) side
+    EXPECT_EQ(g.phi, 0.0);
+  }
+  params.both_sides_at_zero = true;
+  Result<std::vector<Grasp>> both = GenerateCandidates(part, params);
+  ASSERT_TRUE(both.ok());
+  ASSERT_EQ(both->size(), 12u);
+  EXPECT_EQ((*both)[0].side, +1);
+  EXPECT_EQ((*both)[1].side, -1);
+  EXPECT_EQ((*both)[0].p_P, (*both)[1].p_P);
+  // Density 3: long edges 4 points at 0.5, 1.5, 2.5, 3.5; short edges 2.
+  params.both_sides_at_zero = false;
+  params.density = 3;
+  Result<std::vector<Grasp>> dense = GenerateCandidates(part, params);
+  ASSERT_TRUE(dense.ok());
+  ASSERT_EQ(dense->size(), 12u);
+  EXPECT_TRUE((*dense)[0].p_P.isApprox(Vec2(0.5, 0)));
+  EXPECT_TRUE((*dense)[3].p_P.isApprox(Vec2(3.5, 0)));
+  EXPECT_TRUE((*dense)[4].p_P.isApprox(Vec2(4, 0.5)));
+}
+
+TEST(CandidatesTest, ApproachAngleAndSideConvention) {
+  const Part part = MustPart({{0, 0}, {4, 0}, {4, 2}, {0, 2}});
+  CandidateParams params;
+  params.density = 0.5;  // one point per edge
+  params.angles = {-20 * kDeg, 0.0, 20 * kDeg};
+  Result<std::vector<Grasp>> grasps = GenerateCandidates(part, params);
+  ASSERT_TRUE(grasps.ok());
+  ASSERT_EQ(grasps->size(), 12u);
+  // Bottom edge, inward normal +y. Positive phi is clockwise: a = (sin phi, cos phi).
+  const Grasp& minus = (*grasps)[0];
+  const Grasp& plus = (*grasps)[2];
+  EXPECT_TRUE(plus.a_P.isApprox(Vec2(std::sin(20 * kDeg), std::cos(20 * kDeg))));
+  EXPECT_TRUE(minus.a_P.isApprox(Vec2(-std::sin(20 * kDeg), std::cos(20 * kDeg))));
+  // phi > 0 tilts the jaw's left half into the part, so it extends to the right (-1).
+  EXPECT_EQ(plus.side, -1);
+  EXPECT_EQ(minus.side, +1);
+  EXPECT_EQ((*grasps)[1].side, +1);
+  for (const Grasp& g : *grasps) {
+    const Vec2 n_edge = LeftPerp((part.outline.vertex(static_cast<std::size_t>(g.edge) + 1) -
+                                  part.outline.vertex(static_cast<std::size_t>(g.edge)))
+                                     .normalized());
+    EXPECT_LE(g.jaw_dir_P().dot(n_edge), 1e-12);  // the jaw never enters the part beside p
+    EXPECT_NEAR(g.a_P.norm(), 1.0, 1e-15);
+    EXPECT_NEAR(std::acos(std::clamp(g.a_P.dot(n_edge), -1.0, 1.0)), std::abs(g.phi), 1e-12);
+  }
+}
+
+TEST(CandidatesTest, FilteredEdgePointsMapToS0ByArcLength) {
+  // d = 0.2 (filter_fraction * r_max): S_C = {0, 4, 5, 6}, edge lengths 10, 4, 10, 4, mean 7.
+  // rho = 1.5 -> 2 points on the 10-long edges and 1 on the 4-long ones. The bottom S_C edge
+  // replaced S_0 edges 0..3 of arc length 4 + 2 * sqrt(1.01) + 4.
+  const Part part = MustPart(BumpedRectangle());
+  CandidateParams params;
+  params.filter_fraction = 0.2 / part.outline.MaxRadius();
+  params.density = 1.5;
+  params.angles = {0.0};
+  Result<std::vector<Grasp>> grasps = GenerateCandidates(part, params);
+  ASSERT_TRUE(grasps.ok()) << grasps.status().message();
+  ASSERT_EQ(grasps->size(), 6u);
+  const double arc = 8 + 2 * std::sqrt(1.01);
+  const Grasp& first = (*grasps)[0];
+  EXPECT_EQ(first.edge_filtered, 0);
+  EXPECT_EQ(first.edge, 0);
+  EXPECT_NEAR(first.p_P.x(), 0.25 * arc, 1e-12);
+  EXPECT_EQ(first.p_P.y(), 0.0);
+  const Grasp& second = (*grasps)[1];
+  EXPECT_EQ(second.edge, 3);  // past the bump
+  EXPECT_NEAR(second.p_P.x(), 6 + (0.75 * arc - 4 - 2 * std::sqrt(1.01)), 1e-12);
+  // The approach normal is the S_C edge's, not the touched S_0 edge's.
+  EXPECT_EQ(first.a_P, Vec2(0, 1));
+  EXPECT_EQ((*grasps)[2].edge_filtered, 1);
+}
+
+TEST(CandidatesTest, TiltedS0EdgeUnderFilteredNormalPicksTheNonPenetratingSide) {
+  // Bump vertices 1-3 with a taller bump (0.5) but d = 0.6 removes it; at phi = 0 a contact on
+  // the bump's rising flank (S_0 edge 1) is not flush: the jaw must extend away from the flank.
+  const Part part = MustPart({{0, 0}, {4, 0}, {5, 0.5}, {6, 0}, {10, 0}, {10, 4}, {0, 4}});
+  CandidateParams params;
+  params.filter_fraction = 0.6 / part.outline.MaxRadius();
+  params.density = 7;  // many points, some on the flanks
+  params.angles = EvenAngles(5, 15 * kDeg);
+  Result<std::vector<Grasp>> grasps = GenerateCandidates(part, params);
+  ASSERT_TRUE(grasps.ok());
+  int on_flank = 0;
+  for (const Grasp& g : *grasps) {
+    const Vec2 n_edge = LeftPerp((part.outline.vertex(static_cast<std::size_t>(g.edge) + 1) -
+                                  part.outline.vertex(static_cast<std::size_t>(g.edge)))
+                                     .normalized());
+    EXPECT_LE(g.jaw_dir_P().dot(n_edge), 1e-12);
+    if (g.edge == 1 && g.phi == 0) {
+      ++on_flank;
+      // Flank rises to the right (n_edge points up-left): the jaw extends to the right (-1).
+      EXPECT_EQ(g.side, -1);
+    }
+  }
+  EXPECT_GT(on_flank, 0);
+}
+
+TEST(CandidatesTest, InvariantUnderRigidMotion) {
+  const std::vector<Vec2> l = {{0, 0}, {6, 0}, {6, 1}, {1, 1}, {1, 4}, {0, 4}};
+  const Mat2 r = Eigen::Rotation2D<double>(1.1).toRotationMatrix();
+  const Vec2 shift(-30, 12);
+  std::vector<Vec2> moved;
+  for (const Vec2& v : l) moved.push_back(r * v + shift);
+  CandidateParams params;
+  params.density = 3;
+  params.angles = EvenAngles(5, 15 * kDeg);
+  Result<std::vector<Grasp>> a = GenerateCandidates(MustPart(l), params);
+  Result<std::vector<Grasp>> b = GenerateCandidates(MustPart(moved), params);
+  ASSERT_TRUE(a.ok() && b.ok());
+  ASSERT_EQ(a->size(), b->size());
+  for (std::size_t i = 0; i < a->size(); ++i) {
+    EXPECT_TRUE(((*b)[i].p_P - (r * (*a)[i].p_P + shift)).norm() < 1e-9) << i;
+    EXPECT_TRUE(((*b)[i].a_P - r * (*a)[i].a_P).norm() < 1e-12) << i;
+    EXPECT_EQ((*b)[i].side, (*a)[i].side);
+    EXPECT_EQ((*b)[i].edge, (*a)[i].edge);
+  }
+}
+
+TEST(CandidatesTest, UnreachableContactsInsideASlotAreKept) {
+  // U-channel: the slot floor (edge 4, y = 1) is only reachable from above, between the arms.
+  const Part part = MustPart({{0, 0}, {6, 0}, {6, 4}, {5, 4}, {5, 1}, {1, 1}, {1, 4}, {0, 4}},
+                             Vec2(3, 2));
+  CandidateParams params;
+  params.density = 1.5;
+  params.angles = {0.0};
+  Result<std::vector<Grasp>> grasps = GenerateCandidates(part, params);
+  ASSERT_TRUE(grasps.ok());
+  int on_inner_arm = 0;
+  for (const Grasp& g : *grasps) on_inner_arm += (g.edge == 3 || g.edge == 5);
+  EXPECT_GT(on_inner_arm, 0);
+}
+
+TEST(CandidatesTest, ErrorsNameTheField) {
+  const Part part = MustPart({{0, 0}, {4, 0}, {4, 2}, {0, 2}});
+  CandidateParams params;
+  params.angles = {0.0};
+  params.density = 0;
+  EXPECT_EQ(GenerateCandidates(part, params).status().message(),
+            "candidates.density: must be finite and > 0, got 0");
+  params.density = 1.5;
+  params.angles = {0.0, 2.0};
+  EXPECT_THAT(GenerateCandidates(part, params).status().message(),
+              HasSubstr("candidates.angles[1]: must be in (-pi/2, pi/2) radians, got 2"));
+  params.angles = {0.1, 0.1};
+  EXPECT_THAT(GenerateCandidates(part, params).status().message(),
+              HasSubstr("candidates.angles[1]: repeats candidates.angles[0]"));
+  params.angles = {};
+  EXPECT_THAT(GenerateCandidates(part, params).status().message(),
+              HasSubstr("candidates.angles: needs at least one"));
+  params.angles = {0.0};
+  params.filter_fraction = -1;
+  EXPECT_THAT(GenerateCandidates(part, params).status().message(),
+              HasSubstr("candidates.filter: must be finite and >= 0, got -1"));
+}
+
+TEST(CandidatesTest, TooManyCandidatesIsResourceExhausted) {
+  const Part part = MustPart({{0, 0}, {4, 0}, {4, 2}, {0, 2}});
+  CandidateParams params;
+  params.angles = EvenAngles(5, 15 * kDeg);
+  params.density = 1.5;  // 6 points x 5 angles = 30
+  CandidateLimits limits;
+  limits.max_candidates = 29;
+  Result<std::vector<Grasp>> r = GenerateCandidates(part, params, limits);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), Status::Code::kResourceExhausted);
+  EXPECT_THAT(r.status().message(), HasSubstr("exceed the limit of 29"));
+  limits.max_candidates = 30;
+  EXPECT_TRUE(GenerateCandidates(part, params, limits).ok());
+  params.density = 1e300;  // must not overflow into a small count
+  EXPECT_EQ(GenerateCandidates(part, params).status().code(), Status::Code::kResourceExhausted);
+}
+
+}  // namespace
+}  // namespace tolgrasp
