@@ -26,7 +26,7 @@ bool FlushOverlap(double lat_a, double along_a, double lat_b, double along_b, do
                   double w, double* u_lo, double* u_hi) {
   const double dlat = lat_b - lat_a;
   const double dalong = along_b - along_a;
-  const double len = std::hypot(dlat, dalong);
+  const double len = std::sqrt(dlat * dlat + dalong * dalong);
   if (!(len > 0)) return false;
   if (std::abs(dalong) > kFlushSlopeTol * len) return false;
   // Both endpoints must lie on the contact line too (the edge might be parallel but behind).
@@ -83,7 +83,8 @@ FirstContact FindFirstContact(std::span<const Vec2> v_P, const Grasp& grasp, dou
     }
     // Edge i under a jaw corner, strictly inside the edge.
     const double dlat = lat1 - lat0;
-    if (dlat != 0) {
+    // A crossing lies between the endpoints' travels: skip edges that cannot beat the best.
+    if (dlat != 0 && std::min(along0, along1) < best_along) {
       // Corner u = 0.
       if ((lat0 < 0) != (lat1 < 0) && lat0 != 0 && lat1 != 0) {
         const double t = -lat0 / dlat;

@@ -132,13 +132,14 @@ SweepHit PivotSweep(std::span<const Vec2> v, const Vec2& q, const Vec2& j, const
   // Best candidate strictly before the target (by more than the tie tolerance).
   SweepHit best;
   double bx = x_t, by = y_t;
-  const double t_norm = std::hypot(x_t, y_t);
+  const double t_norm2 = x_t * x_t + y_t * y_t;
+  constexpr double kTie2 = kPivotTieTol * kPivotTieTol;
   const auto consider = [&](double x, double y, SweepHit::Kind kind, std::size_t vertex) {
     if (!(x > 0)) return;     // turned >= 90 degrees: never before the target
     if (y < 0) y = 0;         // only rounding can put a reachable point behind the face
     // Before the target by more than the tie tolerance?
     const double c_t = Cross(Vec2(x, y), Vec2(x_t, y_t));
-    if (!(c_t > kPivotTieTol * std::hypot(x, y) * t_norm)) return;
+    if (!(c_t > 0) || !(c_t * c_t > kTie2 * (x * x + y * y) * t_norm2)) return;
     if (best.kind != SweepHit::Kind::kTarget && !(Cross(Vec2(x, y), Vec2(bx, by)) > 0)) {
       return;
     }

@@ -1,0 +1,513 @@
+// f_alpha: every push rule of push.h (M1-M6) on hand-built cases whose outcome is worked out
+// in the comment, plus an invariance property test (rotation, translation, uniform scaling).
+//
+// Most cases push the bottom edge of a part with a corner contact. Helper CornerGrasp(q, j)
+// builds a grasp whose jaw corner (u = 0) arrives at q on the bottom edge with the jaw body
+// along unit j, tilted below the edge, and approach a = the normal of j pointing up into the
+// part; so the first contact is that corner on the bottom edge and the angle theta between
+// jaw and edge is the tilt of j.
+#include "core/push.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <numbers>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "core/first_contact.h"
+
+namespace tolgrasp {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180;
+constexpr double kTol = 1e-9;
+
+Grasp CornerGrasp(Vec2 q, Vec2 j) {
+  j.normalize();
+  Grasp g;
+  g.a_P = LeftPerp(j).y() > 0 ? LeftPerp(j) : Vec2(-LeftPerp(j));
+  g.side = LeftPerp(g.a_P).dot(j) > 0 ? +1 : -1;  // jaw_dir_P() == j
+  g.p_P = q - 3 * g.a_P;
+  return g;
+}
+
+Vec2 Dir(double angle) { return {std::cos(angle), std::sin(angle)}; }
+
+PerturbedPart MakePart(std::vector<Vec2> v, Vec2 c) {
+  PerturbedPart p;
+  p.v_P = std::move(v);
+  p.p_PC = c;
+  return p;
+}
+
+struct PushRun {
+  FirstContact contact;
+  PushOutcome push;
+};
+
+PushRun Evaluate(const PerturbedPart& part, const Grasp& g, double w, double mu) {
+  PushRun r;
+  r.contact = FindFirstContact(part.v_P, g, w);
+  r.push = Push(part, g, r.contact, Gripper{w, mu});
+  return r;
+}
+
+// Rectangle (0,0) (10,0) (10,4) (0,4), C = (5,2): bottom edge e0 along +x, inward normal
+// (0,1), r = 2, foot of C at s = 5.
+const std::vector<Vec2> kRect = {{0, 0}, {10, 0}, {10, 4}, {0, 4}};
+const Vec2 kRectC(5, 2);
+
+// Sticking success (M1-M4). Corner at q = (4,0), jaw body towards the foot, tilted 10 deg:
+// j = (cos 10, -sin 10), w = 4, mu = 0.7. D = 1 <= mu r = 1.4: sticks. Push line:
+// (C - q).j = (1,2).j = 0.985 - 0.347 > 0: the jaw side lags, e0 turns onto the jaw. Pivot
+// reach 4 about q: (0,0) is behind (x < 0), (10,0) is 6 away: e0 lies flush after 10 deg.
+// Jaw covers [4, 8] of e0 (t = 4), foot 5 inside (4, min(8, 10)): success, no slip.
+TEST(PushTest, StickingCornerAlignsContactedEdge) {
+  const PerturbedPart part = MakePart(kRect, kRectC);
+  const PushRun r = Evaluate(part, CornerGrasp({4, 0}, Dir(-10 * kDeg)), 4.0, 0.7);
+  ASSERT_EQ(r.contact.kind, FirstContact::Kind::kCornerOnEdge);
+  ASSERT_EQ(r.contact.edge, 0);
+  ASSERT_TRUE(r.push.ok) << ToString(r.push.failure);
+  EXPECT_FALSE(r.push.slip);
+  EXPECT_FALSE(r.push.jaw.slip);
+  EXPECT_EQ(r.push.jaw.edge, 0);
+  EXPECT_EQ(r.push.second_vertex, -1);
+  EXPECT_NEAR(r.push.jaw.t_lo, 4.0, kTol);
+  EXPECT_NEAR(r.push.jaw.t_hi, 4.0, kTol);
+  EXPECT_NEAR(r.push.jaw.contact_lo, 0.0, kTol);
+  EXPECT_NEAR(r.push.jaw.contact_hi, 10.0, kTol);
+  EXPECT_NEAR((r.push.jaw.o_P - Vec2(0, 0)).norm(), 0.0, kTol);
+  EXPECT_NEAR((r.push.jaw.u_P - Vec2(1, 0)).norm(), 0.0, kTol);
+  EXPECT_NEAR(r.push.foot_s, 5.0, kTol);
+  EXPECT_NEAR(r.push.r, 2.0, kTol);
+  EXPECT_NEAR(r.push.stick_lo, 3.6, kTol);
+  EXPECT_NEAR(r.push.stick_hi, 6.4, kTol);
+  EXPECT_NEAR(r.push.pivot_angle, 10 * kDeg, 1e-12);
+}
+
+// Mirror image: corner at (6,0), jaw body towards -x (towards the foot), tilted 10 deg down.
+// Jaw covers [2, 6] of e0: t = 2, foot 5 inside.
+TEST(PushTest, StickingCornerMirrored) {
+  const PerturbedPart part = MakePart(kRect, kRectC);
+  const PushRun r = Evaluate(part, CornerGrasp({6, 0}, Dir(190 * kDeg)), 4.0, 0.7);
+  ASSERT_EQ(r.contact.kind, FirstContact::Kind::kCornerOnEdge);
+  ASSERT_TRUE(r.push.ok) << ToString(r.push.failure);
+  EXPECT_NEAR(r.push.jaw.t_lo, 2.0, kTol);
+  EXPECT_NEAR(r.push.jaw.t_hi, 2.0, kTol);
+}
+
+// Conservative-slip success with its range (M5). Corner at q = (2,0), otherwise as above:
+// D = 3 > mu r = 1.4, so the corner slides towards the foot, no further than the band edge
+// at s = 5 - 1.4 = 3.6 (sigma_hi = D - mu r = 1.6). tan 10 = 0.18 < mu: entering the band
+// the push line still turns e0 onto the jaw. e0 reaches s = 10 >= 3.6. Nothing lies below
+// y = 0, so B is empty. Placements t in [2, 3.6]; foot 5 > max(3.6, 0) and
+// 5 < min(2 + 4, 10) = 6 for all of them: success, slip.
+TEST(PushTest, SlipRangeSucceeds) {
+  const PerturbedPart part = MakePart(kRect, kRectC);
+  const PushRun r = Evaluate(part, CornerGrasp({2, 0}, Dir(-10 * kDeg)), 4.0, 0.7);
+  ASSERT_TRUE(r.push.ok) << ToString(r.push.failure);
+  EXPECT_TRUE(r.push.slip);
+  EXPECT_TRUE(r.push.jaw.slip);
+  EXPECT_EQ(r.push.jaw.edge, 0);
+  EXPECT_NEAR(r.push.jaw.t_lo, 2.0, kTol);
+  EXPECT_NEAR(r.push.jaw.t_hi, 3.6, kTol);
+  EXPECT_NEAR(r.push.stick_lo, 3.6, kTol);
+}
+
+// Same, corner at q = (0.5,0): D = 4.5, range t in [0.5, 3.1]; at t = 0.5 the jaw covers
+// [0.5, 4.5], which misses the foot at 5: kSlipRangeFails. (With zero slip the same corner
+// would not even stick.)
+TEST(PushTest, SlipRangeFailsWhenStartTooFarFromFoot) {
+  const PerturbedPart part = MakePart(kRect, kRectC);
+  const PushRun r = Evaluate(part, CornerGrasp({0.5, 0}, Dir(-10 * kDeg)), 4.0, 0.7);
+  EXPECT_FALSE(r.push.ok);
+  EXPECT_EQ(r.push.failure, PushFailure::kSlipRangeFails) << ToString(r.push.failure);
+  EXPECT_TRUE(r.push.slip);
+}
+
+// Rotates away (Fig. 4 right): corner at (6,0), jaw body towards +x, away from the foot at
+// 5: D = -1, |D| <= 1.4 sticks, and the lagging C side is the side without jaw.
+TEST(PushTest, StickingCornerWithJawAwayFromComRotatesAway) {
+  const PerturbedPart part = MakePart(kRect, kRectC);
+  const PushRun r = Evaluate(part, CornerGrasp({6, 0}, Dir(-10 * kDeg)), 4.0, 0.7);
+  ASSERT_EQ(r.contact.kind, FirstContact::Kind::kCornerOnEdge);
+  EXPECT_EQ(r.push.failure, PushFailure::kRotatesAway) << ToString(r.push.failure);
+}
+
+// Fig. 4 centre: sticking, foot on the jaw side, but C on the other side of the push line.
+// q = (4,0), tilt 30 deg: D = 1 <= 1.4 sticks; (C - q).j = 1 cos 30 - 2 sin 30 = -0.13 < 0.
+TEST(PushTest, StickingCornerPushLineOnWrongSideOfCom) {
+  const PerturbedPart part = MakePart(kRect, kRectC);
+  const PushRun r = Evaluate(part, CornerGrasp({4, 0}, Dir(-30 * kDeg)), 4.0, 0.7);
+  ASSERT_EQ(r.contact.kind, FirstContact::Kind::kCornerOnEdge);
+  EXPECT_EQ(r.push.failure, PushFailure::kRotatesAway) << ToString(r.push.failure);
+}
+
+// Fig. 4 left: outside the friction cone, pushing away from C. q = (8,0), jaw body towards
+// +x: D = -3, |D| > 1.4: the contact slides and the edge lifts off the jaw.
+TEST(PushTest, SlidingCornerPushingAwayFromComFails) {
+  const PerturbedPart part = MakePart(kRect, kRectC);
+  const PushRun r = Evaluate(part, CornerGrasp({8, 0}, Dir(-10 * kDeg)), 4.0, 0.7);
+  EXPECT_EQ(r.push.failure, PushFailure::kSlipsAwayFromCom) << ToString(r.push.failure);
+}
+
+// C not covered: q = (3.7,0), w = 1. D = 1.3 <= 1.4 sticks, push line (1.3,2).j > 0; after
+// the pivot the jaw covers [3.7, 4.7] and the foot 5 lies beyond it.
+TEST(PushTest, AlignedButComNotCovered) {
+  const PerturbedPart part = MakePart(kRect, kRectC);
+  const PushRun r = Evaluate(part, CornerGrasp({3.7, 0}, Dir(-10 * kDeg)), 1.0, 0.7);
+  EXPECT_EQ(r.push.failure, PushFailure::kComNotCovered) << ToString(r.push.failure);
+  EXPECT_FALSE(r.push.slip);
+}
+
+// Slip needs tan(theta) < mu: q = (2,0) slides (D = 3 > 1.4) but at 40 deg, tan = 0.84 >
+// 0.7, so on entering the sticking band the push line could turn e0 away again.
+TEST(PushTest, SlipAtSteepAngleNotGuaranteed) {
+  const PerturbedPart part = MakePart(kRect, kRectC);
+  const PushRun r = Evaluate(part, CornerGrasp({2, 0}, Dir(-40 * kDeg)), 4.0, 0.7);
+  EXPECT_EQ(r.push.failure, PushFailure::kSlipNotGuaranteed) << ToString(r.push.failure);
+}
+
+// mu = 0: the friction cone is the normal alone. The corner at (4,0) (D = 1 > 0) slides and
+// may reach the foot, where the torque vanishes before alignment: no slip push can be
+// vouched for. A flush contact needs no friction: the square's bottom edge with C's foot
+// inside the contact section succeeds.
+TEST(PushTest, ZeroFriction) {
+  const PerturbedPart part = MakePart(kRect, kRectC);
+  const PushRun r = Evaluate(part, CornerGrasp({4, 0}, Dir(-10 * kDeg)), 4.0, 0.0);
+  EXPECT_FALSE(r.push.ok);
+  EXPECT_EQ(r.push.failure, PushFailure::kSlipNotGuaranteed) << ToString(r.push.failure);
+
+  // Flush: a = (0,1), p = (3,-1), side -1 -> d = (1,0), jaw x in [3, 7] on e0: t = 3.
+  Grasp g;
+  g.p_P = {3, -1};
+  g.a_P = {0, 1};
+  g.side = -1;
+  const PushRun f = Evaluate(part, g, 4.0, 0.0);
+  ASSERT_EQ(f.contact.kind, FirstContact::Kind::kFlush);
+  ASSERT_TRUE(f.push.ok) << ToString(f.push.failure);
+  EXPECT_NEAR(f.push.jaw.t_lo, 3.0, kTol);
+  EXPECT_NEAR(f.push.jaw.t_hi, 3.0, kTol);
+  EXPECT_EQ(f.push.jaw.edge, 0);
+  EXPECT_FALSE(f.push.slip);
+
+  // Flush with the foot outside: jaw x in [6, 10] misses the foot at 5.
+  g.p_P = {6, -1};
+  EXPECT_EQ(Evaluate(part, g, 4.0, 0.7).push.failure, PushFailure::kComNotCovered);
+}
+
+// Vertex-on-face pivot (M3). Downward-pointing pentagon v0 (0,0) v1 (4,1) v2 (4,5)
+// v3 (-4,5) v4 (-4,1), C = (1,3). a = (0,1), p = (-1,-3), side -1 -> d = (1,0), w = 4: face
+// x in [-1, 3]; the apex v0 has u = 1, travel 3. l = (C - v0).d = 1 > 0: C side +x,
+// reach 4 - 1 = 3. h = 3, |l| = 1 <= 0.7 * 3 = 2.1: sticks. C-side adjacent edge e0 towards
+// (4,1), theta = atan(1/4) = 14.04 deg; nothing else within 3 of v0. Final cone about e0's
+// normal n = (-1,4)/sqrt17: l_f = (1,3).(4,1)/sqrt17 = 1.698, h_f = (1,3).(-1,4)/sqrt17 =
+// 2.668, 1.698 <= 0.7 * 2.668 = 1.868: still sticking, the pivot is exact. Jaw on e0
+// covers sigma in [-(4 - 3), 3] = [-1, 3] from v0: t = -1; foot 1.698 in (0, min(3, 4.123)).
+TEST(PushTest, VertexOnFacePivotsOntoComSideEdge) {
+  const std::vector<Vec2> pent = {{0, 0}, {4, 1}, {4, 5}, {-4, 5}, {-4, 1}};
+  const PerturbedPart part = MakePart(pent, {1, 3});
+  Grasp g;
+  g.p_P = {-1, -3};
+  g.a_P = {0, 1};
+  g.side = -1;
+  const PushRun r = Evaluate(part, g, 4.0, 0.7);
+  ASSERT_EQ(r.contact.kind, FirstContact::Kind::kVertexOnFace);
+  ASSERT_EQ(r.contact.vertex, 0);
+  ASSERT_TRUE(r.push.ok) << ToString(r.push.failure);
+  EXPECT_FALSE(r.push.slip);
+  EXPECT_EQ(r.push.jaw.edge, 0);
+  EXPECT_EQ(r.push.aligned_edge, 0);
+  EXPECT_NEAR(r.push.jaw.t_lo, -1.0, kTol);
+  EXPECT_NEAR(r.push.jaw.t_hi, -1.0, kTol);
+  EXPECT_NEAR(r.push.jaw.contact_hi, std::sqrt(17.0), kTol);
+  EXPECT_NEAR(r.push.foot_s, 7 / std::sqrt(17.0), kTol);
+  EXPECT_NEAR(r.push.pivot_angle, std::atan(0.25), 1e-12);
+
+  // C on the other side (C = (-1,3)): the pivot goes onto e4 (towards (-4,1)), reach 1.
+  // Edge e4 runs v4 -> v0, so in its s coordinate v0 is at sqrt17 and the jaw, covering
+  // sigma in [-(4 - 1), 1] from v0 towards v4, covers s in [sqrt17 - 1, sqrt17 + 3]; the foot
+  // of C at s = sqrt17 - 1.698 = 2.425 is outside: kComNotCovered (reach too short).
+  const PerturbedPart left = MakePart(pent, {-1, 3});
+  const PushRun rl = Evaluate(left, g, 4.0, 0.7);
+  EXPECT_EQ(rl.push.failure, PushFailure::kComNotCovered) << ToString(rl.push.failure);
+  EXPECT_EQ(rl.push.aligned_edge, 4);
+  EXPECT_NEAR(rl.push.jaw.t_lo, std::sqrt(17.0) - 1, kTol);
+}
+
+// Vertex-on-face that starts sticking but would slip before alignment (M3 -> M5). Same
+// pentagon, C = (1.9,3): |l| = 1.9 <= 2.1 sticks at first, but about e0's normal
+// l_f = (7.6 + 3)/sqrt17 = 2.571 > 0.7 h_f = 0.7 (12 - 1.9)/sqrt17 = 1.715. Slip analysis on
+// e0: sigma_f = 2.571, r = 2.450, sigma_hi = 2.571 - 1.715 = 0.856; entry offset
+// min(2.571, 1.715) cos > r sin (1.664 > 0.594); e0 long enough; e4 lies inside e0's line,
+// B empty. Range sigma in [-1, 0.856] = t; foot 2.571 in (0.856, min(-1 + 4, 4.123)).
+TEST(PushTest, VertexOnFaceLosingStickBecomesSlipRange) {
+  const std::vector<Vec2> pent = {{0, 0}, {4, 1}, {4, 5}, {-4, 5}, {-4, 1}};
+  const PerturbedPart part = MakePart(pent, {1.9, 3});
+  Grasp g;
+  g.p_P = {-1, -3};
+  g.a_P = {0, 1};
+  g.side = -1;
+  const PushRun r = Evaluate(part, g, 4.0, 0.7);
+  ASSERT_TRUE(r.push.ok) << ToString(r.push.failure);
+  EXPECT_TRUE(r.push.slip);
+  EXPECT_EQ(r.push.jaw.edge, 0);
+  const double s17 = std::sqrt(17.0);
+  const double sig_hi = 10.6 / s17 - 0.7 * 10.1 / s17;
+  EXPECT_NEAR(r.push.jaw.t_lo, -1.0, kTol);
+  EXPECT_NEAR(r.push.jaw.t_hi, sig_hi, kTol);
+}
+
+// Vertex-on-face with C exactly ahead of the vertex: no rotation sense.
+TEST(PushTest, VertexOnFaceComOnPushLine) {
+  const std::vector<Vec2> pent = {{0, 0}, {4, 1}, {4, 5}, {-4, 5}, {-4, 1}};
+  const PerturbedPart part = MakePart(pent, {0, 3});
+  Grasp g;
+  g.p_P = {-1, -3};
+  g.a_P = {0, 1};
+  g.side = -1;
+  EXPECT_EQ(Evaluate(part, g, 4.0, 0.7).push.failure, PushFailure::kComOnPushLine);
+}
+
+// Non-convex part with a dip: v0 (0,0) v1 (3,0) v2 (4,-0.3) v3 (6,0) v4 (6,4) v5 (0,4);
+// v1 is reflex. Corner at q = (1,0) on e0, jaw towards +x tilted 10 deg, w = 4, mu = 1.
+const std::vector<Vec2> kDip = {{0, 0}, {3, 0}, {4, -0.3}, {6, 0}, {6, 4}, {0, 4}};
+
+// Second-vertex contact (M3). C = (2.5,2): D = 1.5 <= mu r = 2 sticks; push line
+// (1.5,2).j = 1.477 - 0.347 > 0. In the pivot frame v2 - q = (3,-0.3) has x = 3.006,
+// y = 0.226: angle 4.3 deg < 10 deg, within reach (3.015 <= 4): the jaw comes to rest on q
+// and v2. Line q -> v2, g = (3,-0.3)/3.015, part on its left: o = q, contact [0, 3.015],
+// t = 0; foot (1.5,2).g = 3.9/3.015 = 1.2935 inside: success, second_vertex = 2.
+TEST(PushTest, SecondVertexContactOnNonConvexPart) {
+  const PerturbedPart part = MakePart(kDip, {2.5, 2});
+  const PushRun r = Evaluate(part, CornerGrasp({1, 0}, Dir(-10 * kDeg)), 4.0, 1.0);
+  ASSERT_EQ(r.contact.kind, FirstContact::Kind::kCornerOnEdge);
+  ASSERT_EQ(r.contact.edge, 0);
+  ASSERT_TRUE(r.push.ok) << ToString(r.push.failure);
+  EXPECT_EQ(r.push.second_vertex, 2);
+  EXPECT_EQ(r.push.jaw.edge, -1);
+  EXPECT_FALSE(r.push.slip);
+  const double len = std::hypot(3.0, 0.3);
+  EXPECT_NEAR((r.push.jaw.o_P - Vec2(1, 0)).norm(), 0.0, kTol);
+  EXPECT_NEAR((r.push.jaw.u_P - Vec2(3, -0.3) / len).norm(), 0.0, kTol);
+  EXPECT_NEAR(r.push.jaw.contact_lo, 0.0, kTol);
+  EXPECT_NEAR(r.push.jaw.contact_hi, len, kTol);
+  EXPECT_NEAR(r.push.jaw.t_lo, 0.0, kTol);
+  EXPECT_NEAR(r.push.foot_s, 3.9 / len, kTol);
+  EXPECT_NEAR(r.push.pivot_angle, std::atan2(0.226, 3.006), 1e-3);
+
+  // C = (4.5,2), mu = 2: D = 3.5 <= 4 sticks; the foot on q -> v2 is (10.5 - 0.6)/3.015 =
+  // 3.28 > 3.015: beyond the second contact, kComNotCovered.
+  const PerturbedPart far = MakePart(kDip, {4.5, 2});
+  const PushRun rf = Evaluate(far, CornerGrasp({1, 0}, Dir(-10 * kDeg)), 4.0, 2.0);
+  EXPECT_EQ(rf.push.failure, PushFailure::kComNotCovered) << ToString(rf.push.failure);
+  EXPECT_EQ(rf.push.second_vertex, 2);
+}
+
+// Slip obstructed (M5). C = (2.5,2), mu = 0.5, q = (0.2,0): D = 2.3 > mu r = 1 slides,
+// sigma_hi = 1.3, B spans s in [0.2, 5.5] below e0 up to height 4 sin 10 = 0.69 and the
+// 10 deg line from q: v2 at s = 4 has depth 0.3 <= min(0.69, 3.8 tan 10 = 0.67): it could
+// touch the jaw on the way, so the slip push cannot be vouched for.
+TEST(PushTest, SlipObstructedByDip) {
+  const PerturbedPart part = MakePart(kDip, {2.5, 2});
+  const PushRun r = Evaluate(part, CornerGrasp({0.2, 0}, Dir(-10 * kDeg)), 4.0, 0.5);
+  ASSERT_EQ(r.contact.kind, FirstContact::Kind::kCornerOnEdge);
+  EXPECT_EQ(r.push.failure, PushFailure::kSlipObstructed) << ToString(r.push.failure);
+}
+
+// Slip leaves the edge: C = (4.5,2), mu = 0.5, q = (0.2,0): D = 4.3, the corner may slide to
+// s = 0.2 + 3.3 = 3.5, past e0's end at 3.
+TEST(PushTest, SlipLeavesEdge) {
+  const PerturbedPart part = MakePart(kDip, {4.5, 2});
+  const PushRun r = Evaluate(part, CornerGrasp({0.2, 0}, Dir(-10 * kDeg)), 4.0, 0.5);
+  EXPECT_EQ(r.push.failure, PushFailure::kSlipLeavesEdge) << ToString(r.push.failure);
+}
+
+// Far end meets an edge during the pivot (M3, not credited). v0 (0,0) v1 (3,0) v2 (5,-1)
+// v3 (6,-1) v4 (6,4) v5 (0,4), C = (2,2), q = (1,0), w = 3, tilt 10 deg: D = 1 <= 1.4
+// sticks. Within reach 3 of q: no vertex (v2 is 4.12 away); e1 crosses the circle at
+// (3.961,-0.481), 9.2 deg below the edge line, before e0 at 10 deg.
+TEST(PushTest, FarEndContactFails) {
+  const std::vector<Vec2> v = {{0, 0}, {3, 0}, {5, -1}, {6, -1}, {6, 4}, {0, 4}};
+  const PerturbedPart part = MakePart(v, {2, 2});
+  const PushRun r = Evaluate(part, CornerGrasp({1, 0}, Dir(-10 * kDeg)), 3.0, 0.7);
+  ASSERT_EQ(r.contact.kind, FirstContact::Kind::kCornerOnEdge);
+  EXPECT_EQ(r.push.failure, PushFailure::kFarEndContact) << ToString(r.push.failure);
+}
+
+// No contact: the jaw misses.
+TEST(PushTest, NoContact) {
+  const PerturbedPart part = MakePart(kRect, kRectC);
+  Grasp g;
+  g.p_P = {20, -1};
+  g.a_P = {0, 1};
+  g.side = -1;
+  const PushRun r = Evaluate(part, g, 4.0, 0.7);
+  EXPECT_EQ(r.contact.kind, FirstContact::Kind::kNone);
+  EXPECT_EQ(r.push.failure, PushFailure::kNoContact);
+  EXPECT_FALSE(r.push.ok);
+}
+
+// U-channel: C = (3, 2) lies in the gap, outside the polygon. A jaw on the arm tips' line
+// (both tops flush at y = 4) spans the gap and rests on both arm tops: the contact section of
+// one edge cannot hold C's foot, so pushing on the left arm top alone fails (C's foot at x = 3
+// is beyond that edge), and pushing the base from below succeeds.
+TEST(PushTest, UChannelComOutsidePolygon) {
+  const std::vector<Vec2> u = {{0, 0}, {6, 0}, {6, 4}, {5, 4}, {5, 1}, {1, 1}, {1, 4}, {0, 4}};
+  const PerturbedPart part = MakePart(u, {3, 2});
+  Grasp top;
+  top.p_P = {0, 6};
+  top.a_P = {0, -1};
+  top.side = +1;  // d = (1,0): jaw x in [0, 6]
+  const PushRun rt = Evaluate(part, top, 6.0, 0.7);
+  ASSERT_EQ(rt.contact.kind, FirstContact::Kind::kFlush);
+  EXPECT_EQ(rt.push.failure, PushFailure::kComNotCovered);
+  Grasp bottom;
+  bottom.p_P = {1, -1};
+  bottom.a_P = {0, 1};
+  bottom.side = -1;  // d = (1,0): jaw x in [1, 5] on the base e0
+  const PushRun rb = Evaluate(part, bottom, 4.0, 0.7);
+  ASSERT_TRUE(rb.push.ok) << ToString(rb.push.failure);
+  EXPECT_NEAR(rb.push.jaw.t_lo, 1.0, kTol);
+}
+
+// ---------------------------------------------------------------------------------------
+// Invariance: a rigid motion plus uniform scaling of part, C, grasp and w maps every
+// outcome to the same kind / failure / indices and transforms the positions consistently.
+
+struct Case {
+  PerturbedPart part;
+  Grasp grasp;
+  double w;
+  double mu;
+};
+
+Case RandomCase(std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> unit(0, 1);
+  Case c;
+  const int n = 4 + static_cast<int>(unit(rng) * 20);
+  for (int i = 0; i < n; ++i) {
+    const double ang = 2 * std::numbers::pi * (i + 0.2 + 0.6 * unit(rng)) / n;
+    const double rad = 0.5 + unit(rng);  // star-shaped about 0: simple, CCW, often non-convex
+    c.part.v_P.emplace_back(rad * std::cos(ang), rad * std::sin(ang));
+  }
+  c.part.p_PC = Vec2(0.3 * (unit(rng) - 0.5), 0.3 * (unit(rng) - 0.5));
+  const size_t e = static_cast<size_t>(unit(rng) * n) % static_cast<size_t>(n);
+  const Vec2 va = c.part.v_P[e], vb = c.part.v_P[(e + 1) % static_cast<size_t>(n)];
+  const Vec2 p = va + (0.1 + 0.8 * unit(rng)) * (vb - va);
+  const Vec2 n_in = LeftPerp((vb - va).normalized());
+  const double phi = (unit(rng) - 0.5) * 30 * kDeg;
+  c.grasp.a_P = Vec2(std::cos(phi) * n_in.x() - std::sin(phi) * n_in.y(),
+                     std::sin(phi) * n_in.x() + std::cos(phi) * n_in.y());
+  c.grasp.side = unit(rng) < 0.5 ? -1 : +1;
+  c.grasp.p_P = p;
+  c.grasp.phi = phi;
+  c.w = 0.2 + 1.0 * unit(rng);
+  c.mu = unit(rng) < 0.1 ? 0.0 : 1.2 * unit(rng);
+  return c;
+}
+
+TEST(PushTest, InvariantUnderRotationTranslationScaling) {
+  std::mt19937_64 rng(7031);
+  std::uniform_real_distribution<double> unit(0, 1);
+  std::map<std::string, int> seen;
+  int ok = 0, slip_ok = 0, two_point = 0;
+  for (int trial = 0; trial < 600; ++trial) {
+    const Case c = RandomCase(rng);
+    const double rot = 2 * std::numbers::pi * unit(rng);
+    const double scale = 0.01 + 50 * unit(rng);
+    const Vec2 shift(100 * (unit(rng) - 0.5), 100 * (unit(rng) - 0.5));
+    Mat2 R;
+    R << std::cos(rot), -std::sin(rot), std::sin(rot), std::cos(rot);
+    const auto T = [&](const Vec2& x) -> Vec2 { return scale * (R * x) + shift; };
+    Case t = c;
+    for (Vec2& v : t.part.v_P) v = T(v);
+    t.part.p_PC = T(c.part.p_PC);
+    t.grasp.p_P = T(c.grasp.p_P);
+    t.grasp.a_P = R * c.grasp.a_P;
+    t.w = scale * c.w;
+
+    const PushRun a = Evaluate(c.part, c.grasp, c.w, c.mu);
+    const PushRun b = Evaluate(t.part, t.grasp, t.w, t.mu);
+    SCOPED_TRACE("trial " + std::to_string(trial));
+    ASSERT_EQ(a.contact.kind, b.contact.kind);
+    EXPECT_EQ(a.contact.edge, b.contact.edge);
+    EXPECT_EQ(a.contact.vertex, b.contact.vertex);
+    EXPECT_NEAR(scale * a.contact.travel, b.contact.travel, 1e-9 * scale);
+    EXPECT_NEAR(scale * a.contact.u, b.contact.u, 1e-9 * scale);
+    ASSERT_EQ(a.push.failure, b.push.failure)
+        << ToString(a.push.failure) << " vs " << ToString(b.push.failure);
+    EXPECT_EQ(a.push.ok, b.push.ok);
+    EXPECT_EQ(a.push.slip, b.push.slip);
+    EXPECT_EQ(a.push.second_vertex, b.push.second_vertex);
+    EXPECT_EQ(a.push.aligned_edge, b.push.aligned_edge);
+    EXPECT_NEAR(a.push.pivot_angle, b.push.pivot_angle, 1e-9);
+    ++seen[ToString(a.push.failure)];
+    if (!a.push.ok) continue;
+    ++ok;
+    if (a.push.slip) ++slip_ok;
+    if (a.push.second_vertex >= 0) ++two_point;
+    EXPECT_EQ(a.push.jaw.edge, b.push.jaw.edge);
+    EXPECT_EQ(a.push.jaw.slip, b.push.jaw.slip);
+    EXPECT_NEAR((T(a.push.jaw.o_P) - b.push.jaw.o_P).norm(), 0.0, 1e-9 * scale);
+    EXPECT_NEAR((R * a.push.jaw.u_P - b.push.jaw.u_P).norm(), 0.0, 1e-9);
+    EXPECT_NEAR(scale * a.push.jaw.t_lo, b.push.jaw.t_lo, 1e-9 * scale);
+    EXPECT_NEAR(scale * a.push.jaw.t_hi, b.push.jaw.t_hi, 1e-9 * scale);
+    EXPECT_NEAR(scale * a.push.jaw.contact_lo, b.push.jaw.contact_lo, 1e-9 * scale);
+    EXPECT_NEAR(scale * a.push.jaw.contact_hi, b.push.jaw.contact_hi, 1e-9 * scale);
+    EXPECT_NEAR(scale * a.push.foot_s, b.push.foot_s, 1e-9 * scale);
+  }
+  // The random cases must exercise the interesting branches, or the test proves little.
+  std::string summary;
+  for (const auto& [name, count] : seen) summary += name + "=" + std::to_string(count) + " ";
+  EXPECT_GT(ok, 30) << summary;
+  EXPECT_GT(slip_ok, 5) << summary;
+  EXPECT_GT(seen["rotates-away"], 5) << summary;
+  EXPECT_GT(seen["com-not-covered"] + seen["slip-range-fails"], 5) << summary;
+  RecordProperty("outcomes", summary);
+  (void)two_point;
+}
+
+// Every successful push's aligned jaw is consistent: the part lies on the left of u_P near
+// the support (support endpoints are polygon boundary points on the line), the placement
+// range is ordered, and C's foot is inside every placement's support.
+TEST(PushTest, SuccessfulOutcomesAreSelfConsistent) {
+  std::mt19937_64 rng(99173);
+  int checked = 0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    const Case c = RandomCase(rng);
+    const PushRun r = Evaluate(c.part, c.grasp, c.w, c.mu);
+    if (!r.push.ok) continue;
+    ++checked;
+    const AlignedJaw& j = r.push.jaw;
+    SCOPED_TRACE("trial " + std::to_string(trial));
+    EXPECT_LE(j.t_lo, j.t_hi);
+    EXPECT_LT(j.contact_lo, j.contact_hi);
+    EXPECT_NEAR(j.u_P.norm(), 1.0, 1e-12);
+    const Vec2 rel = c.part.p_PC - j.o_P;
+    EXPECT_GT(Cross(j.u_P, rel), 0.0);  // C on the part side
+    const double foot = rel.dot(j.u_P);
+    EXPECT_GT(foot, std::max(j.t_hi, j.contact_lo));
+    EXPECT_LT(foot, std::min(j.t_lo + c.w, j.contact_hi));
+    // No polygon vertex lies strictly on the jaw's side of the line within the jaw's
+    // extent for the reported placements (the jaw does not penetrate the part).
+    for (const Vec2& v : c.part.v_P) {
+      const Vec2 rv = v - j.o_P;
+      const double s = rv.dot(j.u_P);
+      if (s > j.t_lo + 1e-9 && s < j.t_hi + c.w - 1e-9) {
+        EXPECT_GE(Cross(j.u_P, rv), -1e-9 * c.w) << "vertex below the aligned jaw";
+      }
+    }
+    EXPECT_EQ(j.slip, r.push.slip);
+    if (j.edge >= 0) {
+      EXPECT_NEAR((j.o_P - c.part.v_P[static_cast<size_t>(j.edge)]).norm(), 0.0, 1e-12);
+    }
+  }
+  EXPECT_GT(checked, 100);
+}
+
+}  // namespace
+}  // namespace tolgrasp
