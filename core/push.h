@@ -16,15 +16,18 @@
 //    the edge line and D the offset of q from the foot of C along the edge; vertex-on-face
 //    |l| <= mu h with h = (C - q).a, l = (C - q).d_P. C must lie strictly on the part side of
 //    the normal's base line (r > 0, h > 0), else no push can be vouched for (kComBehindContact).
-// M2 Rotation sense. The part turns so that the side of the contact toward C lags. While the
-//    contact sticks the sense is set by C's side of the push line; while it slides, by C's
-//    side of the normal line (both cone edges pass on the same side of C, so the torque about
-//    C has a fixed sign). Alignment needs the jaw body on the lagging side:
+// M2 Rotation sense. The part turns so that the side of the contact toward C lags. This is
+//    Mason's voting theorem: when C is outside the friction cone both cone edges pass on the
+//    same side of C and fix the sense (C's side of the normal line, i.e. of the foot of C on
+//    the edge); when C is inside the cone (sticking) they disagree and the push line decides
+//    (C's side of the line {q + lambda a}). Alignment needs the jaw body on the lagging side:
 //      corner-on-edge: the jaw body extends from q towards the foot of C (D > 0, measured in
 //      the jaw body direction) and, when sticking, (C - q).j > 0 as well; otherwise
 //      kRotatesAway (Fig. 4 centre, right), or kSlipsAwayFromCom when sliding (Fig. 4 left).
-//      vertex-on-face: the jaw extends beyond q on C's side (R > 0); l = 0 exactly gives no
-//      rotation sense (kComOnPushLine).
+//      vertex-on-face: the jaw extends beyond q on C's side (R > 0, else kRotatesAway);
+//      l = 0 exactly gives no rotation sense (kComOnPushLine). The edge to align is the
+//      vertex's adjacent edge leaving q towards C's side of the push line that the pivot
+//      brings down first (smallest angle to the jaw); none on that side -> kRotatesAway.
 // M3 Zero-slip pivot. With a sticking contact q is fixed on both part and jaw; the part
 //    rotates about q and, relative to the part, the C-side half of the jaw (length R) sweeps
 //    from its initial direction towards the part. The first thing it meets ends the pivot:
@@ -35,7 +38,10 @@
 //      - the jaw's far end (at distance R) meeting an edge -> kFarEndContact. The paper counts
 //        "contacts another edge" as success, but the far corner on an edge can slide along
 //        it and the model cannot vouch for the pose: a failure (conservative, documented).
-//    A pivot turning by >= 90 degrees is kRotatesAway. Corner-on-edge: the cone is fixed in
+//    Near-ties (angles within kPivotTieTol, push.cc) resolve to the aligning edge: its flush
+//    support is then a subset of the true one, so coverage can only get stricter.
+//    Only features turned by < 90 degrees can be met before the aligning edge (which is at
+//    < 90 degrees by construction). Corner-on-edge: the cone is fixed in
 //    the part, so sticking at the start means sticking throughout. Vertex-on-face: the cone
 //    turns with the jaw; the pivot is exact only if C is still inside the cone about the
 //    FINAL jaw normal (the angle between q->C and the jaw normal grows monotonically), else
@@ -50,19 +56,30 @@
 //    band the contact slides towards the foot and theta only decreases; the motion ends no
 //    later than entering the band |sigma_f - sigma| <= mu r. So the aligned jaw covers
 //    [sigma, sigma + w] along e for some sigma in
-//      corner-on-edge:  [sigma_0, max(sigma_0, sigma_f - mu r)],  sigma_0 = the corner q;
-//      vertex-on-face:  [-(w - R), max(0, sigma_f - mu r)],      sigma = 0 at the vertex
-//        (the vertex slides along the jaw away from C until the jaw's end reaches it; from
-//        then on the jaw corner slides on e as in the corner-on-edge case).
+//      corner-on-edge:  [0, sigma_hi],       sigma = 0 at the corner q,
+//      vertex-on-face:  [-(w - R), sigma_hi], sigma = 0 at the vertex q,
+//    with sigma_hi = max(0, sigma_f - mu r)
+//        (the vertex slides along the jaw away from C, or sticks, until the jaw's end reaches
+//        it; from then on the jaw corner slides on e as in the corner-on-edge case). Where C is
+//        outside the cone the only motions consistent with Coulomb friction and a centre of
+//        rotation on the far side of C from the force line are: stick, or slide in the
+//        direction stated (corner towards the foot, vertex away from C); both stay in range.
 //    The push counts only if every sigma in the range aligns and covers C:
+//      - the push must keep turning e onto the jaw after entering the sticking band, where the
+//        push line takes over the vote (M2): the offset from the foot at entry,
+//        min(sigma_f - (start of the corner phase), mu r), must exceed r tan(theta') for every
+//        angle theta' <= theta reached; we require it for theta (else kSlipNotGuaranteed).
+//        For the corner-on-edge case this is tan(theta) < mu;
 //      - the sliding corner never leaves e before the band (else kSlipLeavesEdge);
 //      - nothing but e can touch the jaw on the way: the polygon does not meet the convex
-//        quadrilateral B = {sigma_0 <= s <= sigma_hi + w, 0 < h <= min(w sin theta,
-//        (s - sigma_0) tan theta)} above e's line that contains every intermediate jaw
+//        quadrilateral B = {0 <= s <= sigma_hi + w, 0 < h <= min(w sin theta, s tan theta)}
+//        (h = height above e's line, outside the part) that contains every intermediate jaw
 //        (else kSlipObstructed; no second-vertex contact is credited while slipping);
 //      - the foot of C is strictly inside jaw intersected with e for every sigma: sigma_hi <
-//        sigma_f < min(sigma_0 + w, end of e) (else kSlipRangeFails; with mu = 0 this always
-//        fails, as the corner may reach the foot).
+//        sigma_f < min(sigma_lo + w, end of e) (else kSlipRangeFails).
+//    With mu = 0 nothing sticks and the entry test fails, so every corner or vertex push fails
+//    (the corner may reach the foot, where the torque vanishes, before e is aligned); only a
+//    flush first contact (M6) can succeed.
 //    The placement range is exact for this model: the aligned pose is known only to lie in it.
 // M6 Flush first contact: already aligned, no rotation; success iff M4 holds on the flush
 //    section.
@@ -89,8 +106,8 @@ enum class PushFailure {
                        // (r <= 0 or h <= 0): no push about this contact can be vouched for
   kComOnPushLine,      // vertex-on-face with C exactly on the push line: no rotation sense
   kRotatesAway,        // sticking, but the part turns the contacted edge away from the jaw
-                       // (jaw body on the side away from C; Fig. 4 centre/right), or a pivot
-                       // of >= 90 degrees, or no adjacent edge on C's side to align
+                       // (jaw body on the side away from C; Fig. 4 centre/right), or the jaw
+                       // has no length on C's side, or no adjacent edge on C's side to align
   kSlipsAwayFromCom,   // contact outside the friction cone and the jaw body extends away from
                        // the foot of C: the contact slides off towards C and the edge lifts
                        // (Fig. 4 left)
@@ -99,8 +116,9 @@ enum class PushFailure {
   kSlipLeavesEdge,     // slip: the sliding corner could run off the aligning edge's end
   kSlipObstructed,     // slip: another feature could touch the jaw before alignment
   kSlipRangeFails,     // slip: some placement in the range does not cover C
-  kSlipNotGuaranteed,  // slip: no slip-analysis applies (degenerate geometry: zero-length
-                       // aligning edge, zero angle with a sliding contact)
+  kSlipNotGuaranteed,  // slip: the model cannot vouch for alignment: entering the sticking
+                       // band the push line could turn the edge away (tan(theta) >= mu for a
+                       // corner, always with mu = 0), or a degenerate zero angle
 };
 const char* ToString(PushFailure failure);
 
