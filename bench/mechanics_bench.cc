@@ -151,7 +151,8 @@ void BM_FGammaReference(benchmark::State& state) {
   state.counters["candidates"] = static_cast<double>(s.candidates.size());
 }
 
-// Closure intervals for one (perturbation, edge): the per-edge cost the cache amortises.
+// Closure intervals for one (perturbation, edge), fully evaluated: the worst-case per-edge
+// cost (queries evaluate only the pieces they touch).
 void BM_ClosureIntervalsBuild(benchmark::State& state) {
   const Setup s = MakeSetup(static_cast<std::size_t>(state.range(0)), 1.5, 5, 16);
   ClosureGeometry geometry;
@@ -168,8 +169,8 @@ void BM_ClosureIntervalsBuild(benchmark::State& state) {
         jaw.contact_hi = d.norm();
         jaw.edge = static_cast<int>(e);
         geometry.Reset(p.v_P, jaw, s.gripper);
-        intervals.Build(geometry);
-        benchmark::DoNotOptimize(intervals.intervals().data());
+        intervals.Prepare(geometry);
+        benchmark::DoNotOptimize(intervals.intervals().data());  // forces every piece
         ++builds;
       }
     }

@@ -75,41 +75,72 @@ void ClosureGeometry::Reset(std::span<const Vec2> v_P, const AlignedJaw& jaw,
       edge_class_[i] = EdgeClass::kSteep;
     }
   }
+  const double near_lo = domain_lo(), near_hi = domain_hi() + width_;
+  near_vertices_.clear();
+  edges_.clear();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (s_[i] >= near_lo && s_[i] <= near_hi) near_vertices_.push_back(static_cast<int>(i));
+    const std::size_t j = next(i);
+    const double lo = std::min(s_[i], s_[j]), hi = std::max(s_[i], s_[j]);
+    if (lo < hi && hi >= near_lo && lo <= near_hi) {
+      edges_.push_back({lo, hi, s_[i], h_[i], (h_[j] - h_[i]) / (s_[j] - s_[i]),
+                        static_cast<int>(i)});
+    }
+  }
 }
 
-int ClosureGeometry::Contacts(double t, std::array<Candidate, kMaxTies>* out) const {
+void ClosureGeometry::ScanAt(double t, Scan* scan) const {
   const double t_end = t + width_;
   double best = -std::numeric_limits<double>::infinity();
   int count = 0;
   const auto offer = [&](const Candidate& c) {
     if (c.h > best) {
       best = c.h;
-      (*out)[0] = c;
+      scan->contacts[0] = c;
       count = 1;
     } else if (c.h == best && static_cast<std::size_t>(count) < kMaxTies) {
-      (*out)[static_cast<std::size_t>(count)] = c;
+      scan->contacts[static_cast<std::size_t>(count)] = c;
       ++count;
     }
   };
-  const std::size_t n = s_.size();
-  for (std::size_t i = 0; i < n; ++i) {
-    if (s_[i] >= t && s_[i] <= t_end) {
-      offer({JawTwoContactKind::kVertex, static_cast<int>(i), 0, s_[i], h_[i]});
+  int* top = scan->top_vertex;
+  double* top_h = scan->top_vertex_h;
+  top[0] = top[1] = top[2] = -1;
+  for (const int vi : near_vertices_) {
+    const std::size_t i = static_cast<std::size_t>(vi);
+    const double si = s_[i];
+    if (si < t || si > t_end) continue;
+    const double hi = h_[i];
+    offer({JawTwoContactKind::kVertex, vi, 0, si, hi});
+    if (top[2] < 0 || hi > top_h[2]) {
+      int k = 2;
+      while (k > 0 && (top[k - 1] < 0 || hi > top_h[k - 1])) {
+        top[k] = top[k - 1];
+        top_h[k] = top_h[k - 1];
+        --k;
+      }
+      top[k] = vi;
+      top_h[k] = hi;
     }
   }
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::size_t j = next(i);
-    const double sa = s_[i], sb = s_[j];
-    const double lo = std::min(sa, sb), hi = std::max(sa, sb);
-    for (int end = -1; end <= 1; end += 2) {
-      const double x = end < 0 ? t : t_end;
-      if (x > lo && x < hi) {
-        const double h = h_[i] + (h_[j] - h_[i]) * ((x - sa) / (sb - sa));
-        offer({JawTwoContactKind::kCornerOnEdge, static_cast<int>(i), end, x, h});
+  double edge_best[2] = {0, 0};
+  scan->top_edge[0] = scan->top_edge[1] = -1;
+  for (std::size_t k = 0; k < edges_.size(); ++k) {
+    const EdgeLine& e = edges_[k];
+    for (int end = 0; end < 2; ++end) {
+      const double x = end == 0 ? t : t_end;
+      if (x > e.lo && x < e.hi) {
+        const double h = e.h0 + e.slope * (x - e.s0);
+        offer({JawTwoContactKind::kCornerOnEdge, e.index, end == 0 ? -1 : +1, x, h});
+        const std::size_t ue = static_cast<std::size_t>(end);
+        if (scan->top_edge[ue] < 0 || h > edge_best[ue]) {
+          scan->top_edge[ue] = static_cast<int>(k);
+          edge_best[ue] = h;
+        }
       }
     }
   }
-  return count;
+  scan->count = count;
 }
 
 bool ClosureGeometry::FlushOverlaps(int edge, double t) const {
@@ -187,20 +218,30 @@ ClosureOutcome ClosureGeometry::Judge(const Candidate& c, double t) const {
 }
 
 ClosureOutcome ClosureGeometry::StaticClosureAt(double t) const {
+  if (!(t >= domain_lo() && t <= domain_hi())) {
+    ClosureOutcome result;
+    result.failure = ClosureFailure::kNoJawOneSupport;
+    return result;
+  }
+  Scan scan;
+  ScanAt(t, &scan);
+  return JudgeScan(scan, t);
+}
+
+ClosureOutcome ClosureGeometry::JudgeScan(const Scan& scan, double t) const {
   ClosureOutcome result;
   if (!(t >= domain_lo() && t <= domain_hi())) {
     result.failure = ClosureFailure::kNoJawOneSupport;
     return result;
   }
-  std::array<Candidate, kMaxTies> contacts;
-  const int count = Contacts(t, &contacts);
+  const int count = scan.count;
   if (count == 0) {
     result.failure = ClosureFailure::kNoJawTwoContact;
     return result;
   }
   bool have_failure = false;
   for (int k = 0; k < count; ++k) {
-    ClosureOutcome o = Judge(contacts[static_cast<std::size_t>(k)], t);
+    ClosureOutcome o = Judge(scan.contacts[static_cast<std::size_t>(k)], t);
     o.contact_count = count;
     if (o.ok()) return o;
     if (!have_failure) {
@@ -269,76 +310,71 @@ ClosureOutcome ClosureGeometry::ClosureAt(double t) const {
   return start;
 }
 
-void ClosureGeometry::Breakpoints(double a, double b, std::vector<double>* out,
-                                  std::vector<double>* scratch) const {
+void ClosureGeometry::SectionBreakpoints(double a, double b, std::vector<double>* out) const {
   if (!(a < b)) return;
-  const std::size_t n = s_.size();
-  const double w = width_;
-  scratch->clear();
+  const std::size_t first = out->size();
   const auto keep = [&](double x) {
-    if (x > a && x < b) scratch->push_back(x);
+    if (x > a && x < b) out->push_back(x);
   };
-  for (std::size_t i = 0; i < n; ++i) {
-    keep(s_[i]);
-    keep(s_[i] - w);
+  for (const int vi : near_vertices_) {
+    keep(s_[static_cast<std::size_t>(vi)]);
+    keep(s_[static_cast<std::size_t>(vi)] - width_);
   }
   keep(contact_lo_);
   keep(contact_hi_);
-  keep(contact_lo_ - w);
-  keep(contact_hi_ - w);
-  std::sort(scratch->begin(), scratch->end());
-  scratch->erase(std::unique(scratch->begin(), scratch->end()), scratch->end());
+  keep(contact_lo_ - width_);
+  keep(contact_hi_ - width_);
+  const auto begin = out->begin() + static_cast<std::ptrdiff_t>(first);
+  std::sort(begin, out->end());
+  out->erase(std::unique(begin, out->end()), out->end());
+}
 
-  // Between consecutive vertex/section breakpoints the vertices inside the band and the edges
-  // at both band ends are fixed; the highest of the three heights changes at most 3 times.
+void ClosureGeometry::SubrangeCrossovers(const Scan& scan, double x, double y,
+                                         std::vector<double>* out) const {
+  const auto keep = [&](double tau) {
+    if (tau > x && tau < y && std::isfinite(tau)) out->push_back(tau);
+  };
+  // Band-end edge heights as base + slope * tau in the placement tau.
+  double base[2] = {0, 0}, slope[2] = {0, 0};
+  for (std::size_t end = 0; end < 2; ++end) {
+    if (scan.top_edge[end] < 0) continue;
+    const EdgeLine& e = edges_[static_cast<std::size_t>(scan.top_edge[end])];
+    const double shift = end == 0 ? 0.0 : width_;
+    slope[end] = e.slope;
+    base[end] = e.h0 + e.slope * (shift - e.s0);
+    if (e.slope == 0) continue;
+    // Highest vertex in the band other than the edge's own endpoints: an edge meets its
+    // endpoint's height only at that endpoint's projection, a sub-range boundary already
+    // (computing that crossover would only add a rounding-shifted copy of the boundary).
+    const int e0 = e.index, e1 = static_cast<int>(next(static_cast<std::size_t>(e.index)));
+    for (int k = 0; k < 3; ++k) {
+      const int v = scan.top_vertex[k];
+      if (v < 0) break;
+      if (v == e0 || v == e1) continue;
+      keep((scan.top_vertex_h[k] - base[end]) / slope[end]);
+      break;
+    }
+  }
+  if (scan.top_edge[0] >= 0 && scan.top_edge[1] >= 0 && slope[0] != slope[1]) {
+    keep((base[1] - base[0]) / (slope[0] - slope[1]));
+  }
+}
+
+void ClosureGeometry::Breakpoints(double a, double b, std::vector<double>* out,
+                                  std::vector<double>* scratch) const {
+  if (!(a < b)) return;
+  scratch->clear();
+  SectionBreakpoints(a, b, scratch);
+  // Between consecutive section breakpoints the vertices inside the band and the edges at
+  // both band ends are fixed; the highest of the three heights changes at most 3 times.
   const std::size_t first_out = out->size();
   const std::size_t m_count = scratch->size();
+  Scan scan;
   for (std::size_t k = 0; k <= m_count; ++k) {
     const double x = k == 0 ? a : (*scratch)[k - 1];
     const double y = k == m_count ? b : (*scratch)[k];
-    const double m = 0.5 * (x + y);
-    // Top edge crossing each band end, as height = base + k * tau in the placement tau.
-    int edge[2] = {-1, -1};
-    double best_h[2] = {0, 0}, slope[2] = {0, 0}, base[2] = {0, 0};
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::size_t j = next(i);
-      const double sa = s_[i], sb = s_[j];
-      const double lo = std::min(sa, sb), hi = std::max(sa, sb);
-      for (std::size_t end = 0; end < 2; ++end) {
-        const double shift = end == 0 ? 0.0 : w;
-        const double xs = m + shift;
-        if (xs > lo && xs < hi) {
-          const double k_slope = (h_[j] - h_[i]) / (sb - sa);
-          const double h = h_[i] + k_slope * (xs - sa);
-          if (edge[end] < 0 || h > best_h[end]) {
-            edge[end] = static_cast<int>(i);
-            best_h[end] = h;
-            slope[end] = k_slope;
-            base[end] = h_[i] + k_slope * (shift - sa);
-          }
-        }
-      }
-    }
-    const auto keep_cross = [&](double tau) {
-      if (tau > x && tau < y && std::isfinite(tau)) out->push_back(tau);
-    };
-    for (std::size_t end = 0; end < 2; ++end) {
-      if (edge[end] < 0 || slope[end] == 0) continue;
-      // Highest vertex in the band other than the edge's own endpoints: an edge meets its
-      // endpoint's height only at that endpoint's projection, a sub-range boundary already
-      // (computing that crossover would only add a rounding-shifted copy of the boundary).
-      const std::size_t e0 = static_cast<std::size_t>(edge[end]), e1 = next(e0);
-      double vertex_max = -std::numeric_limits<double>::infinity();
-      for (std::size_t i = 0; i < n; ++i) {
-        if (i != e0 && i != e1 && s_[i] >= m && s_[i] <= m + w) {
-          vertex_max = std::max(vertex_max, h_[i]);
-        }
-      }
-      if (std::isfinite(vertex_max)) keep_cross((vertex_max - base[end]) / slope[end]);
-    }
-    if (edge[0] >= 0 && edge[1] >= 0 && slope[0] != slope[1]) {
-      keep_cross((base[1] - base[0]) / (slope[0] - slope[1]));
-    }
+    ScanAt(0.5 * (x + y), &scan);
+    SubrangeCrossovers(scan, x, y, out);
   }
   out->insert(out->end(), scratch->begin(), scratch->end());
   std::sort(out->begin() + static_cast<std::ptrdiff_t>(first_out), out->end());

@@ -137,6 +137,21 @@ class ClosureGeometry {
   // (see the file comment). Uses *scratch as working storage.
   void Breakpoints(double a, double b, std::vector<double>* out,
                    std::vector<double>* scratch) const;
+  // Only the vertex-projection and contact-section breakpoints inside (a, b), appended sorted
+  // and unique; the height crossovers come per sub-range from SubrangeCrossovers.
+  void SectionBreakpoints(double a, double b, std::vector<double>* out) const;
+
+  // One O(n) pass at placement t: the tied highest contacts, the highest edge crossing each
+  // band end and the three highest vertices inside the band.
+  struct Scan;
+  void ScanAt(double t, Scan* scan) const;
+  // Static outcome (as StaticClosureAt) from a scan at t. REQUIRES: scan made at t.
+  ClosureOutcome JudgeScan(const Scan& scan, double t) const;
+  // For a scan at a point of an open sub-range (x, y) between consecutive SectionBreakpoints
+  // (where the band-end edges and the vertices inside the band are fixed): the placements in
+  // (x, y) where the highest of {left-end edge, right-end edge, highest vertex} changes (at most
+  // three, appended unsorted).
+  void SubrangeCrossovers(const Scan& scan, double x, double y, std::vector<double>* out) const;
 
   // The placement reached by the slide of a slip-candidate contact (see rule 3).
   double SlipTarget(const JawTwoContact& corner) const;
@@ -159,10 +174,25 @@ class ClosureGeometry {
     int band_end;
     double s, h;
   };
+  // An edge that can meet the band for some placement in the domain, in line coordinates:
+  // height h0 + slope * (s - s0) over s in [lo, hi].
+  struct EdgeLine {
+    double lo, hi, s0, h0, slope;
+    int index;
+  };
   static constexpr std::size_t kMaxTies = 6;  // ties beyond this are dropped (conservative)
 
-  int Contacts(double t, std::array<Candidate, kMaxTies>* out) const;  // returns the count
-  ClosureOutcome Judge(const Candidate& c, double t) const;           // rules 1, 2 for one
+ public:
+  struct Scan {
+    std::array<Candidate, kMaxTies> contacts;
+    int count = 0;
+    int top_edge[2] = {-1, -1};  // into edges_; [0]: at s = t, [1]: at s = t + w
+    int top_vertex[3] = {-1, -1, -1};  // three highest vertices in the band, highest first
+    double top_vertex_h[3] = {0, 0, 0};
+  };
+
+ private:
+  ClosureOutcome Judge(const Candidate& c, double t) const;  // rules 1, 2 for one contact
   bool FlushOverlaps(int edge, double t) const;
   Vec2 PointAt(double s, double h) const { return o_P_ + s * u_P_ + h * n_P_; }
   std::size_t next(std::size_t i) const { return i + 1 == s_.size() ? 0 : i + 1; }
@@ -171,6 +201,10 @@ class ClosureGeometry {
   std::vector<double> s_, h_;           // vertex i in line coordinates
   std::vector<std::uint8_t> convex_;    // vertex i strictly convex
   std::vector<EdgeClass> edge_class_;   // edge i = (i, i + 1)
+  // Features that can lie in the band for a placement in the domain (s within
+  // [domain_lo, domain_hi + w]); the others can never be jaw 2's contact.
+  std::vector<int> near_vertices_;
+  std::vector<EdgeLine> edges_;         // non-vertical near edges
   Vec2 o_P_ = Vec2::Zero(), u_P_ = Vec2::UnitX(), n_P_ = Vec2::UnitY();
   double contact_lo_ = 0, contact_hi_ = 0, width_ = 0;
 };

@@ -98,8 +98,8 @@ bool GraspEvaluator::Succeeds(const Grasp& grasp) {
   }
   EdgeCache& cache = edge_cache_[static_cast<std::size_t>(jaw.edge)];
   if (cache.generation != generation_) {
-    geometry_.Reset(part_->v_P, jaw, gripper_);
-    cache.intervals.Build(geometry_);
+    cache.geometry.Reset(part_->v_P, jaw, gripper_);
+    cache.intervals.Prepare(cache.geometry);
     cache.key = jaw;
     cache.generation = generation_;
     ++intervals_built_;

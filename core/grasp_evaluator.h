@@ -60,7 +60,7 @@ class GraspEvaluator {
   void Reset(const PerturbedPart& part);
   bool Succeeds(const Grasp& grasp);
 
-  // Counters since construction (for benchmarks and tests): closure interval sets built, and
+  // Counters since construction (for benchmarks and tests): closure interval sets prepared, and
   // jaws whose closure was evaluated directly (edge == -1, or a jaw whose line or contact
   // section differs from the one cached for its edge).
   std::uint64_t intervals_built() const { return intervals_built_; }
@@ -70,6 +70,7 @@ class GraspEvaluator {
   struct EdgeCache {
     std::uint64_t generation = 0;  // valid iff == generation_
     AlignedJaw key;                // line and contact section the intervals were built for
+    ClosureGeometry geometry;      // the part seen from that line (owned: queried lazily)
     ClosureIntervals intervals;
   };
   bool ClosesDirectly(const AlignedJaw& jaw);
@@ -78,7 +79,7 @@ class GraspEvaluator {
   const PerturbedPart* part_ = nullptr;
   std::uint64_t generation_ = 0;
   std::vector<EdgeCache> edge_cache_;  // indexed by edge of the perturbed polygon
-  ClosureGeometry geometry_;           // scratch, rebuilt per cache fill / direct evaluation
+  ClosureGeometry geometry_;           // scratch for direct evaluations
   std::vector<double> points_, scratch_;
   std::uint64_t intervals_built_ = 0;
   std::uint64_t direct_evaluations_ = 0;

@@ -164,8 +164,8 @@ TEST(ClosureTest, FrictionCornerMissingSectionFails) {
   ClosureGeometry geometry;
   geometry.Reset(v, jaw, Gripper{1.0, 0.5});
   ClosureIntervals intervals;
-  intervals.Build(geometry);
-  ASSERT_EQ(intervals.intervals().size(), 1u);
+  intervals.Prepare(geometry);
+  ASSERT_EQ(intervals.intervals().size(), 1u) << intervals.intervals().size();
   EXPECT_DOUBLE_EQ(intervals.intervals()[0].lo, -1.0);
   EXPECT_DOUBLE_EQ(intervals.intervals()[0].hi, 0.0);
   EXPECT_TRUE(intervals.intervals()[0].lo_closed);
@@ -264,7 +264,7 @@ TEST(ClosureTest, IntervalsMatchDirectEvaluation) {
     for (std::size_t e = 0; e < v.size(); ++e) {
       const AlignedJaw jaw = JawOnEdge(v, static_cast<int>(e));
       geometry.Reset(v, jaw, gripper);
-      intervals.Build(geometry);
+      intervals.Prepare(geometry);
       const double lo = geometry.domain_lo() - 0.2, hi = geometry.domain_hi() + 0.2;
       // Uniform placements (independent of the breakpoints) and the breakpoints themselves.
       std::vector<double> ts;
@@ -272,14 +272,33 @@ TEST(ClosureTest, IntervalsMatchDirectEvaluation) {
       points.clear();
       geometry.Breakpoints(lo, hi, &points, &scratch);
       ts.insert(ts.end(), points.begin(), points.end());
+      // Half the lines are listed in full first, half are only queried lazily.
+      const bool listed_first = (trial + static_cast<int>(e)) % 2 == 0;
+      if (listed_first) intervals.intervals();
+      std::vector<std::uint8_t> expected;
       for (double t : ts) {
         const ClosureOutcome direct = geometry.ClosureAt(t);
+        expected.push_back(direct.ok() ? 1 : 0);
         ASSERT_EQ(intervals.Contains(t, t), direct.ok())
             << "trial " << trial << " edge " << e << " t " << t << " mode "
             << ToString(direct.mode) << " failure " << ToString(direct.failure);
         ++checked;
         (direct.ok() ? closing : failing)++;
         if (direct.mode == ClosureMode::kSlip) ++slips;
+      }
+      // The listed intervals agree with the queries (sorted, disjoint, maximal).
+      const std::vector<ClosureInterval>& list = intervals.intervals();
+      for (std::size_t k = 0; k < ts.size(); ++k) {
+        bool in = false;
+        for (const ClosureInterval& iv : list) {
+          in = in || ((ts[k] > iv.lo || (iv.lo_closed && ts[k] == iv.lo)) &&
+                      (ts[k] < iv.hi || (iv.hi_closed && ts[k] == iv.hi)));
+        }
+        ASSERT_EQ(in, expected[k] == 1) << "trial " << trial << " edge " << e << " t " << ts[k];
+      }
+      for (std::size_t k = 1; k < list.size(); ++k) {
+        ASSERT_TRUE(list[k - 1].hi < list[k].lo ||
+                    (list[k - 1].hi == list[k].lo && !list[k - 1].hi_closed && !list[k].lo_closed));
       }
       // Ranges: contained in one interval iff closure holds at every placement.
       for (int k = 0; k < 10; ++k) {
