@@ -115,8 +115,8 @@ PushOutcome AlignOnTwoPoints(const PerturbedPart& part, PushOutcome out, const V
 // Result of the zero-slip pivot sweep (M3).
 struct SweepHit {
   enum class Kind { kTarget, kVertex, kFarEnd } kind = Kind::kTarget;
-  std::size_t vertex = 0;  // kVertex
-  double x = 0, y = 0;     // the hit in the pivot frame (x along j, y along a)
+  std::size_t feature = 0;  // kVertex: the vertex; kFarEnd: the edge met by the jaw's far end
+  double x = 0, y = 0;      // the hit in the pivot frame (x along j, y along a)
 };
 
 // Relative to the part, the jaw half {q + rho j : 0 <= rho <= reach} turns about q towards
@@ -134,7 +134,7 @@ SweepHit PivotSweep(std::span<const Vec2> v, const Vec2& q, const Vec2& j, const
   double bx = x_t, by = y_t;
   const double t_norm2 = x_t * x_t + y_t * y_t;
   constexpr double kTie2 = kPivotTieTol * kPivotTieTol;
-  const auto consider = [&](double x, double y, SweepHit::Kind kind, std::size_t vertex) {
+  const auto consider = [&](double x, double y, SweepHit::Kind kind, std::size_t feature) {
     if (!(x > 0)) return;     // turned >= 90 degrees: never before the target
     if (y < 0) y = 0;         // only rounding can put a reachable point behind the face
     // Before the target by more than the tie tolerance?
@@ -144,7 +144,7 @@ SweepHit PivotSweep(std::span<const Vec2> v, const Vec2& q, const Vec2& j, const
       return;
     }
     best.kind = kind;
-    best.vertex = vertex;
+    best.feature = feature;
     best.x = bx = x;
     best.y = by = y;
   };
@@ -177,6 +177,14 @@ SweepHit PivotSweep(std::span<const Vec2> v, const Vec2& q, const Vec2& j, const
     }
   }
   return best;
+}
+
+// M3 far-end rule: the jaw's far corner on edge e2 (jaw along g from the pivot) can push the
+// part along the jaw normal without sliding iff e2 is within the friction angle of the jaw:
+// |sin| <= mu |cos| of the angle between them. It then acts as a second support like a vertex.
+bool FarEndCanPushNormally(std::span<const Vec2> v, std::size_t e2, const Vec2& g, double mu) {
+  const Vec2 e_dir = v[Next(e2, v.size())] - v[e2];
+  return std::abs(Cross(g, e_dir)) <= mu * std::abs(g.dot(e_dir));
 }
 
 // Does any polygon edge meet B = {s0 <= sigma <= s_max, h_min < h <= h_top,
@@ -324,12 +332,19 @@ PushOutcome PushCornerOnEdge(const PerturbedPart& part, const Grasp& grasp,
       return AlignOnEdge(part, out, e, q, s, 0.0, 0.0, w, mu, false);
     case SweepHit::Kind::kVertex:
       out.pivot_angle = std::atan2(hit.y, hit.x);
-      out.second_vertex = static_cast<int>(hit.vertex);
+      out.second_vertex = static_cast<int>(hit.feature);
       out.aligned_edge = -1;
-      return AlignOnTwoPoints(part, out, q, part.v_P[hit.vertex], w, part_left, w, mu);
-    case SweepHit::Kind::kFarEnd:
+      return AlignOnTwoPoints(part, out, q, part.v_P[hit.feature], w, part_left, w, mu);
+    case SweepHit::Kind::kFarEnd: {
       out.pivot_angle = std::atan2(hit.y, hit.x);
-      return Fail(out, PushFailure::kFarEndContact);
+      out.far_end_edge = static_cast<int>(hit.feature);
+      out.aligned_edge = -1;
+      const Vec2 p2 = q + hit.x * j + hit.y * a;
+      if (!FarEndCanPushNormally(part.v_P, hit.feature, p2 - q, mu)) {
+        return Fail(out, PushFailure::kFarEndContact);
+      }
+      return AlignOnTwoPoints(part, out, q, p2, w, part_left, w, mu);
+    }
   }
   return Fail(out, PushFailure::kRotatesAway);
 }
@@ -385,14 +400,12 @@ PushOutcome PushVertexOnFace(const PerturbedPart& part, const Grasp& grasp,
       u_final = e_dir;
       break;
     }
-    case SweepHit::Kind::kVertex: {
-      const Vec2 g = (part.v_P[hit.vertex] - q).normalized();
+    case SweepHit::Kind::kVertex:
+    case SweepHit::Kind::kFarEnd: {
+      const Vec2 g = Vec2(hit.x * j + hit.y * a).normalized();
       u_final = part_left ? g : Vec2(-g);
       break;
     }
-    case SweepHit::Kind::kFarEnd:
-      out.pivot_angle = std::atan2(hit.y, hit.x);
-      return Fail(out, PushFailure::kFarEndContact);
   }
   const double l_f = rel.dot(u_final), h_f = Cross(u_final, rel);
   if (!(std::abs(l_f) <= mu * h_f)) {
@@ -403,9 +416,17 @@ PushOutcome PushVertexOnFace(const PerturbedPart& part, const Grasp& grasp,
     return AlignOnEdge(part, out, e_c, q, s, sig_lo, sig_lo, w, mu, false);
   }
   out.pivot_angle = std::atan2(hit.y, hit.x);
-  out.second_vertex = static_cast<int>(hit.vertex);
   out.aligned_edge = -1;
-  return AlignOnTwoPoints(part, out, q, part.v_P[hit.vertex], reach, part_left, w, mu);
+  if (hit.kind == SweepHit::Kind::kFarEnd) {
+    out.far_end_edge = static_cast<int>(hit.feature);
+    const Vec2 p2 = q + hit.x * j + hit.y * a;
+    if (!FarEndCanPushNormally(part.v_P, hit.feature, p2 - q, mu)) {
+      return Fail(out, PushFailure::kFarEndContact);
+    }
+    return AlignOnTwoPoints(part, out, q, p2, reach, part_left, w, mu);
+  }
+  out.second_vertex = static_cast<int>(hit.feature);
+  return AlignOnTwoPoints(part, out, q, part.v_P[hit.feature], reach, part_left, w, mu);
 }
 
 }  // namespace

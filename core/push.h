@@ -35,9 +35,12 @@
 //        vertex's adjacent edge on C's side) -> aligned on that edge;
 //      - another polygon vertex within the reach R -> the jaw rests on q and that vertex
 //        (AlignedJaw::edge = -1, second_vertex set);
-//      - the jaw's far end (at distance R) meeting an edge -> kFarEndContact. The paper counts
-//        "contacts another edge" as success, but the far corner on an edge can slide along
-//        it and the model cannot vouch for the pose: a failure (conservative, documented).
+//      - the jaw's far end (at distance R) meeting an edge e2 ("the gripper jaw contacts
+//        another edge", Section IV-A1): credited as a second support, like a vertex, only if
+//        e2 lies within the friction angle of the jaw (|sin| <= mu |cos| of their angle), so
+//        that the far corner can push along the jaw normal without sliding; the jaw then
+//        rests on q and that corner point (edge = -1, far_end_edge set). A steeper e2 would
+//        let the corner slide along it and the pose is unknown: kFarEndContact.
 //    Near-ties (angles within kPivotTieTol, push.cc) resolve to the aligning edge: its flush
 //    support is then a subset of the true one, so coverage can only get stricter.
 //    Only features turned by < 90 degrees can be met before the aligning edge (which is at
@@ -111,7 +114,8 @@ enum class PushFailure {
   kSlipsAwayFromCom,   // contact outside the friction cone and the jaw body extends away from
                        // the foot of C: the contact slides off towards C and the edge lifts
                        // (Fig. 4 left)
-  kFarEndContact,      // zero-slip pivot: the jaw's far end meets an edge first (not credited)
+  kFarEndContact,      // zero-slip pivot: the jaw's far end meets an edge too steep for
+                       // friction first (M3)
   kComNotCovered,      // aligned, but the foot of C is not strictly inside the support
   kSlipLeavesEdge,     // slip: the sliding corner could run off the aligning edge's end
   kSlipObstructed,     // slip: another feature could touch the jaw before alignment
@@ -128,6 +132,8 @@ struct PushOutcome {
   bool slip = false;        // the push went through the conservative-slip analysis (M5)
   AlignedJaw jaw;           // valid when ok; jaw.slip == slip
   int second_vertex = -1;   // vertex that became the second contact, -1 if flush on an edge
+                            // or resting on the jaw's far end
+  int far_end_edge = -1;    // edge met by the jaw's far end in the pivot (M3), -1 if none
   // Explanation (valid from the point the analysis reached; NaN-free defaults otherwise):
   int aligned_edge = -1;    // edge analysed for alignment (the contacted edge, or the C-side
                             // adjacent edge for vertex-on-face), -1 if none

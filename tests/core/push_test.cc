@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <numbers>
@@ -326,16 +327,38 @@ TEST(PushTest, SlipLeavesEdge) {
   EXPECT_EQ(r.push.failure, PushFailure::kSlipLeavesEdge) << ToString(r.push.failure);
 }
 
-// Far end meets an edge during the pivot (M3, not credited). v0 (0,0) v1 (3,0) v2 (5,-1)
-// v3 (6,-1) v4 (6,4) v5 (0,4), C = (2,2), q = (1,0), w = 3, tilt 10 deg: D = 1 <= 1.4
-// sticks. Within reach 3 of q: no vertex (v2 is 4.12 away); e1 crosses the circle at
-// (3.961,-0.481), 9.2 deg below the edge line, before e0 at 10 deg.
-TEST(PushTest, FarEndContactFails) {
+// Far end meets an edge during the pivot (M3). v0 (0,0) v1 (3,0) v2 (5,-1) v3 (6,-1)
+// v4 (6,4) v5 (0,4), q = (1,0), w = 3, tilt 10 deg. Within reach 3 of q: no vertex (v2 is
+// 4.12 away); e1 crosses the circle at p2 = (3.961,-0.481), 9.2 deg below the edge line,
+// before e0 at 10 deg: the jaw's far corner lands on e1. The jaw (g = (2.961,-0.481)/3) and
+// e1 (slope -1/2) differ by 26.57 - 9.22 = 17.35 deg, tan = 0.312.
+//  - mu = 0.7, C = (2,2): D = 1 <= 1.4 sticks, push line (1,2).j = 0.985 - 0.347 > 0;
+//    0.312 <= 0.7 so the far corner pushes like a vertex: rest on q and p2, o = q, contact
+//    [0, 3], t = 0, foot (1,2).g = (2.961 - 0.962)/3 = 0.666 inside: success.
+//  - mu = 0.2, C = (1.38,2): D/r = 0.19 <= 0.2 sticks, D/r > tan 10 = 0.176 so the push
+//    line is right; 0.312 > 0.2: the far corner would slide down e1: kFarEndContact.
+TEST(PushTest, FarEndContact) {
   const std::vector<Vec2> v = {{0, 0}, {3, 0}, {5, -1}, {6, -1}, {6, 4}, {0, 4}};
   const PerturbedPart part = MakePart(v, {2, 2});
   const PushRun r = Evaluate(part, CornerGrasp({1, 0}, Dir(-10 * kDeg)), 3.0, 0.7);
   ASSERT_EQ(r.contact.kind, FirstContact::Kind::kCornerOnEdge);
-  EXPECT_EQ(r.push.failure, PushFailure::kFarEndContact) << ToString(r.push.failure);
+  ASSERT_TRUE(r.push.ok) << ToString(r.push.failure);
+  EXPECT_EQ(r.push.far_end_edge, 1);
+  EXPECT_EQ(r.push.second_vertex, -1);
+  EXPECT_EQ(r.push.jaw.edge, -1);
+  EXPECT_NEAR((r.push.jaw.o_P - Vec2(1, 0)).norm(), 0.0, kTol);
+  EXPECT_NEAR(r.push.jaw.contact_lo, 0.0, kTol);
+  EXPECT_NEAR(r.push.jaw.contact_hi, 3.0, kTol);
+  EXPECT_NEAR(r.push.jaw.t_lo, 0.0, kTol);
+  const double t = (-8 + std::sqrt(164.0)) / 10;  // e1 parameter of p2: 5t^2 + 8t - 5 = 0
+  const Vec2 p2 = Vec2(3, 0) + t * Vec2(2, -1);
+  EXPECT_NEAR((r.push.jaw.u_P - (p2 - Vec2(1, 0)) / 3).norm(), 0.0, 1e-9);
+  EXPECT_NEAR(r.push.foot_s, Vec2(1, 2).dot(p2 - Vec2(1, 0)) / 3, 1e-9);
+
+  const PerturbedPart steep = MakePart(v, {1.38, 2});
+  const PushRun rs = Evaluate(steep, CornerGrasp({1, 0}, Dir(-10 * kDeg)), 3.0, 0.2);
+  EXPECT_EQ(rs.push.failure, PushFailure::kFarEndContact) << ToString(rs.push.failure);
+  EXPECT_EQ(rs.push.far_end_edge, 1);
 }
 
 // No contact: the jaw misses.
@@ -507,6 +530,114 @@ TEST(PushTest, SuccessfulOutcomesAreSelfConsistent) {
     }
   }
   EXPECT_GT(checked, 100);
+}
+
+
+// Reference for the zero-slip pivot sweep (M3): turn the C-side half of the jaw about q in
+// fine steps and find, by direct segment intersection, the first angle at which it meets a
+// polygon edge not incident to q; the pivot ends there or when the aligning edge lies flush,
+// whichever is first. Push's pivot_angle must agree (to the bisection precision), and its
+// verdict must match what was met: a vertex (two-point rest), an edge interior at the far end
+// (kFarEndContact), or nothing (flush on the aligning edge).
+bool SegmentsIntersect(Vec2 p0, Vec2 p1, Vec2 q0, Vec2 q1) {
+  const double d1 = Cross(p1 - p0, q0 - p0), d2 = Cross(p1 - p0, q1 - p0);
+  const double d3 = Cross(q1 - q0, p0 - q0), d4 = Cross(q1 - q0, p1 - q0);
+  return ((d1 > 0) != (d2 > 0) || d1 == 0 || d2 == 0) &&
+         ((d3 > 0) != (d4 > 0) || d3 == 0 || d4 == 0) &&
+         std::max(d1, d2) >= 0 && std::min(d1, d2) <= 0 && std::max(d3, d4) >= 0 &&
+         std::min(d3, d4) <= 0;
+}
+
+TEST(PushTest, PivotAngleMatchesSteppedRotationReference) {
+  std::mt19937_64 rng(4242);
+  int checked = 0, second_vertex = 0, far_end = 0;
+  for (int trial = 0; trial < 4000 && checked < 400; ++trial) {
+    const Case c = RandomCase(rng);
+    const PushRun r = Evaluate(c.part, c.grasp, c.w, c.mu);
+    if (r.contact.kind == FirstContact::Kind::kNone ||
+        r.contact.kind == FirstContact::Kind::kFlush || r.push.slip) {
+      continue;
+    }
+    const PushFailure f = r.push.failure;
+    if (f != PushFailure::kNone && f != PushFailure::kComNotCovered &&
+        f != PushFailure::kFarEndContact) {
+      continue;
+    }
+    const std::vector<Vec2>& v = c.part.v_P;
+    const size_t n = v.size();
+    const Vec2 d = c.grasp.jaw_dir_P(), a = c.grasp.a_P, q = r.contact.q_P;
+    Vec2 j;
+    double reach;
+    Vec2 target;  // direction of the aligning edge from q
+    std::vector<size_t> incident;
+    if (r.contact.kind == FirstContact::Kind::kCornerOnEdge) {
+      j = r.contact.u > 0.5 * c.w ? Vec2(-d) : d;
+      reach = c.w;
+      const size_t e = static_cast<size_t>(r.contact.edge);
+      const Vec2 e_dir = (v[(e + 1) % n] - v[e]).normalized();
+      target = e_dir.dot(j) > 0 ? e_dir : Vec2(-e_dir);
+      incident = {e};
+    } else {
+      const size_t i = static_cast<size_t>(r.contact.vertex);
+      const double l = (c.part.p_PC - q).dot(d);
+      j = l > 0 ? d : Vec2(-d);
+      reach = l > 0 ? c.w - r.contact.u : r.contact.u;
+      const Vec2 tp = (v[(i + n - 1) % n] - q).normalized(), tn = (v[(i + 1) % n] - q).normalized();
+      const auto angle = [&](Vec2 x) { return std::atan2(x.dot(a), x.dot(j)); };
+      const bool p_ok = tp.dot(j) > 0, n_ok = tn.dot(j) > 0;
+      target = (n_ok && (!p_ok || angle(tn) < angle(tp))) ? tn : tp;
+      incident = {(i + n - 1) % n, i};
+    }
+    const double theta = std::atan2(target.dot(a), target.dot(j));
+    const auto hits = [&](double delta, int* what) {
+      const Vec2 dir = std::cos(delta) * j + std::sin(delta) * a;
+      const Vec2 s0 = q + 1e-9 * c.w * dir, s1 = q + reach * dir;
+      for (size_t k = 0; k < n; ++k) {
+        if (std::find(incident.begin(), incident.end(), k) != incident.end()) continue;
+        if (SegmentsIntersect(s0, s1, v[k], v[(k + 1) % n])) {
+          if (what) *what = static_cast<int>(k);
+          return true;
+        }
+      }
+      return false;
+    };
+    constexpr int kSteps = 2000;
+    double hit_angle = theta;
+    for (int k = 1; k <= kSteps; ++k) {
+      const double delta = theta * k / kSteps;
+      if (hits(delta, nullptr)) {
+        double lo = theta * (k - 1) / kSteps, hi = delta;
+        for (int it = 0; it < 40; ++it) {
+          const double mid = 0.5 * (lo + hi);
+          (hits(mid, nullptr) ? hi : lo) = mid;
+        }
+        hit_angle = hi;
+        break;
+      }
+    }
+    SCOPED_TRACE("trial " + std::to_string(trial) + " " + ToString(f));
+    ++checked;
+    // Features within a step of the target angle are ties; skip the verdict check there.
+    if (std::abs(hit_angle - theta) < 1e-6) {
+      EXPECT_NEAR(r.push.pivot_angle, theta, 1e-6);
+      continue;
+    }
+    EXPECT_NEAR(r.push.pivot_angle, hit_angle, 1e-6);
+    if (r.push.second_vertex >= 0) {
+      ++second_vertex;
+      // The stepped jaw touches the second vertex at the reported angle.
+      const Vec2 x = v[static_cast<size_t>(r.push.second_vertex)] - q;
+      EXPECT_NEAR(std::atan2(x.dot(a), x.dot(j)), hit_angle, 1e-6);
+    } else {
+      EXPECT_GE(r.push.far_end_edge, 0) << "flush reported but the jaw meets a feature";
+      ++far_end;
+    }
+  }
+  EXPECT_GT(checked, 100);
+  EXPECT_GT(second_vertex + far_end, 5);
+  RecordProperty("pivot_cases", std::to_string(checked) + " sv=" +
+                                    std::to_string(second_vertex) +
+                                    " far=" + std::to_string(far_end));
 }
 
 }  // namespace
