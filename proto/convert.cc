@@ -117,10 +117,14 @@ Result<Message> ParseJson(std::string_view json, std::string_view source, std::s
   return message;
 }
 
-// Degrees at the edge, radians in core, and the conversion must round-trip exactly: a worker
-// rebuilds each Grasp from its GraspPose, and the pose it evaluates must be the planner's.
-// DegToRad is one rounded multiplication; RadToDeg searches the few doubles around the
-// rounded inverse for one that DegToRad maps back to phi exactly.
+// Degrees at the edge, radians in core. No pair of conversions between double degrees and
+// double radians is exact both ways (where degrees are the sparser doubles some radian values
+// have no preimage, where they are the denser several degree values share one radian value),
+// so: DegToRad is one rounded multiplication, and RadToDeg searches the doubles around the
+// rounded inverse for one that DegToRad maps back to phi exactly, falling back to the rounded
+// inverse. Either direction is exact or off by one ulp, and a pose that has been through core
+// once is a fixed point. phi is informational in core: the mechanics use a_P, which (with
+// p_P, side and edges) is carried exactly.
 constexpr double kRadPerDeg = std::numbers::pi / 180.0;
 constexpr double kDegPerRad = 180.0 / std::numbers::pi;
 constexpr int kRoundTripSearchSteps = 64;
@@ -587,11 +591,13 @@ Result<ResolvedJob> ResolveJob(const v1::JobSpec& spec_in, const JobLimits& limi
 v1::GraspPose ToProto(const Grasp& grasp, std::uint32_t index) {
   v1::GraspPose pose;
   pose.set_index(index);
-  pose.mutable_contact()->set_x(grasp.p_P.x());
-  pose.mutable_contact()->set_y(grasp.p_P.y());
-  pose.mutable_approach()->set_x(grasp.a_P.x());
-  pose.mutable_approach()->set_y(grasp.a_P.y());
-  pose.set_angle(RadToDeg(grasp.phi));
+  // + 0.0 turns -0 into +0: proto3 JSON does not carry the sign of zero, and the same pose
+  // must come back from a file as from the wire.
+  pose.mutable_contact()->set_x(grasp.p_P.x() + 0.0);
+  pose.mutable_contact()->set_y(grasp.p_P.y() + 0.0);
+  pose.mutable_approach()->set_x(grasp.a_P.x() + 0.0);
+  pose.mutable_approach()->set_y(grasp.a_P.y() + 0.0);
+  pose.set_angle(RadToDeg(grasp.phi) + 0.0);
   pose.set_side(grasp.side);
   pose.set_edge_filtered(static_cast<std::uint32_t>(std::max(grasp.edge_filtered, 0)));
   pose.set_edge(static_cast<std::uint32_t>(std::max(grasp.edge, 0)));
