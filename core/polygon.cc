@@ -164,7 +164,10 @@ SimplicityDefect CrossingSweep(std::span<const Vec2> v) {
   const std::size_t n = v.size();
   auto x_lo = [&](std::size_t e) { return std::min(v[e].x(), v[(e + 1) % n].x()); };
   auto x_hi = [&](std::size_t e) { return std::max(v[e].x(), v[(e + 1) % n].x()); };
-  std::vector<std::size_t> order(n);
+  // Per-thread scratch: perturbations of large parts hit this on every sample, and keeping
+  // the storage makes the steady state allocation-free here too.
+  thread_local std::vector<std::size_t> order;
+  order.resize(n);
   std::iota(order.begin(), order.end(), std::size_t{0});
   std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
     const double xa = x_lo(a), xb = x_lo(b);

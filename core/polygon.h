@@ -5,7 +5,12 @@
 //   - counter-clockwise (positive signed area), so the interior lies to the LEFT of every
 //     edge v_i -> v_{i+1} and LeftPerp(edge direction) is the inward normal;
 //   - simple: no two non-adjacent edges touch, adjacent edges share only their vertex;
-//   - no repeated vertices and no three consecutive collinear vertices (they are merged).
+//   - no repeated vertices and no three consecutive collinear vertices (they are merged: a
+//     vertex within kCollinearMergeTolerance * bounding-box diagonal of the segment joining its
+//     neighbours is dropped, repeatedly, then simplicity is checked again).
+// Make checks, in order: count and limits, finiteness and coordinate limits, repeated
+// vertices anywhere (exact equality, sorted: O(n log n)), simplicity on the input order
+// (exact predicates; edge names use input indices), area != 0, orientation, collinear merge.
 // Edge i runs from vertex i to vertex (i + 1) mod n.
 #pragma once
 
@@ -63,7 +68,8 @@ Vec2 AreaCentroid(std::span<const Vec2> v);  // REQUIRES: SignedArea(v) != 0
 // True when the closed polygon v_0..v_{n-1} has no self-intersection, no repeated vertex and
 // no zero-length edge. O(n log n) or O(n^2) for small n; exact in the orientation predicate.
 // Allocation-free for n <= kSimpleCheckSmallN (the hot path: it runs on every perturbation);
-// larger inputs use an x-sorted sweep that allocates one index array.
+// larger inputs use an x-sorted sweep over a per-thread index array (allocation-free once it
+// has grown to n).
 bool IsSimplePolygon(std::span<const Vec2> v);
 inline constexpr std::size_t kSimpleCheckSmallN = 64;
 

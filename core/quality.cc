@@ -12,8 +12,10 @@ namespace {
 double BetaContinuedFraction(double a, double b, double x) {
   // Smallest magnitude a Lentz denominator may take before it is nudged off zero.
   constexpr double kTiny = 1e-300;
-  // Relative change of the convergent at which the fraction has converged: a few ulps.
-  constexpr double kConverged = 4 * std::numeric_limits<double>::epsilon();
+  // Relative change of the convergent at which the fraction has converged. Rounding makes the
+  // last factors wobble by a few ulps around 1, so a bound of a few eps may never be met;
+  // 1e-14 is reached reliably and is the accuracy promised in quality.h.
+  constexpr double kConverged = 1e-14;
   // The fraction needs O(sqrt(max(a, b))) terms; the margin covers the constant.
   const int max_terms = 200 + static_cast<int>(20 * std::sqrt(std::max(a, b)));
   const double qab = a + b, qap = a + 1, qam = a - 1;

@@ -1,11 +1,28 @@
 #include "core/perturbation.h"
 
+#include <atomic>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
+#include <new>
+#include <numbers>
 #include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
+
+// Counts every heap allocation of this test program, to check that sampling allocates nothing
+// in steady state.
+namespace {
+std::atomic<long> g_allocations{0};
+}  // namespace
+void* operator new(std::size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace tolgrasp {
 namespace {
@@ -166,6 +183,30 @@ TEST(PerturbationTest, ClassificationMatchesTheGeometry) {
   EXPECT_GT(counts[1], 0);
   EXPECT_GT(counts[2], 0);
   EXPECT_STREQ(ToString(PerturbationStatus::kNotSimple), "not a simple counter-clockwise polygon");
+}
+
+TEST(PerturbationTest, SteadyStateAllocatesNothing) {
+  {
+    const long before = g_allocations.load();
+    std::vector<double>* probe = new std::vector<double>(10);  // the counter is live
+    delete probe;
+    ASSERT_GT(g_allocations.load(), before);
+  }
+  // Both simplicity-check paths: a small outline and one above kSimpleCheckSmallN.
+  for (std::size_t n : {8u, 150u}) {
+    std::vector<Vec2> v;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double t = 2 * std::numbers::pi * static_cast<double>(i) / static_cast<double>(n);
+      v.emplace_back(10 * std::cos(t), 10 * std::sin(t));
+    }
+    const Part part = MustPart(v);
+    const PerturbationSampler sampler(part, ToleranceModel::Isotropic(n, 0.01, 0.1), 4);
+    PerturbedPart p;
+    sampler.Sample(0, &p);  // warm-up: sizes the output and the per-thread scratch
+    const long before = g_allocations.load();
+    for (std::uint64_t k = 1; k < 200; ++k) sampler.Sample(k, &p);
+    EXPECT_EQ(g_allocations.load(), before) << "n=" << n;
+  }
 }
 
 TEST(PerturbationTest, SteadyStateReusesStorage) {
