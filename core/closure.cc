@@ -280,9 +280,10 @@ ClosureOutcome ClosureGeometry::ClosureAt(double t) const {
     return start;
   }
   const double lo = std::min(t, target), hi = std::max(t, target);
-  std::vector<double> points, scratch;
+  std::vector<double>& points = slide_points_;
+  points.clear();
   points.push_back(lo);
-  Breakpoints(lo, hi, &points, &scratch);
+  Breakpoints(lo, hi, &points, &slide_scratch_);
   points.push_back(hi);
   // Every placement of the slide except its end must keep the same single steep corner.
   for (std::size_t k = 0; k < points.size(); ++k) {

@@ -121,6 +121,7 @@ struct ClosureOutcome {
 
 // The part seen from one aligned jaw line: vertex projections and per-edge classes. Built once
 // per (perturbation, line); evaluations are O(n). Reusable: Reset() keeps its storage.
+// Not thread-safe, not even its const methods (they share working storage).
 class ClosureGeometry {
  public:
   // REQUIRES: v_P simple and CCW (n >= 3), |jaw.u_P| = 1, gripper.width > 0, gripper.mu >= 0.
@@ -207,6 +208,9 @@ class ClosureGeometry {
   std::vector<EdgeLine> edges_;         // non-vertical near edges
   Vec2 o_P_ = Vec2::Zero(), u_P_ = Vec2::UnitX(), n_P_ = Vec2::UnitY();
   double contact_lo_ = 0, contact_hi_ = 0, width_ = 0;
+  // Working storage of ClosureAt's slide check, kept so steady-state use does not allocate.
+  // This makes concurrent const calls on one object unsafe: one ClosureGeometry per thread.
+  mutable std::vector<double> slide_points_, slide_scratch_;
 };
 
 // One tested placement of a range (jaw 1 covers [t, t + w] on the jaw's line).

@@ -6,8 +6,10 @@
 //     directly -- ClosureGeometry::ClosureAt, slip by brute force -- at t_lo, t_hi and every
 //     breakpoint and midpoint between them; closure is constant between breakpoints);
 //   - GraspEvaluator: the fast path, computing closure once per (perturbation, edge) as a set
-//     of placement intervals (core/closure_intervals.h, the paper's T_q,psi) and testing every
-//     grasp's range against it.
+//     of placement intervals (core/closure_intervals.h, the paper's T_q,psi; built lazily,
+//     piece by piece as grasps' ranges touch them, and memoised for the perturbation) and
+//     testing every grasp's range against it. Jaws resting on two vertices (edge == -1) are
+//     evaluated directly, as the reference does.
 // Tested against each other on >= 100,000 random (part, perturbation, grasp) triples
 // (tests/core/grasp_evaluator_test.cc).
 #pragma once
