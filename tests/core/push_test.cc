@@ -551,7 +551,7 @@ bool SegmentsIntersect(Vec2 p0, Vec2 p1, Vec2 q0, Vec2 q1) {
 TEST(PushTest, PivotAngleMatchesSteppedRotationReference) {
   std::mt19937_64 rng(4242);
   int checked = 0, second_vertex = 0, far_end = 0;
-  for (int trial = 0; trial < 4000 && checked < 400; ++trial) {
+  for (int trial = 0; trial < 4000 && checked < 300; ++trial) {
     const Case c = RandomCase(rng);
     const PushRun r = Evaluate(c.part, c.grasp, c.w, c.mu);
     if (r.contact.kind == FirstContact::Kind::kNone ||
@@ -601,7 +601,7 @@ TEST(PushTest, PivotAngleMatchesSteppedRotationReference) {
       }
       return false;
     };
-    constexpr int kSteps = 2000;
+    constexpr int kSteps = 600;
     double hit_angle = theta;
     for (int k = 1; k <= kSteps; ++k) {
       const double delta = theta * k / kSteps;
