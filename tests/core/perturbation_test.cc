@@ -16,13 +16,14 @@
 namespace {
 std::atomic<long> g_allocations{0};
 }  // namespace
-void* operator new(std::size_t size) {
+// noinline: inlined into a new/delete pair, GCC 12 flags malloc/free as mismatched.
+__attribute__((noinline)) void* operator new(std::size_t size) {
   g_allocations.fetch_add(1, std::memory_order_relaxed);
   if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
   throw std::bad_alloc();
 }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+__attribute__((noinline)) void operator delete(void* p) noexcept { std::free(p); }
+__attribute__((noinline)) void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace tolgrasp {
 namespace {
@@ -188,8 +189,8 @@ TEST(PerturbationTest, ClassificationMatchesTheGeometry) {
 TEST(PerturbationTest, SteadyStateAllocatesNothing) {
   {
     const long before = g_allocations.load();
-    std::vector<double>* probe = new std::vector<double>(10);  // the counter is live
-    delete probe;
+    std::vector<double> probe(10);  // the counter is live
+    probe[3] = 1;
     ASSERT_GT(g_allocations.load(), before);
   }
   // Both simplicity-check paths: a small outline and one above kSimpleCheckSmallN.
