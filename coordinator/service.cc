@@ -173,6 +173,17 @@ grpc::Status CoordinatorService::Result(grpc::ServerContext* /*context*/,
     if (!result.ok()) return ToGrpc(result.status());
     if (result.value()) *response->mutable_result() = std::move(*result.value());
   }
+  tolgrasp::Result<std::vector<StoredShard>> shards = store_.LoadShards(job.id);
+  if (!shards.ok()) return ToGrpc(shards.status());
+  for (const StoredShard& s : shards.value()) {
+    v1::ShardTiming* timing = response->add_shards();
+    timing->set_unit(static_cast<std::uint32_t>(s.unit));
+    timing->set_round(s.round);
+    timing->mutable_range()->set_begin(s.range.begin);
+    timing->mutable_range()->set_end(s.range.end);
+    timing->set_worker(s.worker);
+    timing->set_compute_seconds(s.compute_seconds);
+  }
   return grpc::Status::OK;
 }
 

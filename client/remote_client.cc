@@ -1,0 +1,174 @@
+#include "client/remote_client.h"
+
+#include <cstdlib>
+#include <thread>
+
+#include "client/commands.h"
+#include "client/progress_bar.h"
+
+namespace tolgrasp::cli {
+namespace {
+
+// Watch streams are re-opened this often, so that a watch, too, has a deadline.
+constexpr std::chrono::seconds kWatchStreamDeadline{60};
+constexpr int kMaxMessageBytes = 64 * 1024 * 1024;
+
+std::string Fixed3(double value) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof(buffer), "%.3f", value);
+  return buffer;
+}
+
+}  // namespace
+
+std::string DefaultCoordinator() {
+  const char* env = std::getenv("TOLGRASP_COORDINATOR");
+  return env != nullptr && *env != '\0' ? env : "localhost:50050";
+}
+
+void AddRemoteFlags(CLI::App* command, RemoteFlags* flags) {
+  command->add_option("--coordinator,-c", flags->coordinator,
+                      "Coordinator address HOST:PORT (default $TOLGRASP_COORDINATOR or "
+                      "localhost:50050)");
+  command->add_option("--timeout", flags->timeout_seconds,
+                      "Deadline of each call to the coordinator, seconds (default 30)")
+      ->check(CLI::PositiveNumber);
+}
+
+std::string StateName(v1::JobState state) {
+  switch (state) {
+    case v1::JOB_STATE_QUEUED: return "QUEUED";
+    case v1::JOB_STATE_RUNNING: return "RUNNING";
+    case v1::JOB_STATE_DONE: return "DONE";
+    case v1::JOB_STATE_FAILED: return "FAILED";
+    case v1::JOB_STATE_CANCELLED: return "CANCELLED";
+    default: return "UNKNOWN";
+  }
+}
+
+bool IsTerminal(v1::JobState state) {
+  return state == v1::JOB_STATE_DONE || state == v1::JOB_STATE_FAILED ||
+         state == v1::JOB_STATE_CANCELLED;
+}
+
+CoordinatorClient::CoordinatorClient(const RemoteFlags& flags)
+    : address_(flags.coordinator),
+      timeout_(static_cast<std::int64_t>(flags.timeout_seconds * 1000.0)) {
+  if (address_.empty()) throw UsageError("--coordinator: empty address");
+  grpc::ChannelArguments args;
+  args.SetMaxReceiveMessageSize(kMaxMessageBytes);
+  args.SetMaxSendMessageSize(kMaxMessageBytes);
+  stub_ = v1::Coordinator::NewStub(
+      grpc::CreateCustomChannel(address_, grpc::InsecureChannelCredentials(), args));
+}
+
+void CoordinatorClient::SetDeadline(grpc::ClientContext* context) const {
+  context->set_deadline(std::chrono::system_clock::now() + timeout_);
+}
+
+void CoordinatorClient::Check(const grpc::Status& status, std::string_view what) const {
+  if (status.ok()) return;
+  switch (status.error_code()) {
+    case grpc::StatusCode::INVALID_ARGUMENT:
+    case grpc::StatusCode::RESOURCE_EXHAUSTED:
+    case grpc::StatusCode::NOT_FOUND:
+      throw UsageError(status.error_message());
+    case grpc::StatusCode::UNAVAILABLE:
+      throw RuntimeFailure("cannot reach the coordinator at " + address_ + " (" +
+                           std::string(what) + "): " + status.error_message());
+    case grpc::StatusCode::DEADLINE_EXCEEDED:
+      throw RuntimeFailure("the coordinator at " + address_ + " did not answer " +
+                           std::string(what) + " within --timeout " +
+                           std::to_string(static_cast<double>(timeout_.count()) / 1000.0) + " s");
+    default:
+      throw RuntimeFailure(std::string(what) + " at " + address_ + ": " + status.error_message());
+  }
+}
+
+std::string CoordinatorClient::Submit(const v1::SubmitRequest& request) {
+  grpc::ClientContext context;
+  SetDeadline(&context);
+  v1::SubmitResponse response;
+  Check(stub_->Submit(&context, request, &response), "submit");
+  return response.job_id();
+}
+
+v1::ResultResponse CoordinatorClient::Result(const std::string& job_id) {
+  grpc::ClientContext context;
+  SetDeadline(&context);
+  v1::JobRef ref;
+  ref.set_job_id(job_id);
+  v1::ResultResponse response;
+  Check(stub_->Result(&context, ref, &response), "result");
+  return response;
+}
+
+v1::JobState CoordinatorClient::Cancel(const std::string& job_id) {
+  grpc::ClientContext context;
+  SetDeadline(&context);
+  v1::JobRef ref;
+  ref.set_job_id(job_id);
+  v1::CancelResponse response;
+  Check(stub_->Cancel(&context, ref, &response), "cancel");
+  return response.state();
+}
+
+v1::ListJobsResponse CoordinatorClient::ListJobs() {
+  grpc::ClientContext context;
+  SetDeadline(&context);
+  v1::ListJobsResponse response;
+  Check(stub_->ListJobs(&context, v1::ListJobsRequest(), &response), "jobs");
+  return response;
+}
+
+v1::ListWorkersResponse CoordinatorClient::ListWorkers() {
+  grpc::ClientContext context;
+  SetDeadline(&context);
+  v1::ListWorkersResponse response;
+  Check(stub_->ListWorkers(&context, v1::ListWorkersRequest(), &response), "workers");
+  return response;
+}
+
+v1::ProgressEvent CoordinatorClient::Watch(const std::string& job_id, bool quiet) {
+  ProgressBar bar(job_id, "perturbations", quiet);
+  v1::JobRef ref;
+  ref.set_job_id(job_id);
+  v1::ProgressEvent last;
+  for (;;) {
+    grpc::ClientContext context;
+    context.set_deadline(std::chrono::system_clock::now() + kWatchStreamDeadline);
+    std::unique_ptr<grpc::ClientReader<v1::ProgressEvent>> reader = stub_->Watch(&context, ref);
+    v1::ProgressEvent event;
+    bool any = false;
+    while (reader->Read(&event)) {
+      any = true;
+      last = event;
+      std::string detail = StateName(event.state());
+      if (event.rounds() > 0) {
+        detail += ", round " + std::to_string(event.round()) + "/" + std::to_string(event.rounds());
+      }
+      detail += ", shards " + std::to_string(event.shards_done()) + "/" +
+                std::to_string(event.shards_total()) + " (" +
+                std::to_string(event.shards_in_flight()) + " running, " +
+                std::to_string(event.shards_retried()) + " retried), " +
+                std::to_string(event.workers()) + " workers, Q* " + Fixed3(event.q_star());
+      if (!event.message().empty()) detail += ", " + event.message();
+      if (event.perturbations_total() > 0) {
+        bar.Update(event.perturbations_done(), event.perturbations_total(), detail);
+      }
+      if (IsTerminal(event.state())) break;
+    }
+    const grpc::Status status = reader->Finish();
+    if (IsTerminal(last.state())) break;
+    if (status.error_code() == grpc::StatusCode::DEADLINE_EXCEEDED && any) continue;
+    if (!status.ok()) {
+      bar.Finish();
+      Check(status, "watch");
+    }
+    if (!any) throw RuntimeFailure("watch: the coordinator closed the stream without an event");
+  }
+  bar.Finish();
+  return last;
+}
+
+}  // namespace tolgrasp::cli

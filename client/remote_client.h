@@ -1,0 +1,65 @@
+// What every command that talks to a coordinator shares: the channel, a deadline on every
+// call, the mapping of gRPC failures to the CLI's exit codes (bad input -> UsageError, exit 2,
+// with the coordinator's INVALID_ARGUMENT message; unreachable/other -> RuntimeFailure, exit 1)
+// and watching a job with a progress bar.
+#pragma once
+
+#include <chrono>
+#include <memory>
+#include <string>
+#include <string_view>
+
+#include <CLI/CLI.hpp>
+#include <grpcpp/grpcpp.h>
+
+#include "proto/tolgrasp.grpc.pb.h"
+
+namespace tolgrasp::cli {
+
+namespace v1 = ::tolgrasp::v1;
+
+// Default coordinator address: $TOLGRASP_COORDINATOR, else localhost:50050.
+std::string DefaultCoordinator();
+
+struct RemoteFlags {
+  std::string coordinator = DefaultCoordinator();  // --coordinator HOST:PORT
+  double timeout_seconds = 30;                     // --timeout: deadline of each call
+};
+void AddRemoteFlags(CLI::App* command, RemoteFlags* flags);
+
+class CoordinatorClient {
+ public:
+  explicit CoordinatorClient(const RemoteFlags& flags);
+
+  // Each throws on failure (see Check).
+  std::string Submit(const v1::SubmitRequest& request);
+  v1::ResultResponse Result(const std::string& job_id);
+  v1::JobState Cancel(const std::string& job_id);
+  v1::ListJobsResponse ListJobs();
+  v1::ListWorkersResponse ListWorkers();
+  // Streams the job's progress (a bar on stderr unless quiet) until it ends; the stream is
+  // re-opened every minute so even watching has a deadline. Returns the last event.
+  v1::ProgressEvent Watch(const std::string& job_id, bool quiet);
+
+  const std::string& address() const { return address_; }
+
+ private:
+  void SetDeadline(grpc::ClientContext* context) const;
+  // OK: nothing. INVALID_ARGUMENT, RESOURCE_EXHAUSTED, NOT_FOUND: UsageError with the
+  // coordinator's message. UNAVAILABLE / DEADLINE_EXCEEDED: RuntimeFailure "cannot reach".
+  void Check(const grpc::Status& status, std::string_view what) const;
+
+  std::string address_;
+  std::chrono::milliseconds timeout_;
+  std::unique_ptr<v1::Coordinator::Stub> stub_;
+};
+
+std::string StateName(v1::JobState state);
+bool IsTerminal(v1::JobState state);
+
+// tolgrasp cluster (client/cluster_command.cc) and tolgrasp bench (client/bench_command.cc),
+// registered by AddRemoteCommands.
+void AddClusterCommand(CLI::App& app);
+void AddBenchCommand(CLI::App& app);
+
+}  // namespace tolgrasp::cli
