@@ -150,7 +150,13 @@ TEST(GraspEvaluatorTest, FastPathMatchesReferenceOnRandomTriples) {
     GraspEvaluator evaluator(gripper);
     PerturbedPart perturbed;
     for (std::uint64_t k = 0; k < 6 && tally.triples < kTriples; ++k) {
-      if (sampler.Sample(k, &perturbed) != PerturbationStatus::kValid) continue;
+      if (k == 0 && use_bracket) {
+        // The nominal bracket itself: axis-parallel edges, exact ties and flush contacts.
+        perturbed.v_P = part->outline.vertices();
+        perturbed.p_PC = part->p_PC;
+      } else if (sampler.Sample(k, &perturbed) != PerturbationStatus::kValid) {
+        continue;
+      }
       evaluator.Reset(perturbed);
       for (const Grasp& grasp : grasps) {
         const bool fast = evaluator.Succeeds(grasp);
