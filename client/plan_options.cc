@@ -85,7 +85,8 @@ v1::JobSpec BuildJobSpec(const JobFlags& flags) {
 
   if (flags.perturbations) {
     if (*flags.perturbations > std::numeric_limits<std::uint32_t>::max()) {
-      throw UsageError("--perturbations: exceeds the limit, got " +
+      throw UsageError("perturbations: exceeds the limit of " +
+                       std::to_string(JobLimits{}.max_perturbations) + ", got " +
                        std::to_string(*flags.perturbations));
     }
     spec.set_perturbations(static_cast<std::uint32_t>(*flags.perturbations));
@@ -95,7 +96,9 @@ v1::JobSpec BuildJobSpec(const JobFlags& flags) {
     spec.clear_perturbations_per_round();
     for (std::size_t i = 0; i < flags.rounds.size(); ++i) {
       if (flags.rounds[i] > std::numeric_limits<std::uint32_t>::max()) {
-        throw UsageError("--rounds[" + std::to_string(i) + "]: exceeds the limit, got " +
+        throw UsageError("perturbations_per_round[" + std::to_string(i) +
+                         "]: exceeds the limit of " +
+                         std::to_string(JobLimits{}.max_perturbations) + ", got " +
                          std::to_string(flags.rounds[i]));
       }
       spec.add_perturbations_per_round(static_cast<std::uint32_t>(flags.rounds[i]));

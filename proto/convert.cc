@@ -102,8 +102,12 @@ Status CheckFinitePoint(std::string_view field, const v1::Point2& p) {
 
 std::string JsonError(std::string_view source, std::string_view what,
                       const google::protobuf::util::Status& status) {
+  // protobuf appends a context line and a caret under it: keep the first line only.
+  std::string text(status.message());
+  text = text.substr(0, text.find('\n'));
+  while (!text.empty() && text.back() == ' ') text.pop_back();
   return std::string(source) + ": not a valid " + std::string(what) + " (protobuf JSON), got " +
-         std::string(status.message());
+         text;
 }
 
 template <typename Message>

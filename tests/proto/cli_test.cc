@@ -1,0 +1,221 @@
+// The built `tolgrasp` binary on bad inputs (exit code 2 and exactly one line
+// "tolgrasp: <field>: <problem>, got <value>") and on a tiny real plan / explain / render.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <google/protobuf/util/json_util.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "proto/convert.h"
+
+namespace tolgrasp {
+namespace {
+
+const std::string kBinary = std::string(TOLGRASP_BINARY_DIR) + "/client/tolgrasp";
+const std::string kParts = std::string(TOLGRASP_SOURCE_DIR) + "/examples/parts/";
+
+struct RunOutput {
+  int exit_code = -1;
+  std::string out, err;
+};
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+class CliTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ASSERT_TRUE(std::filesystem::exists(kBinary)) << kBinary << " not built";
+    dir_ = std::filesystem::temp_directory_path() /
+           ("tolgrasp_cli_test_" + std::to_string(getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+
+  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
+
+  std::string Write(const std::string& name, const std::string& text) const {
+    std::ofstream(Path(name)) << text;
+    return Path(name);
+  }
+
+  // Runs `tolgrasp <args>` with stdout and stderr captured separately.
+  RunOutput Tolgrasp(const std::string& args) const {
+    const std::string out = Path("stdout"), err = Path("stderr");
+    const std::string command = kBinary + " " + args + " > " + out + " 2> " + err + " < /dev/null";
+    const int status = std::system(command.c_str());
+    RunOutput run;
+    run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    run.out = Slurp(out);
+    run.err = Slurp(err);
+    return run;
+  }
+
+  // Exit code 2, exactly one line on stderr that starts with "tolgrasp: <prefix>".
+  void ExpectUsageError(const std::string& args, const std::string& prefix) const {
+    const RunOutput run = Tolgrasp(args);
+    EXPECT_EQ(run.exit_code, 2) << args << "\nstderr: " << run.err;
+    ASSERT_FALSE(run.err.empty()) << args;
+    EXPECT_EQ(run.err.back(), '\n') << args;
+    EXPECT_EQ(run.err.find('\n'), run.err.size() - 1) << "more than one line: " << run.err;
+    EXPECT_EQ(run.err.rfind("tolgrasp: " + prefix, 0), 0u) << args << "\nstderr: " << run.err;
+  }
+
+  std::filesystem::path dir_;
+};
+
+TEST_F(CliTest, MissingPartFile) {
+  ExpectUsageError("plan " + Path("nope.json"), Path("nope.json") + ": cannot read");
+}
+
+TEST_F(CliTest, MissingPartArgument) { ExpectUsageError("plan", "PART: "); }
+
+TEST_F(CliTest, MalformedJson) {
+  const std::string part = Write("bad.json", "{\"vertices\": [ {\"x\": 1,, } ]");
+  ExpectUsageError("plan " + part, part + ": not a valid part file");
+}
+
+TEST_F(CliTest, UnknownJsonField) {
+  const std::string part = Write("typo.json", R"({"vertices": [], "centre_of_mass": {}})");
+  ExpectUsageError("plan " + part, part + ": not a valid part file");
+}
+
+TEST_F(CliTest, ValidationErrorsNameFieldAndValue) {
+  const std::string rect = kParts + "rectangle.json";
+  ExpectUsageError("plan " + rect + " --gripper-width -1",
+                   "gripper.width: must be a finite jaw width > 0 (part units), got -1");
+  ExpectUsageError("plan " + rect + " --friction -0.5", "gripper.friction: ");
+  ExpectUsageError("plan " + rect + " --angles 4", "candidates.angle_count: ");
+  ExpectUsageError("plan " + rect + " --angle-range 95", "candidates.angle_range: ");
+  ExpectUsageError("plan " + rect + " --filter 1", "candidates.filter: ");
+  ExpectUsageError("plan " + rect + " --density 0", "candidates.density: ");
+  ExpectUsageError("plan " + rect + " --perturbations 0", "perturbations: must be > 0, got 0");
+  ExpectUsageError("plan " + rect + " --rounds 20,0", "perturbations_per_round[1]: ");
+  ExpectUsageError("plan " + rect + " --rounds 20,480 --perturbations 100", "perturbations: ");
+  ExpectUsageError("plan " + rect + " --keep-fraction 0", "keep_fraction: ");
+  ExpectUsageError("plan " + rect + " --confidence 1", "confidence: ");
+  ExpectUsageError("plan " + rect + " --vertex-sigma -1", "part.tolerance.vertex_sigma: ");
+  ExpectUsageError("plan " + rect + " --converge-window 0", "convergence.window: ");
+  ExpectUsageError("plan " + rect + " --tolerance-preset loose", "--tolerance-preset: ");
+  ExpectUsageError("plan " + rect + " --perturbations 99999999999", "perturbations: ");
+}
+
+TEST_F(CliTest, BadPartGeometry) {
+  const std::string bowtie = Write(
+      "bowtie.json",
+      R"({"vertices": [{"x": 0, "y": 0}, {"x": 10, "y": 10}, {"x": 10, "y": 0}, {"x": 0, "y": 10}]})");
+  ExpectUsageError("plan " + bowtie, "part.vertices");
+  const std::string com = Write(
+      "com.json",
+      R"({"vertices": [{"x": 0, "y": 0}, {"x": 10, "y": 0}, {"x": 0, "y": 10}], "center_of_mass": {"x": 20, "y": 20}})");
+  ExpectUsageError("plan " + com, "part.center_of_mass");
+}
+
+TEST_F(CliTest, BadFlagsAndCommands) {
+  const std::string rect = kParts + "rectangle.json";
+  ExpectUsageError("plan " + rect + " --perturbations many", "");
+  ExpectUsageError("plan " + rect + " --no-such-flag", "");
+  ExpectUsageError("", "");
+  ExpectUsageError("frobnicate", "");
+  ExpectUsageError("plan " + rect + " --threads -2", "");
+}
+
+TEST_F(CliTest, UnwritableOutput) {
+  ExpectUsageError("plan " + kParts + "rectangle.json -n 5 --quiet --out /nonexistent/dir/r.json",
+                   "/nonexistent/dir/r.json: cannot write");
+}
+
+TEST_F(CliTest, EveryCommandHasHelp) {
+  for (const char* command : {"", "plan", "explain", "render"}) {
+    const RunOutput run = Tolgrasp(std::string(command) + " --help");
+    EXPECT_EQ(run.exit_code, 0) << command;
+    EXPECT_NE(run.out.find("Usage"), std::string::npos) << command << ": " << run.out;
+  }
+}
+
+TEST_F(CliTest, PlanWritesAResultThatParses) {
+  const RunOutput run = Tolgrasp("plan " + kParts + "rectangle.json -n 60 --threads 2 --out " +
+                           Path("r.json") + " --csv " + Path("r.csv") + " --svg " + Path("r.svg"));
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_NE(run.out.find("Q*  = "), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("g*  = candidate "), std::string::npos) << run.out;
+
+  Result<std::string> text = ReadTextFile(Path("r.json"));
+  ASSERT_TRUE(text.ok());
+  Result<v1::PlanResult> result = ParseResultJson(*text, "r.json");
+  ASSERT_TRUE(result.ok()) << result.status().message();
+  EXPECT_EQ(result->perturbations_evaluated(), 60u);
+  EXPECT_EQ(result->job().perturbations(), 60u);
+  EXPECT_GT(result->candidates_size(), 0);
+  EXPECT_GE(result->q_star(), 0.0);
+  EXPECT_LE(result->q_star(), 1.0);
+  EXPECT_EQ(result->threads(), 2u);
+  EXPECT_EQ(result->collection(), "local");
+  EXPECT_DOUBLE_EQ(result->q_star(), result->candidates(static_cast<int>(result->best())).q());
+
+  const std::string csv = Slurp(Path("r.csv"));
+  EXPECT_EQ(csv.rfind("index,rank,contact_x,", 0), 0u);
+  EXPECT_EQ(static_cast<int>(std::count(csv.begin(), csv.end(), '\n')),
+            result->candidates_size() + 1);
+  EXPECT_NE(Slurp(Path("r.svg")).find("<svg"), std::string::npos);
+
+  // The same plan again is bit-identical in Q (determinism across runs and thread counts).
+  const RunOutput again = Tolgrasp("plan " + kParts + "rectangle.json -n 60 --threads 1 --quiet --out " +
+                             Path("r1.json"));
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  EXPECT_TRUE(again.out.empty()) << "--quiet prints nothing: " << again.out;
+  Result<v1::PlanResult> one = ParseResultJson(*ReadTextFile(Path("r1.json")), "r1.json");
+  ASSERT_TRUE(one.ok());
+  ASSERT_EQ(one->candidates_size(), result->candidates_size());
+  for (int i = 0; i < one->candidates_size(); ++i) {
+    EXPECT_EQ(one->candidates(i).successes(), result->candidates(i).successes()) << i;
+  }
+
+  // render reads it back and draws it.
+  const RunOutput render = Tolgrasp("render " + Path("r.json") + " --svg " + Path("w.svg") + " --png " +
+                              Path("w.png") + " --perturbations 5 --size 400");
+  ASSERT_EQ(render.exit_code, 0) << render.err;
+  EXPECT_NE(Slurp(Path("w.svg")).find("<svg"), std::string::npos);
+  EXPECT_EQ(Slurp(Path("w.png")).substr(1, 3), "PNG");
+  ExpectUsageError("render " + Path("r.json"), "render: give --svg");
+  ExpectUsageError("render " + Path("r.json") + " --svg " + Path("x.svg") + " --size 5", "--size: ");
+  ExpectUsageError("render " + Path("nope.json") + " --svg " + Path("x.svg"),
+                   Path("nope.json") + ": cannot read");
+}
+
+TEST_F(CliTest, ExplainPrintsAGraspExplanation) {
+  const std::string part = kParts + "l_bracket.json";
+  const RunOutput run = Tolgrasp("explain " + part + " --grasp 3 --perturbation 7");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  v1::GraspExplanation explanation;
+  google::protobuf::util::JsonParseOptions options;
+  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(run.out, &explanation, options).ok())
+      << run.out;
+  EXPECT_EQ(explanation.grasp(), 3u);
+  EXPECT_EQ(explanation.perturbation(), 7u);
+  EXPECT_EQ(explanation.vertices_size(), 6);
+  EXPECT_FALSE(explanation.verdict().empty());
+  EXPECT_FALSE(explanation.first_contact().kind().empty());
+  if (explanation.success()) {
+    EXPECT_GT(explanation.closure_size(), 0);
+  }
+
+  const RunOutput nominal = Tolgrasp("explain " + part + " --grasp 3 --nominal");
+  ASSERT_EQ(nominal.exit_code, 0) << nominal.err;
+  ExpectUsageError("explain " + part + " --grasp 100000", "--grasp: out of range");
+  ExpectUsageError("explain " + part, "");  // --grasp is required
+}
+
+}  // namespace
+}  // namespace tolgrasp
