@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "core/format.h"
+
 namespace tolgrasp {
 
 const char* ToString(GraspTrace::Stage stage) {
@@ -44,7 +46,7 @@ GraspTrace ExplainGrasp(const PerturbedPart& part, const Grasp& grasp, const Gri
     trace.stage = GraspTrace::Stage::kClosure;
     const GraspTrace::ClosureSample& bad =
         trace.closure[static_cast<std::size_t>(trace.failing_sample)];
-    trace.verdict = std::string("no closure at t = ") + std::to_string(bad.t) + ": " +
+    trace.verdict = std::string("no closure at t = ") + FormatDouble(bad.t) + ": " +
                     ToString(bad.closure.failure);
     return trace;
   }
