@@ -59,7 +59,8 @@ void RunPlan(const PlanCommand& command) {
   options.progress = [&bar, rounds](const PlanProgress& p) {
     bar.Update(p.perturbations_done, p.perturbations_total,
                "round " + std::to_string(p.round + 1) + "/" + std::to_string(rounds) + ", " +
-                   std::to_string(p.active) + " active, Q* " + Fixed(p.q_star, 3));
+                   std::to_string(p.active) + " active" +
+                   (p.q_star > 0 ? ", Q* " + Fixed(p.q_star, 3) : std::string()));
   };
   Result<LocalPlanOutput> planned = PlanLocal(job.model, job.schedule, options);
   bar.Finish();

@@ -10,14 +10,6 @@
 
 #include "client/commands.h"
 
-namespace tolgrasp::cli {
-
-// Until client/remote_commands.cc lands, the binary links without the cluster commands; the
-// strong definition there replaces this one.
-[[gnu::weak]] void AddRemoteCommands(CLI::App& /*app*/) {}
-
-}  // namespace tolgrasp::cli
-
 namespace {
 
 constexpr int kExitRuntime = 1;
