@@ -494,6 +494,60 @@ TEST(PushTest, InvariantUnderRotationTranslationScaling) {
   (void)two_point;
 }
 
+// Mirror invariance: reflecting x -> -x reverses the orientation, so the mirrored part lists
+// the vertices in reverse (vertex k' = n - 1 - k, edge e' = n - 2 - e mod n, running the
+// other way) and the jaw extends to the other side (side' = -side). Outcome kinds, failures
+// and mapped indices must agree; placements map s -> L - s on an edge (t' = L - t - w) and
+// s -> -s on a two-point line (t' = -t - w).
+TEST(PushTest, InvariantUnderMirroring) {
+  std::mt19937_64 rng(5150);
+  int ok = 0;
+  for (int trial = 0; trial < 600; ++trial) {
+    const Case c = RandomCase(rng);
+    const int n = static_cast<int>(c.part.v_P.size());
+    const auto mirror = [](const Vec2& x) { return Vec2(-x.x(), x.y()); };
+    Case m = c;
+    for (int k = 0; k < n; ++k) {
+      m.part.v_P[static_cast<size_t>(k)] = mirror(c.part.v_P[static_cast<size_t>(n - 1 - k)]);
+    }
+    m.part.p_PC = mirror(c.part.p_PC);
+    m.grasp.p_P = mirror(c.grasp.p_P);
+    m.grasp.a_P = mirror(c.grasp.a_P);
+    m.grasp.side = -c.grasp.side;
+    const auto vmap = [n](int k) { return k < 0 ? -1 : n - 1 - k; };
+    const auto emap = [n](int e) { return e < 0 ? -1 : ((n - 2 - e) % n + n) % n; };
+    const PushRun a = Evaluate(c.part, c.grasp, c.w, c.mu);
+    const PushRun b = Evaluate(m.part, m.grasp, m.w, m.mu);
+    SCOPED_TRACE("trial " + std::to_string(trial));
+    ASSERT_EQ(a.contact.kind, b.contact.kind);
+    EXPECT_EQ(emap(a.contact.edge), b.contact.edge);
+    EXPECT_EQ(vmap(a.contact.vertex), b.contact.vertex);
+    EXPECT_NEAR(a.contact.travel, b.contact.travel, 1e-9);
+    ASSERT_EQ(a.push.failure, b.push.failure)
+        << ToString(a.push.failure) << " vs " << ToString(b.push.failure);
+    EXPECT_EQ(a.push.slip, b.push.slip);
+    EXPECT_EQ(vmap(a.push.second_vertex), b.push.second_vertex);
+    EXPECT_EQ(emap(a.push.far_end_edge), b.push.far_end_edge);
+    if (!a.push.ok) continue;
+    ++ok;
+    EXPECT_EQ(emap(a.push.jaw.edge), b.push.jaw.edge);
+    const double w = c.w;
+    if (a.push.jaw.edge >= 0) {
+      const double len = a.push.jaw.contact_hi;
+      EXPECT_NEAR(b.push.jaw.contact_hi, len, 1e-9);
+      EXPECT_NEAR(b.push.jaw.t_lo, len - a.push.jaw.t_hi - w, 1e-9);
+      EXPECT_NEAR(b.push.jaw.t_hi, len - a.push.jaw.t_lo - w, 1e-9);
+    } else {
+      EXPECT_NEAR((b.push.jaw.o_P - mirror(a.push.jaw.o_P)).norm(), 0.0, 1e-9);
+      EXPECT_NEAR((b.push.jaw.u_P + mirror(a.push.jaw.u_P)).norm(), 0.0, 1e-9);
+      EXPECT_NEAR(b.push.jaw.t_lo, -a.push.jaw.t_hi - w, 1e-9);
+      EXPECT_NEAR(b.push.jaw.contact_lo, -a.push.jaw.contact_hi, 1e-9);
+      EXPECT_NEAR(b.push.jaw.contact_hi, -a.push.jaw.contact_lo, 1e-9);
+    }
+  }
+  EXPECT_GT(ok, 30);
+}
+
 // Every successful push's aligned jaw is consistent: the part lies on the left of u_P near
 // the support (support endpoints are polygon boundary points on the line), the placement
 // range is ordered, and C's foot is inside every placement's support.
