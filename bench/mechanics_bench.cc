@@ -127,9 +127,10 @@ void BM_FGamma(benchmark::State& state) {
   state.counters["candidates"] = static_cast<double>(s.candidates.size());
   state.counters["success_rate"] =
       evaluations ? static_cast<double>(successes) / static_cast<double>(evaluations) : 0;
-  state.counters["intervals_per_pert"] =
-      static_cast<double>(evaluator.intervals_built()) /
+  const double perts =
       static_cast<double>(std::max<std::uint64_t>(1, evaluations / s.candidates.size()));
+  state.counters["intervals_per_pert"] = static_cast<double>(evaluator.intervals_built()) / perts;
+  state.counters["direct_per_pert"] = static_cast<double>(evaluator.direct_evaluations()) / perts;
 }
 
 // The brute-force reference, for the speed-up of the fast path.

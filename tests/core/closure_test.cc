@@ -221,6 +221,31 @@ TEST(ClosureTest, ZeroFrictionRules) {
   EXPECT_EQ(At(v, jaw, 1.5, 1.0, 0.0).mode, ClosureMode::kConvexVertex);
 }
 
+// Laziness: a single-placement query evaluates only the pieces around it; listing the whole
+// set evaluates every piece, and the answers do not change.
+TEST(ClosureTest, IntervalsEvaluateLazily) {
+  std::vector<Vec2> v = {{0, 0}, {100, 0}, {100, 40}};
+  for (int i = 5; i >= 0; --i) {  // six rectangular teeth on top: 28 vertices
+    const double x0 = i * 100.0 / 6;
+    for (const Vec2& p : {Vec2(x0 + 12.5, 40), Vec2(x0 + 12.5, 25), Vec2(x0 + 4.2, 25),
+                          Vec2(x0 + 4.2, 40)}) {
+      v.push_back(p);
+    }
+  }
+  v.push_back({0, 40});
+  ClosureGeometry geometry;
+  geometry.Reset(v, JawOnEdge(v, 0), Gripper{27, 0.7});
+  ClosureIntervals intervals;
+  intervals.Prepare(geometry);
+  const bool at_50 = intervals.Contains(50.3, 50.3);
+  EXPECT_EQ(at_50, geometry.ClosureAt(50.3).ok());
+  const std::size_t lazy = intervals.pieces_evaluated();
+  EXPECT_LE(lazy, 4u);
+  EXPECT_FALSE(intervals.intervals().empty());
+  EXPECT_GT(intervals.pieces_evaluated(), 20 * lazy);
+  EXPECT_EQ(intervals.Contains(50.3, 50.3), at_50);
+}
+
 // ---- Fast path against direct evaluation -------------------------------------------------
 
 // Random star-shaped polygon (simple, CCW, often non-convex), with occasional near-collinear
