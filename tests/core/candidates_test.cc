@@ -56,9 +56,9 @@ TEST(CandidatesTest, RdpKeepsAPolygonWhenEverythingIsWithinDistance) {
   EXPECT_GT(SignedArea(v), 0);
 }
 
-TEST(CandidatesTest, RdpPrefersFewestEdgesThenSmallerDeviation) {
-  // An octagon-like outline: two nearly flat "roofs" of different heights. At d = 0.3 both
-  // roof vertices could be dropped only by openings that do not keep them as endpoints.
+TEST(CandidatesTest, RdpPrefersTheOpeningWithFewestEdges) {
+  // A rectangle with a shallow roof apex (0.2 above the chord). Openings at the two roof edges
+  // keep the apex as a polyline endpoint (5 vertices); the others drop it (4): fewest wins.
   const Part part = MustPart({{0, 0}, {4, 0}, {8, 0}, {8, 4}, {4, 4.2}, {0, 4}});
   // Vertex 1 is collinear with 0 and 2 and was merged by Polygon::Make: outline has 5 vertices.
   ASSERT_EQ(part.outline.size(), 5u);
