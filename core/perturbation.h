@@ -9,6 +9,8 @@
 // covariance (Cholesky, or eigen-decomposition when singular); a zero covariance gives exactly
 // the nominal value. com_at_centroid: C = the area centroid of the sampled polygon instead.
 // Sample is allocation-free once `out` has held a part of the same size.
+// Bit-identity across machines assumes the same std::log / std::sin / std::cos (one build, as
+// in the container image); within one build it holds for any thread, shard or order.
 #pragma once
 
 #include <cstdint>
@@ -38,7 +40,8 @@ const char* ToString(PerturbationStatus status);
 // Thread-safe (const after construction): many threads may sample from one sampler.
 class PerturbationSampler {
  public:
-  // REQUIRES: ValidateTolerance(tolerance, part.outline.size()).ok()
+  // REQUIRES: ValidateTolerance(tolerance, part.outline.size()).ok() (a size mismatch throws
+  // std::invalid_argument; EvaluateShard validates first and returns the Status instead).
   PerturbationSampler(const Part& part, const ToleranceModel& tolerance, std::uint64_t seed);
 
   // Writes perturbation k into *out (reusing its storage) and classifies it. Policy
