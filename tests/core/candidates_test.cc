@@ -205,6 +205,31 @@ TEST(CandidatesTest, InvariantUnderRigidMotion) {
   }
 }
 
+TEST(CandidatesTest, InvariantUnderVertexRelabelling) {
+  // Starting the outline at another vertex only rotates the candidate list (d_C = 0).
+  const std::vector<Vec2> l = {{0, 0}, {6, 0}, {6, 1}, {1, 1}, {1, 4}, {0, 4}};
+  std::vector<Vec2> rotated(l.begin() + 2, l.end());
+  rotated.insert(rotated.end(), l.begin(), l.begin() + 2);
+  CandidateParams params;
+  params.density = 2.5;
+  params.angles = EvenAngles(3, 10 * kDeg);
+  Result<std::vector<Grasp>> a = GenerateCandidates(MustPart(l), params);
+  Result<std::vector<Grasp>> b = GenerateCandidates(MustPart(rotated), params);
+  ASSERT_TRUE(a.ok() && b.ok());
+  ASSERT_EQ(a->size(), b->size());
+  // Edge 2 of `l` is edge 0 of `rotated`: find where b's list starts in a's.
+  std::size_t offset = 0;
+  while (offset < a->size() && (*a)[offset].edge != 2) ++offset;
+  for (std::size_t i = 0; i < b->size(); ++i) {
+    const Grasp& ga = (*a)[(offset + i) % a->size()];
+    const Grasp& gb = (*b)[i];
+    EXPECT_TRUE((ga.p_P - gb.p_P).norm() < 1e-12) << i;
+    EXPECT_TRUE((ga.a_P - gb.a_P).norm() < 1e-15) << i;
+    EXPECT_EQ(ga.side, gb.side);
+    EXPECT_EQ((ga.edge + 4) % 6, gb.edge);
+  }
+}
+
 TEST(CandidatesTest, UnreachableContactsInsideASlotAreKept) {
   // U-channel: the slot floor (edge 4, y = 1) is only reachable from above, between the arms.
   const Part part = MustPart({{0, 0}, {6, 0}, {6, 4}, {5, 4}, {5, 1}, {1, 1}, {1, 4}, {0, 4}},
