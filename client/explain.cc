@@ -63,11 +63,13 @@ void AddExplainCommand(CLI::App& app) {
   auto command = std::make_shared<ExplainCommand>();
   CLI::App* explain = app.add_subcommand(
       "explain",
-      "Explain what happened to one candidate grasp on one perturbation: the perturbed polygon "
-      "and C, first contact, push outcome and aligned range, jaw-2 contact, closure mode or "
-      "failure reason (JSON on stdout). Takes the same job options as plan, so the candidate "
-      "indices and perturbations are those of the matching plan.\n"
-      "Example: tolgrasp explain examples/parts/l_bracket.json --grasp 17 --perturbation 3");
+      "Explain one grasp on one perturbation (JSON)");
+  explain->footer(
+      "Prints what happened to candidate --grasp on perturbation --perturbation: the perturbed "
+      "polygon and C, first contact, push outcome and aligned range, jaw-2 contact, closure "
+      "mode or failure reason. Takes the same job options as plan, so candidate indices and "
+      "perturbations are those of the matching plan.\n"
+      "Example: tolgrasp explain examples/parts/l_bracket.json --grasp 3 --perturbation 7");
   AddJobFlags(explain, &command->job);
   explain->add_option("--grasp,-g", command->grasp, "Candidate index (as in plan's table)")
       ->required();

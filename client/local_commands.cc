@@ -100,8 +100,11 @@ void AddLocalCommands(CLI::App& app) {
     auto command = std::make_shared<PlanCommand>();
     CLI::App* plan = app.add_subcommand(
         "plan",
-        "Plan robust push-grasps for a part on all local cores: samples N perturbations of the "
-        "part, evaluates every candidate grasp on each, ranks them by Q and prints the best.\n"
+        "Plan robust push-grasps for a part on all local cores");
+    plan->footer(
+        "Samples N perturbations of the part, evaluates every candidate grasp on each, ranks the "
+        "candidates by Q (the fraction of perturbations on which the push-grasp reaches force "
+        "closure) and prints the best. Exit codes: 0 ok, 1 failure, 2 bad input.\n"
         "Example: tolgrasp plan examples/parts/l_bracket.json --out result.json --svg l.svg");
     AddJobFlags(plan, &command->job);
     AddOutputFlags(plan, &command->output);
@@ -115,8 +118,10 @@ void AddLocalCommands(CLI::App& app) {
     auto command = std::make_shared<RenderCommand>();
     CLI::App* render = app.add_subcommand(
         "render",
-        "Draw a result's whisker diagram: the part, its centre of mass, one segment per candidate "
-        "along its approach line (length = Q), g* with both jaws.\n"
+        "Draw a result's whisker diagram (SVG and/or PNG)");
+    render->footer(
+        "Draws the nominal part, its centre of mass C, one segment per candidate along its "
+        "approach line outside the part (length proportional to Q), and g* with both jaws.\n"
         "Example: tolgrasp render result.json --svg l.svg --png l.png --perturbations 40");
     render->add_option("result", command->result_path, "Result file written by plan --out")
         ->required();

@@ -385,8 +385,20 @@ void Draw(cairo_t* cr, const Scene& scene, const View& view) {
     if (dy > 0) ly += extents.height;
     lx = std::clamp(lx, 2.0, view.width - extents.width - 2.0);
     ly = std::clamp(ly, view.legend_height + extents.height, view.height - 2.0);
+    // A white box and halo first, so the label stays readable over whiskers and outlines.
+    cairo_new_path(cr);
+    const double pad = 0.25 * view.font;
+    cairo_rectangle(cr, lx + extents.x_bearing - pad, ly + extents.y_bearing - pad,
+                    extents.width + 2 * pad, extents.height + 2 * pad);
+    cairo_set_source_rgba(cr, 1, 1, 1, 0.85);
+    cairo_fill(cr);
     cairo_move_to(cr, lx, ly);
-    cairo_show_text(cr, label.c_str());
+    cairo_text_path(cr, label.c_str());
+    cairo_set_source_rgb(cr, 1, 1, 1);
+    cairo_set_line_width(cr, 4.0 * px);
+    cairo_stroke_preserve(cr);
+    cairo_set_source_rgb(cr, 0.80, 0.05, 0.05);
+    cairo_fill(cr);
   }
 
   // Centre of mass: the quartered-circle symbol.
