@@ -59,17 +59,21 @@ FirstContact FindFirstContact(std::span<const Vec2> v_P, const Grasp& grasp, dou
   std::size_t best_index = 0;
   double best_u = 0;
 
-  Vec2 rel0 = v_P[0] - p_P;
-  double lat0 = rel0.dot(d_P);
-  double along0 = rel0.dot(a_P);
+  // Jaw coordinates of vertex k: lat = (v - p).d, along = (v - p).a.
+  const double lat_p = p_P.dot(d_P), along_p = p_P.dot(a_P);
+  const auto coords = [&](std::size_t k, double* lat, double* along) {
+    const Vec2& x = v_P[k];
+    *lat = x.x() * d_P.x() + x.y() * d_P.y() - lat_p;
+    *along = x.x() * a_P.x() + x.y() * a_P.y() - along_p;
+  };
+  double lat0, along0;
+  coords(0, &lat0, &along0);
   const double lat_first = lat0;
   const double along_first = along0;
   for (std::size_t i = 0; i < n; ++i) {
     double lat1, along1;
     if (i + 1 < n) {
-      const Vec2 rel1 = v_P[i + 1] - p_P;
-      lat1 = rel1.dot(d_P);
-      along1 = rel1.dot(a_P);
+      coords(i + 1, &lat1, &along1);
     } else {
       lat1 = lat_first;
       along1 = along_first;
@@ -81,14 +85,12 @@ FirstContact FindFirstContact(std::span<const Vec2> v_P, const Grasp& grasp, dou
       best_index = i;
       best_u = lat0;
     }
-    // Edge i under a jaw corner, strictly inside the edge.
-    const double dlat = lat1 - lat0;
-    // A crossing lies between the endpoints' travels: skip edges that cannot beat the best.
-    if (dlat != 0 && std::min(along0, along1) < best_along) {
-      // Corner u = 0.
-      if ((lat0 < 0) != (lat1 < 0) && lat0 != 0 && lat1 != 0) {
-        const double t = -lat0 / dlat;
-        const double along = along0 + t * (along1 - along0);
+    // Edge i under a jaw corner, strictly inside the edge: the endpoints lie strictly on
+    // either side of the corner's line (a product of offsets < 0). A crossing's travel lies
+    // between the endpoints' travels, so edges that cannot beat the best are skipped.
+    if (std::min(along0, along1) < best_along) {
+      if (lat0 * lat1 < 0) {
+        const double along = along0 - lat0 * (along1 - along0) / (lat1 - lat0);
         if (along < best_along) {
           best_along = along;
           best_code = 2;
@@ -96,10 +98,8 @@ FirstContact FindFirstContact(std::span<const Vec2> v_P, const Grasp& grasp, dou
           best_u = 0;
         }
       }
-      // Corner u = w.
-      if ((lat0 < w) != (lat1 < w) && lat0 != w && lat1 != w) {
-        const double t = (w - lat0) / dlat;
-        const double along = along0 + t * (along1 - along0);
+      if ((lat0 - w) * (lat1 - w) < 0) {
+        const double along = along0 + (w - lat0) * (along1 - along0) / (lat1 - lat0);
         if (along < best_along) {
           best_along = along;
           best_code = 2;

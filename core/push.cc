@@ -148,33 +148,49 @@ SweepHit PivotSweep(std::span<const Vec2> v, const Vec2& q, const Vec2& j, const
     best.x = bx = x;
     best.y = by = y;
   };
+  // Pivot-frame coordinates (x along j, y along a) of vertex i, carried to the next edge.
+  const auto to_frame = [&](std::size_t k, double* x, double* y) {
+    const Vec2 rel = v[k] - q;
+    *x = rel.dot(j);
+    *y = rel.dot(a);
+  };
+  double xa, ya;
+  to_frame(0, &xa, &ya);
+  const double x_first = xa, y_first = ya;
   for (std::size_t i = 0; i < n; ++i) {
     const std::size_t i1 = Next(i, n);
+    double xb, yb;
+    if (i1 == 0) {
+      xb = x_first;
+      yb = y_first;
+    } else {
+      to_frame(i1, &xb, &yb);
+    }
+    const double a2 = xa * xa + ya * ya;
     const bool skip_vertex = i == skip_a || i == skip_b || i == Next(skip_a, n) ||
                              i == Next(skip_b, n);
-    const Vec2 A = v[i] - q;
-    const double a2 = A.squaredNorm();
-    if (!skip_vertex && a2 <= r2 && a2 > 0) {
-      consider(A.dot(j), A.dot(a), SweepHit::Kind::kVertex, i);
+    if (!skip_vertex && xa > 0 && a2 <= r2 && a2 > 0) {
+      consider(xa, ya, SweepHit::Kind::kVertex, i);
     }
-    if (i == skip_a || i == skip_b) continue;
-    // Crossings of edge i with the circle |x - q| = reach.
-    const Vec2 B = v[i1] - q;
-    const double b2 = B.squaredNorm();
-    if (a2 <= r2 && b2 <= r2) continue;
-    const Vec2 D = B - A;
-    const double dd = D.squaredNorm();
-    if (!(dd > 0)) continue;
-    const double half_b = A.dot(D);
-    const double c = a2 - r2;
-    const double disc = half_b * half_b - dd * c;
-    if (disc < 0) continue;
-    const double sq = std::sqrt(disc);
-    for (const double t : {(-half_b - sq) / dd, (-half_b + sq) / dd}) {
-      if (t < 0 || t > 1) continue;
-      const Vec2 X = A + t * D;
-      consider(X.dot(j), X.dot(a), SweepHit::Kind::kFarEnd, i);
+    // Crossings of edge i with the circle |x - q| = reach, on the x > 0 side only.
+    if (i != skip_a && i != skip_b && (xa > 0 || xb > 0)) {
+      const double b2 = xb * xb + yb * yb;
+      if (a2 > r2 || b2 > r2) {
+        const double dx = xb - xa, dy = yb - ya;
+        const double dd = dx * dx + dy * dy;
+        const double half_b = xa * dx + ya * dy;
+        const double disc = half_b * half_b - dd * (a2 - r2);
+        if (dd > 0 && disc >= 0) {
+          const double sq = std::sqrt(disc);
+          for (const double t : {(-half_b - sq) / dd, (-half_b + sq) / dd}) {
+            if (t < 0 || t > 1) continue;
+            consider(xa + t * dx, ya + t * dy, SweepHit::Kind::kFarEnd, i);
+          }
+        }
+      }
     }
+    xa = xb;
+    ya = yb;
   }
   return best;
 }
