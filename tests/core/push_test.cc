@@ -262,6 +262,28 @@ TEST(PushTest, VertexOnFaceLosingStickBecomesSlipRange) {
   EXPECT_NEAR(r.push.jaw.t_hi, sig_hi, kTol);
 }
 
+// Vertex-on-face with both adjacent edges leaving towards C's side: v0 (0,0) v1 (4,0.5)
+// v2 (4,3) v3 (1,2), C = (2.5,1.5), same jaw as above (face x in [-1,3], u = 1, reach 3),
+// mu = 3. l = 2.5 <= 3 * 1.5 sticks. e0 (towards v1) is at atan(0.5/4) = 7.1 deg, e3's end
+// v3 at atan(2/1) = 63.4 deg: e0 comes down first. Final cone about e0's normal:
+// l_f = (10 + 0.75)/4.031 = 2.667 <= 3 * (6 - 1.25)/4.031 = 3.535: exact pivot, jaw on e0
+// over sigma in [-1, 3] (t = -1), foot 2.667 inside (0, min(3, 4.031)).
+TEST(PushTest, VertexOnFaceBothEdgesOnComSidePicksLowerEdge) {
+  const PerturbedPart part = MakePart({{0, 0}, {4, 0.5}, {4, 3}, {1, 2}}, {2.5, 1.5});
+  Grasp g;
+  g.p_P = {-1, -3};
+  g.a_P = {0, 1};
+  g.side = -1;
+  const PushRun r = Evaluate(part, g, 4.0, 3.0);
+  ASSERT_EQ(r.contact.kind, FirstContact::Kind::kVertexOnFace);
+  ASSERT_TRUE(r.push.ok) << ToString(r.push.failure);
+  EXPECT_FALSE(r.push.slip);
+  EXPECT_EQ(r.push.jaw.edge, 0);
+  EXPECT_NEAR(r.push.jaw.t_lo, -1.0, kTol);
+  EXPECT_NEAR(r.push.pivot_angle, std::atan2(0.5, 4.0), 1e-12);
+  EXPECT_NEAR(r.push.foot_s, 10.75 / std::hypot(4.0, 0.5), kTol);
+}
+
 // Vertex-on-face with C exactly ahead of the vertex: no rotation sense.
 TEST(PushTest, VertexOnFaceComOnPushLine) {
   const std::vector<Vec2> pent = {{0, 0}, {4, 1}, {4, 5}, {-4, 5}, {-4, 1}};
