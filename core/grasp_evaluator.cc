@@ -68,7 +68,8 @@ bool GraspSucceedsReference(const PerturbedPart& part, const Grasp& grasp,
   return ExplainGrasp(part, grasp, gripper).success;
 }
 
-GraspEvaluator::GraspEvaluator(const Gripper& gripper) : gripper_(gripper) {}
+GraspEvaluator::GraspEvaluator(const Gripper& gripper)
+    : gripper_(gripper), vertex_line_cache_(kVertexLineSlots) {}
 
 void GraspEvaluator::Reset(const PerturbedPart& part) {
   part_ = &part;
@@ -96,6 +97,24 @@ bool GraspEvaluator::Succeeds(const Grasp& grasp) {
   if (!push.ok) return false;
   const AlignedJaw& jaw = push.jaw;
   if (jaw.edge < 0 || static_cast<std::size_t>(jaw.edge) >= part_->v_P.size()) {
+    // First sight of a line: evaluate directly and remember it; second sight: prepare its
+    // interval set (many such lines are met only once, where preparing would cost more).
+    for (EdgeCache& line : vertex_line_cache_) {
+      if (line.generation == generation_ && SameLine(line.key, jaw)) {
+        if (!line.prepared) {
+          line.geometry.Reset(part_->v_P, jaw, gripper_);
+          line.intervals.Prepare(line.geometry);
+          line.prepared = true;
+          ++intervals_built_;
+        }
+        return line.intervals.Contains(jaw.t_lo, jaw.t_hi);
+      }
+    }
+    EdgeCache& line = vertex_line_cache_[vertex_line_next_];
+    vertex_line_next_ = (vertex_line_next_ + 1) % kVertexLineSlots;
+    line.key = jaw;
+    line.generation = generation_;
+    line.prepared = false;
     return ClosesDirectly(jaw);
   }
   EdgeCache& cache = edge_cache_[static_cast<std::size_t>(jaw.edge)];

@@ -8,8 +8,9 @@
 //   - GraspEvaluator: the fast path, computing closure once per (perturbation, edge) as a set
 //     of placement intervals (core/closure_intervals.h, the paper's T_q,psi; built lazily,
 //     piece by piece as grasps' ranges touch them, and memoised for the perturbation) and
-//     testing every grasp's range against it. Jaws resting on two vertices (edge == -1) are
-//     evaluated directly, as the reference does.
+//     testing every grasp's range against it. Jaws not flush on an edge (edge == -1) are
+//     evaluated directly the first time their exact line and contact section is met, and
+//     cached like an edge from the second time on, in a small round-robin set.
 // Tested against each other on >= 100,000 random (part, perturbation, grasp) triples
 // (tests/core/grasp_evaluator_test.cc).
 #pragma once
@@ -62,9 +63,11 @@ class GraspEvaluator {
   void Reset(const PerturbedPart& part);
   bool Succeeds(const Grasp& grasp);
 
-  // Counters since construction (for benchmarks and tests): closure interval sets prepared, and
-  // jaws whose closure was evaluated directly (edge == -1, or a jaw whose line or contact
-  // section differs from the one cached for its edge).
+  // Counters since construction (for benchmarks and tests): closure interval sets prepared
+  // (per edge and per repeated edge == -1 line), and jaws whose closure was evaluated directly
+  // (first sight of an edge == -1 line, or a jaw on an edge whose line or contact section
+  // differs from the one cached for that edge -- not expected, the push derives both from
+  // the edge alone).
   std::uint64_t intervals_built() const { return intervals_built_; }
   std::uint64_t direct_evaluations() const { return direct_evaluations_; }
 
@@ -74,6 +77,7 @@ class GraspEvaluator {
     AlignedJaw key;                // line and contact section the intervals were built for
     ClosureGeometry geometry;      // the part seen from that line (owned: queried lazily)
     ClosureIntervals intervals;
+    bool prepared = true;          // two-vertex lines: intervals prepared (else only seen)
   };
   bool ClosesDirectly(const AlignedJaw& jaw);
 
@@ -81,6 +85,11 @@ class GraspEvaluator {
   const PerturbedPart* part_ = nullptr;
   std::uint64_t generation_ = 0;
   std::vector<EdgeCache> edge_cache_;  // indexed by edge of the perturbed polygon
+  // Lines with edge == -1: kVertexLineSlots entries, replaced round robin. The size only
+  // trades lookup cost (a linear scan) against re-preparation; answers are exact either way.
+  static constexpr std::size_t kVertexLineSlots = 16;
+  std::vector<EdgeCache> vertex_line_cache_;
+  std::size_t vertex_line_next_ = 0;
   ClosureGeometry geometry_;           // scratch for direct evaluations
   std::vector<double> points_, scratch_;
   std::uint64_t intervals_built_ = 0;
