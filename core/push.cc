@@ -99,8 +99,10 @@ PushOutcome AlignOnEdge(const PerturbedPart& part, PushOutcome out, std::size_t 
   return Cover(part, out, a, u, 0.0, len, t_lo, t_hi, w, mu, static_cast<int>(e), slip);
 }
 
-// Jaw 1 resting on pivot q and second vertex v2. The jaw extends `reach` from q towards v2 and
-// w - reach the other way. part_left: whether the part lies left of the direction q -> v2.
+// Jaw 1 resting on pivot q and a second support v2 (a vertex, or the jaw's far corner on an
+// edge). The jaw extends `reach` from q towards v2 and w - reach the other way; the support
+// is the segment q v2 (force balance needs the squeeze line between the two supports).
+// part_left: whether the part lies left of the direction q -> v2.
 PushOutcome AlignOnTwoPoints(const PerturbedPart& part, PushOutcome out, const Vec2& q,
                              const Vec2& v2, double reach, bool part_left, double w, double mu) {
   const Vec2 g = v2 - q;
