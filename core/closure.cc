@@ -44,37 +44,22 @@ const char* ToString(JawTwoContactKind kind) {
 void ClosureGeometry::Reset(std::span<const Vec2> v_P, const AlignedJaw& jaw,
                             const Gripper& gripper) {
   const std::size_t n = v_P.size();
+  v_P_ = v_P;
   o_P_ = jaw.o_P;
   u_P_ = jaw.u_P;
   n_P_ = LeftPerp(jaw.u_P);
   contact_lo_ = jaw.contact_lo;
   contact_hi_ = jaw.contact_hi;
   width_ = gripper.width;
+  mu_ = gripper.mu;
   s_.resize(n);
   h_.resize(n);
-  convex_.resize(n);
-  edge_class_.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     const Vec2 d = v_P[i] - o_P_;
     s_[i] = d.dot(u_P_);
     h_[i] = d.dot(n_P_);
   }
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::size_t ip = i == 0 ? n - 1 : i - 1;
-    const std::size_t in = i + 1 == n ? 0 : i + 1;
-    convex_[i] = Cross(v_P[i] - v_P[ip], v_P[in] - v_P[i]) > 0 ? 1 : 0;
-    const double ds = std::abs(s_[in] - s_[i]);
-    const double dh = std::abs(h_[in] - h_[i]);
-    if (ds == 0) {
-      edge_class_[i] = EdgeClass::kVertical;
-    } else if (dh <= kFlushSlope * ds) {
-      edge_class_[i] = EdgeClass::kFlush;
-    } else if (dh <= gripper.mu * ds) {
-      edge_class_[i] = EdgeClass::kFriction;
-    } else {
-      edge_class_[i] = EdgeClass::kSteep;
-    }
-  }
+  // Only features that can lie in the band for a placement in the domain are kept.
   const double near_lo = domain_lo(), near_hi = domain_hi() + width_;
   near_vertices_.clear();
   edges_.clear();
@@ -87,6 +72,22 @@ void ClosureGeometry::Reset(std::span<const Vec2> v_P, const AlignedJaw& jaw,
                         static_cast<int>(i)});
     }
   }
+}
+
+bool ClosureGeometry::StrictlyConvex(std::size_t i) const {
+  // In the part frame, so the answer is a property of the part, not of the jaw line.
+  const Vec2& v = v_P_[i];
+  return Cross(v - v_P_[prev(i)], v_P_[next(i)] - v) > 0;
+}
+
+ClosureGeometry::EdgeClass ClosureGeometry::ClassOf(std::size_t i) const {
+  const std::size_t j = next(i);
+  const double ds = std::abs(s_[j] - s_[i]);
+  const double dh = std::abs(h_[j] - h_[i]);
+  if (ds == 0) return EdgeClass::kVertical;
+  if (dh <= kFlushSlope * ds) return EdgeClass::kFlush;
+  if (dh <= mu_ * ds) return EdgeClass::kFriction;
+  return EdgeClass::kSteep;
 }
 
 void ClosureGeometry::ScanAt(double t, Scan* scan) const {
@@ -163,8 +164,8 @@ ClosureOutcome ClosureGeometry::Judge(const Candidate& c, double t) const {
   const std::size_t f = static_cast<std::size_t>(c.feature);
   if (c.kind == JawTwoContactKind::kVertex) {
     const std::size_t e_before = prev(f), e_after = f;
-    const bool flush_before = edge_class_[e_before] == EdgeClass::kFlush;
-    const bool flush_after = edge_class_[e_after] == EdgeClass::kFlush;
+    const bool flush_before = ClassOf(e_before) == EdgeClass::kFlush;
+    const bool flush_after = ClassOf(e_after) == EdgeClass::kFlush;
     if (flush_before || flush_after) {
       o.contact.kind = JawTwoContactKind::kFlushEdge;
       int closing = -1;
@@ -182,7 +183,7 @@ ClosureOutcome ClosureGeometry::Judge(const Candidate& c, double t) const {
       }
       return o;
     }
-    if (!convex_[f]) {
+    if (!StrictlyConvex(f)) {
       o.failure = ClosureFailure::kVertexNotConvex;
       return o;
     }
@@ -194,7 +195,7 @@ ClosureOutcome ClosureGeometry::Judge(const Candidate& c, double t) const {
     }
     return o;
   }
-  switch (edge_class_[f]) {
+  switch (ClassOf(f)) {
     case EdgeClass::kFlush:
       o.contact.kind = JawTwoContactKind::kFlushEdge;
       if (FlushOverlaps(c.feature, t)) {

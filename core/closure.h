@@ -124,7 +124,8 @@ struct ClosureOutcome {
 // Not thread-safe, not even its const methods (they share working storage).
 class ClosureGeometry {
  public:
-  // REQUIRES: v_P simple and CCW (n >= 3), |jaw.u_P| = 1, gripper.width > 0, gripper.mu >= 0.
+  // REQUIRES: v_P simple and CCW (n >= 3), |jaw.u_P| = 1, gripper.width > 0, gripper.mu >= 0;
+  // v_P outlives every later call (it is referenced, not copied).
   void Reset(std::span<const Vec2> v_P, const AlignedJaw& jaw, const Gripper& gripper);
 
   // Rules 1 and 2 only. A single steep corner comes back with mode kNone, failure kNone and
@@ -194,20 +195,21 @@ class ClosureGeometry {
 
  private:
   ClosureOutcome Judge(const Candidate& c, double t) const;  // rules 1, 2 for one contact
+  bool StrictlyConvex(std::size_t vertex) const;             // cross of its edges > 0
+  EdgeClass ClassOf(std::size_t edge) const;                 // against this line and mu
   bool FlushOverlaps(int edge, double t) const;
   Vec2 PointAt(double s, double h) const { return o_P_ + s * u_P_ + h * n_P_; }
   std::size_t next(std::size_t i) const { return i + 1 == s_.size() ? 0 : i + 1; }
   std::size_t prev(std::size_t i) const { return i == 0 ? s_.size() - 1 : i - 1; }
 
   std::vector<double> s_, h_;           // vertex i in line coordinates
-  std::vector<std::uint8_t> convex_;    // vertex i strictly convex
-  std::vector<EdgeClass> edge_class_;   // edge i = (i, i + 1)
+  std::span<const Vec2> v_P_;           // the part (not owned)
   // Features that can lie in the band for a placement in the domain (s within
   // [domain_lo, domain_hi + w]); the others can never be jaw 2's contact.
   std::vector<int> near_vertices_;
   std::vector<EdgeLine> edges_;         // non-vertical near edges
   Vec2 o_P_ = Vec2::Zero(), u_P_ = Vec2::UnitX(), n_P_ = Vec2::UnitY();
-  double contact_lo_ = 0, contact_hi_ = 0, width_ = 0;
+  double contact_lo_ = 0, contact_hi_ = 0, width_ = 0, mu_ = 0;
   // Working storage of ClosureAt's slide check, kept so steady-state use does not allocate.
   // This makes concurrent const calls on one object unsafe: one ClosureGeometry per thread.
   mutable std::vector<double> slide_points_, slide_scratch_;
