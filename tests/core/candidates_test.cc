@@ -1,5 +1,8 @@
 #include "core/candidates.h"
 
+#include "core/first_contact.h"
+#include "core/gripper.h"
+
 #include <cmath>
 #include <numbers>
 #include <vector>
@@ -182,6 +185,36 @@ TEST(CandidatesTest, TiltedS0EdgeUnderFilteredNormalPicksTheNonPenetratingSide) 
     }
   }
   EXPECT_GT(on_flank, 0);
+}
+
+TEST(CandidatesTest, JawCornerIsTheFirstContactOnConvexParts) {
+  // The side rule and f_C agree: on a convex nominal part every tilted grasp's jaw corner
+  // (u = 0) touches p_P first, at zero travel; phi = 0 grasps lie flush on p_P's edge.
+  for (const std::vector<Vec2>& outline :
+       {std::vector<Vec2>{{0, 0}, {4, 0}, {4, 2}, {0, 2}},
+        std::vector<Vec2>{{0, 0}, {3, -1}, {6, 0}, {7, 3}, {3, 5}, {-1, 3}}}) {
+    const Part part = MustPart(outline);
+    const double w = DefaultGripperWidth(part.outline.Diameter());
+    CandidateParams params;
+    params.density = 3;
+    params.angles = EvenAngles(5, 15 * kDeg);
+    params.both_sides_at_zero = true;
+    Result<std::vector<Grasp>> grasps = GenerateCandidates(part, params);
+    ASSERT_TRUE(grasps.ok());
+    for (const Grasp& g : *grasps) {
+      const FirstContact c = FindFirstContact(part.outline.vertices(), g, w);
+      EXPECT_NEAR(c.travel, 0, 1e-9);
+      EXPECT_EQ(c.edge, g.edge);
+      if (g.phi == 0) {
+        EXPECT_EQ(c.kind, FirstContact::Kind::kFlush);
+        EXPECT_NEAR(c.u_lo, 0, 1e-9);
+      } else {
+        EXPECT_EQ(c.kind, FirstContact::Kind::kCornerOnEdge) << g.phi;
+        EXPECT_EQ(c.u, 0.0);
+        EXPECT_TRUE((c.q_P - g.p_P).norm() < 1e-9);
+      }
+    }
+  }
 }
 
 TEST(CandidatesTest, InvariantUnderRigidMotion) {
