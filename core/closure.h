@@ -53,7 +53,14 @@
 //  band ends crossing vertex projections (t = s_i, t = s_i - w), band ends crossing the contact
 //  section's ends (t = contact_lo, contact_hi, contact_lo - w, contact_hi - w) and, between those,
 //  the placements where the highest of {left-end edge, right-end edge, highest vertex inside}
-//  changes (at most three per sub-range, as the three heights are linear in t there).
+//  changes (at most three per sub-range, as the three heights are linear in t there; an edge's
+//  crossover with its own endpoint is the endpoint's projection, already a breakpoint, and is
+//  not computed again -- a rounding-shifted copy would create a spurious sliver piece).
+//  Points are evaluated as such, so endpoint status (closed/open) is exact: a placement on a
+//  breakpoint gets the outcome at the breakpoint, not that of either neighbouring piece.
+// Numerics: heights are compared exactly (no tie tolerance, so the outcome is constant on each
+//  open piece up to rounding within ~1e-16 relative of a computed breakpoint); the only
+//  tolerance is kFlushSlope below.
 #pragma once
 
 #include <array>
@@ -182,7 +189,10 @@ class ClosureGeometry {
     double lo, hi, s0, h0, slope;
     int index;
   };
-  static constexpr std::size_t kMaxTies = 6;  // ties beyond this are dropped (conservative)
+  // Exact ties beyond this many contacts are dropped, which can only lose a closing contact
+  // (conservative). Hand-built parts tie at most 4 (a rectangle's top: two vertices, two
+  // corners); perturbed parts tie with probability zero.
+  static constexpr std::size_t kMaxTies = 6;
 
  public:
   struct Scan {
