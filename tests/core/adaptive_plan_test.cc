@@ -177,6 +177,14 @@ TEST(AdaptivePlanTest, TiesAtTheCutAreBrokenBySeededDraw) {
   EXPECT_EQ(outcomes.size(), 4u);
 }
 
+TEST(AdaptivePlanTest, TieBreakIsPinnedForKnownSeeds) {
+  // Golden values: a result reproduced from its seed must not change when the code does.
+  // TieKey = SplitMix64(SplitMix64(SplitMix64(tie_seed) ^ round) ^ index), smallest kept.
+  const std::vector<std::uint64_t> successes = {4, 4, 3, 4, 2, 1, 0, 3, 4, 2};
+  EXPECT_THAT(SurvivorsAfterCut(successes, 0.3, 1), ElementsAre(0, 1, 8));
+  EXPECT_THAT(SurvivorsAfterCut(successes, 0.3, 2), ElementsAre(0, 1, 3));
+}
+
 TEST(AdaptivePlanTest, TieAtALowerLevelKeepsEveryoneAbove) {
   // Q: 5, 5 above; 4, 4, 4 tied at the cut; keep 3 -> 0, 1 and one of 2, 3, 4.
   const std::vector<std::uint64_t> successes = {4, 4, 3, 3, 3, 0};
