@@ -1,6 +1,7 @@
 // The commands that run in this process: plan (the whole Monte Carlo on local cores),
 // explain (what happened to one grasp on one perturbation) and render (whisker diagrams).
 #include <atomic>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <iostream>
@@ -14,6 +15,7 @@
 #include "client/render.h"
 #include "client/result_output.h"
 #include "core/planner.h"
+#include "core/tolerance.h"
 
 namespace tolgrasp::cli {
 namespace {
@@ -36,6 +38,39 @@ std::string Fixed(double value, int digits) {
   return buffer;
 }
 
+// Above this share of unphysical samples, plan says so: Q is then dominated by the tolerance
+// model's rejections rather than by the grasps (a few percent is normal for thin features).
+constexpr double kRejectedWarningFraction = 0.05;
+
+// One line for the console: which tolerance the plan uses (the default is the paper's preset,
+// which users should notice).
+std::string DescribeTolerance(const ResolvedJob& job) {
+  const v1::Tolerance& t = job.spec.part().tolerance();
+  std::string text;
+  switch (t.preset()) {
+    case v1::Tolerance::PRESET_PAPER: {
+      const double r_max = job.model.part.outline.MaxRadius();
+      text = "paper preset (vertex sigma " +
+             Fixed(std::sqrt(kPaperVertexVarianceFactor * r_max), 3) + ", C sigma " +
+             Fixed(std::sqrt(kPaperComVarianceFactor * r_max), 3) + " part units)";
+      break;
+    }
+    case v1::Tolerance::PRESET_NONE:
+      text = "none (every perturbation is the nominal part)";
+      break;
+    default:
+      text = t.has_vertex_covariance() ? std::string("vertex covariance")
+                                       : "vertex sigma " + Fixed(t.vertex_sigma(), 4);
+      text += t.has_com_covariance() ? std::string(", C covariance")
+                                     : ", C sigma " + Fixed(t.com_sigma(), 4);
+      if (t.vertex_overrides_size() > 0) {
+        text += ", " + std::to_string(t.vertex_overrides_size()) + " vertex override(s)";
+      }
+  }
+  if (t.com_at_centroid()) text += ", C at each perturbation's centroid";
+  return text;
+}
+
 void RunPlan(const PlanCommand& command) {
   const ResolvedJob job = ResolveOrThrow(BuildJobSpec(command.job));
   const int threads = LocalThreads(command.threads);
@@ -46,6 +81,7 @@ void RunPlan(const PlanCommand& command) {
               << job.spec.perturbations() << " perturbations in "
               << job.schedule.perturbations_per_round.size() << " round(s), " << threads
               << " threads\n";
+    std::cerr << "tolerance: " << DescribeTolerance(job) << "\n";
   }
 
   ProgressBar bar("plan", "perturbations", command.output.quiet);
@@ -74,7 +110,19 @@ void RunPlan(const PlanCommand& command) {
       MakePlanResult(job, planned->summary, planned->wall_time_seconds, "local");
   result.set_threads(static_cast<std::uint32_t>(threads));
   result.set_workers(0);
-  if (!command.output.quiet) PrintResultTable(std::cout, result, command.output.top);
+  if (!command.output.quiet) {
+    PrintResultTable(std::cout, result, command.output.top);
+    const double rejected = result.perturbations_evaluated() == 0
+                                ? 0.0
+                                : static_cast<double>(result.perturbations_rejected()) /
+                                      static_cast<double>(result.perturbations_evaluated());
+    if (rejected > kRejectedWarningFraction) {
+      std::cerr << "tolgrasp plan: note: " << Fixed(100 * rejected, 1)
+                << "% of the perturbations were unphysical (self-intersecting, or C outside "
+                   "the hull) and count as failures for every grasp; the tolerance may be too "
+                   "large for this part\n";
+    }
+  }
   WriteResultFiles(command.output, result);
 }
 
@@ -129,6 +177,8 @@ void AddLocalCommands(CLI::App& app) {
     render->add_option("--png", command->png_path, "Write the diagram as PNG to this file");
     render->add_option("--perturbations,-k", command->options.perturbations,
                        "Draw K sampled perturbations in grey underneath (default 0)");
+    render->add_flag("--tolerance", command->options.tolerance,
+                     "Draw the 2-sigma tolerance ellipse of every vertex and of C");
     render->add_option("--size", command->options.size_px,
                        "Picture width in pixels (SVG: points), 200..8000 (default 900)");
     render->callback([command] { RunRender(*command); });

@@ -17,6 +17,9 @@
 #include "client/commands.h"
 #include "core/grasp_evaluator.h"
 #include "core/perturbation.h"
+#include "core/tolerance.h"
+
+#include <Eigen/Eigenvalues>
 
 namespace tolgrasp::cli {
 namespace {
@@ -76,6 +79,29 @@ struct Jaw {
   std::array<Vec2, 4> corners;
 };
 
+// A 2-sigma ellipse: centre and the two semi-axes (world units) along unit direction `axis`
+// and its perpendicular.
+struct Ellipse {
+  Vec2 center = Vec2::Zero();
+  Vec2 axis = Vec2::UnitX();
+  double r1 = 0, r2 = 0;
+};
+
+// Radius of the drawn tolerance region, in standard deviations: 2 sigma covers ~86% of a 2-D
+// Gaussian's mass (~95% per axis), the paper's Fig. 11 convention.
+constexpr double kEllipseSigmas = 2.0;
+
+Ellipse TwoSigmaEllipse(const Vec2& center, const Mat2& covariance) {
+  Eigen::SelfAdjointEigenSolver<Mat2> solver(covariance);
+  Ellipse e;
+  e.center = center;
+  const Vec2 values = solver.eigenvalues().cwiseMax(0.0);
+  e.axis = solver.eigenvectors().col(1);
+  e.r1 = kEllipseSigmas * std::sqrt(values(1));
+  e.r2 = kEllipseSigmas * std::sqrt(values(0));
+  return e;
+}
+
 // Everything to draw, in world coordinates.
 struct Scene {
   std::vector<Vec2> outline;
@@ -90,6 +116,7 @@ struct Scene {
   double whisker_full = 1;
   std::vector<std::string> legend;
   bool any_eliminated = false;
+  std::vector<Ellipse> ellipses;
 };
 
 // Jaw 2's depth along a: the point of the part farthest along a within the band swept by the
@@ -124,6 +151,8 @@ std::string Fmt(const char* format, double value) {
   return buffer;
 }
 
+double LegendFont(int size_px) { return std::max(11.0, size_px / 60.0); }
+
 Scene BuildScene(const v1::PlanResult& result, const RenderOptions& options) {
   Result<ResolvedJob> job = ResolveJob(result.job());
   if (!job.ok()) {
@@ -145,6 +174,16 @@ Scene BuildScene(const v1::PlanResult& result, const RenderOptions& options) {
       } else {
         ++scene.perturbations_rejected;
       }
+    }
+  }
+
+  if (options.tolerance) {
+    const ToleranceModel& tolerance = job->model.tolerance;
+    for (std::size_t i = 0; i < scene.outline.size() && i < tolerance.vertex_covariance.size(); ++i) {
+      scene.ellipses.push_back(TwoSigmaEllipse(scene.outline[i], tolerance.vertex_covariance[i]));
+    }
+    if (!tolerance.com_at_centroid) {
+      scene.ellipses.push_back(TwoSigmaEllipse(scene.com, tolerance.com_covariance));
     }
   }
 
@@ -214,6 +253,7 @@ Scene BuildScene(const v1::PlanResult& result, const RenderOptions& options) {
   scene.legend.push_back(line);
   std::string key = "whisker length = Q (Q = 1 at full length)";
   if (scene.any_eliminated) key += "; red: eliminated in an adaptive round";
+  if (options.tolerance) key += "; orange: 2-sigma tolerance";
   if (options.perturbations > 0) {
     key += "; grey: " + std::to_string(scene.perturbations.size()) + " sampled perturbations";
     if (scene.perturbations_rejected > 0) {
@@ -221,6 +261,24 @@ Scene BuildScene(const v1::PlanResult& result, const RenderOptions& options) {
     }
   }
   scene.legend.push_back(key);
+
+  // Wrap long legend lines at "; " or ", " so narrow pictures stay readable. The width of a
+  // character of the sans-serif face is about 0.56 of the font size.
+  const double font = LegendFont(options.size_px);
+  const std::size_t max_chars =
+      static_cast<std::size_t>(std::max(20.0, (options.size_px - 2 * font) / (0.56 * font)));
+  std::vector<std::string> wrapped;
+  for (std::string line_left : scene.legend) {
+    while (line_left.size() > max_chars) {
+      std::size_t cut = line_left.rfind("; ", max_chars);
+      if (cut == std::string::npos || cut == 0) cut = line_left.rfind(", ", max_chars);
+      if (cut == std::string::npos || cut == 0) break;
+      wrapped.push_back(line_left.substr(0, cut + 1));
+      line_left = "  " + line_left.substr(cut + 2);
+    }
+    wrapped.push_back(line_left);
+  }
+  scene.legend = std::move(wrapped);
   return scene;
 }
 
@@ -245,9 +303,14 @@ View MakeView(const Scene& scene, int size_px) {
     box.Add(scene.squeeze_from);
     box.Add(scene.squeeze_to);
   }
+  for (const Ellipse& e : scene.ellipses) {
+    const double r = std::max(e.r1, e.r2);
+    box.Add(e.center + Vec2(r, r));
+    box.Add(e.center - Vec2(r, r));
+  }
   View view;
   view.width = size_px;
-  view.font = std::max(11.0, size_px / 60.0);
+  view.font = LegendFont(size_px);
   const double margin = std::max(view.font * 2.5, 0.05 * size_px);
   view.legend_height = view.font * 1.45 * static_cast<double>(scene.legend.size()) + view.font;
   const double span_x = std::max(box.x_max - box.x_min, 1e-9 * scene.diameter);
@@ -320,6 +383,23 @@ void Draw(cairo_t* cr, const Scene& scene, const View& view) {
   cairo_set_source_rgb(cr, 0.10, 0.15, 0.25);
   cairo_set_line_width(cr, 2.0 * px);
   cairo_stroke(cr);
+
+  // Tolerance ellipses (device y points down: the world angle flips sign).
+  cairo_set_line_width(cr, 1.0 * px);
+  for (const Ellipse& e : scene.ellipses) {
+    const double r1 = std::max(e.r1 * view.scale, 0.5), r2 = std::max(e.r2 * view.scale, 0.5);
+    cairo_save(cr);
+    cairo_new_path(cr);
+    cairo_translate(cr, view.X(e.center), view.Y(e.center));
+    cairo_rotate(cr, -std::atan2(e.axis.y(), e.axis.x()));
+    cairo_scale(cr, r1, r2);
+    cairo_arc(cr, 0, 0, 1, 0, 2 * std::numbers::pi);
+    cairo_restore(cr);
+    cairo_set_source_rgba(cr, 0.95, 0.55, 0.10, 0.25);
+    cairo_fill_preserve(cr);
+    cairo_set_source_rgba(cr, 0.85, 0.45, 0.05, 0.9);
+    cairo_stroke(cr);
+  }
 
   // Squeeze line of g* (under the whiskers, over the part).
   if (scene.best >= 0) {

@@ -14,6 +14,7 @@ namespace tolgrasp::cli {
 struct RenderOptions {
   int size_px = 900;       // width of the picture; height follows the part's aspect ratio
   int perturbations = 0;   // K sampled perturbations drawn underneath (0: none)
+  bool tolerance = false;  // 2-sigma ellipses of every vertex and of C (the paper's Fig. 11)
 };
 
 // Either path may be empty. Throws UsageError if the result's job no longer resolves (e.g. a

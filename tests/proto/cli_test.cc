@@ -184,7 +184,7 @@ TEST_F(CliTest, PlanWritesAResultThatParses) {
 
   // render reads it back and draws it.
   const RunOutput render = Tolgrasp("render " + Path("r.json") + " --svg " + Path("w.svg") + " --png " +
-                              Path("w.png") + " --perturbations 5 --size 400");
+                              Path("w.png") + " --perturbations 5 --tolerance --size 400");
   ASSERT_EQ(render.exit_code, 0) << render.err;
   EXPECT_NE(Slurp(Path("w.svg")).find("<svg"), std::string::npos);
   EXPECT_EQ(Slurp(Path("w.png")).substr(1, 3), "PNG");
