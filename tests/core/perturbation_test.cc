@@ -84,6 +84,29 @@ TEST(PerturbationTest, SampleIsAPureFunctionOfSeedAndIndex) {
   EXPECT_FALSE(BitEqual(forward[0], p));
 }
 
+TEST(PerturbationTest, DrawsArePinned) {
+  // Golden values for (seed 1, k = 0 and 1000), unit sigma on the unit square: any change of
+  // the stream mapping (key, counter layout, uniform or Box-Muller) changes every result a user
+  // reproduces from a seed, so it must show up here. Tolerance only for libm differences.
+  const Part part = MustPart({{0, 0}, {1, 0}, {1, 1}, {0, 1}}, Vec2(0.5, 0.5));
+  const PerturbationSampler sampler(part, ToleranceModel::Isotropic(4, 1.0, 1.0), 1);
+  PerturbedPart p;
+  sampler.Sample(0, &p);
+  const double k0[] = {-0.41389781465270709, -0.24733359080497044, 1.4561437951876486,
+                       2.6424511815283758,   1.0107711077619306,   1.4512703523593569,
+                       0.99193229194281896,  0.49649082248153997};
+  for (std::size_t i = 0; i < 4; ++i) {
+    EXPECT_NEAR(p.v_P[i].x(), k0[2 * i], 1e-14);
+    EXPECT_NEAR(p.v_P[i].y(), k0[2 * i + 1], 1e-14);
+  }
+  EXPECT_NEAR(p.p_PC.x(), -0.055691220878628434, 1e-14);
+  EXPECT_NEAR(p.p_PC.y(), 1.0632806474608678, 1e-14);
+  sampler.Sample(1000, &p);
+  EXPECT_NEAR(p.v_P[0].x(), -0.5928964757675198, 1e-14);
+  EXPECT_NEAR(p.v_P[3].y(), 1.4775798978667776, 1e-14);
+  EXPECT_NEAR(p.p_PC.y(), 0.65356227446679882, 1e-14);
+}
+
 TEST(PerturbationTest, EmpiricalMomentsMatchTheModel) {
   const Part part = Square();
   ToleranceModel tolerance = ToleranceModel::Isotropic(4, 0.01, 0.02);
