@@ -70,7 +70,8 @@ std::string FormatCovariance(const v1::Covariance2& c) {
 }
 
 Status CheckSigma(std::string_view field, double sigma) {
-  if (!std::isfinite(sigma) || sigma < 0) {
+  // The variance sigma^2 must be finite too (sigma up to ~1e154).
+  if (!std::isfinite(sigma) || sigma < 0 || !std::isfinite(sigma * sigma)) {
     return Invalid(field, "must be a finite standard deviation >= 0 (part units)", Num(sigma));
   }
   return Status::Ok();
@@ -85,6 +86,9 @@ Result<Mat2> CheckCovariance(std::string_view field, const v1::Covariance2& c) {
                    FormatCovariance(c));
   }
   const double scale = std::max(c.xx(), c.yy());
+  if (!std::isfinite(scale * scale) || !std::isfinite(c.xy() * c.xy())) {
+    return Invalid(field, "entries too large (their squares overflow)", FormatCovariance(c));
+  }
   if (c.xx() * c.yy() - c.xy() * c.xy() < -kPsdRelativeSlack * scale * scale) {
     return Invalid(field, "not positive semi-definite (needs xy^2 <= xx * yy)",
                    FormatCovariance(c));

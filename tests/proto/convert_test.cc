@@ -339,6 +339,8 @@ TEST(ResolveJobErrors, VertexSigmaNegativeOrNan) {
   ExpectError(spec, "part.tolerance.vertex_sigma");
   spec.mutable_part()->mutable_tolerance()->set_vertex_sigma(std::nan(""));
   ExpectError(spec, "part.tolerance.vertex_sigma");
+  spec.mutable_part()->mutable_tolerance()->set_vertex_sigma(1e200);  // variance overflows
+  ExpectError(spec, "part.tolerance.vertex_sigma");
 }
 
 TEST(ResolveJobErrors, ComSigmaNegative) {
@@ -353,6 +355,10 @@ TEST(ResolveJobErrors, VertexCovarianceNotPsd) {
   c->set_xx(1);
   c->set_xy(2);
   c->set_yy(1);
+  ExpectError(spec, "part.tolerance.vertex_covariance");
+  c->set_xx(1e300);
+  c->set_xy(0);
+  c->set_yy(1e300);
   ExpectError(spec, "part.tolerance.vertex_covariance");
 }
 
