@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <condition_variable>
+#include <exception>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -36,21 +37,30 @@ Result<ShardCounts> EvaluateUnit(const JobModel& job, const WorkUnit& unit,
     finished = true;
     changed.notify_one();
   });
+  // A throwing callback must not unwind past the joinable runner: stop relaying, let the unit
+  // finish, then rethrow.
+  std::exception_ptr callback_error;
   std::unique_lock<std::mutex> lock(mutex);
   while (!finished) {
     changed.wait(lock, [&] { return finished || updated; });
-    if (updated && !finished) {
+    if (updated && !finished && !callback_error) {
       updated = false;
       const std::uint64_t done = latest;
       lock.unlock();
-      options.progress(PlanProgress{unit.round, plan.perturbations_done() + done,
-                                    plan.perturbations_total(), plan.active_count(),
-                                    plan.q_star()});
+      try {
+        options.progress(PlanProgress{unit.round, plan.perturbations_done() + done,
+                                      plan.perturbations_total(), plan.active_count(),
+                                      plan.q_star()});
+      } catch (...) {
+        callback_error = std::current_exception();
+      }
       lock.lock();
     }
+    updated = false;
   }
   lock.unlock();
   runner.join();
+  if (callback_error) std::rethrow_exception(callback_error);
   return std::move(*result);
 }
 
