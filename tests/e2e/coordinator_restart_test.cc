@@ -1,0 +1,106 @@
+// Persistence: a coordinator killed (SIGKILL) in the middle of a job and restarted on the same
+// database finishes the job without evaluating again the shards it had stored, gives the same
+// result as the local plan, and still serves the results of jobs finished before the crash.
+#include "tests/e2e/cluster_harness.h"
+
+namespace tolgrasp::e2e {
+namespace {
+
+const std::vector<std::string> kLongJob = {ExamplePart("l_bracket"), "--perturbations", "3000",
+                                           "--density", "20", "--angles", "15"};
+constexpr std::uint64_t kShardSize = 50;
+constexpr std::uint64_t kShards = 3000 / kShardSize;
+
+TEST(CoordinatorRestart, ResumesFromTheDatabaseWithoutRedoingShards) {
+  TempDir dir;
+  std::vector<std::string> plan = {"plan"};
+  plan.insert(plan.end(), kLongJob.begin(), kLongJob.end());
+  plan.insert(plan.end(), {"--quiet", "--threads", "2", "--out", dir.File("local.json")});
+  ASSERT_EQ(RunCli(plan, dir).exit_code, 0);
+
+  // Backups off: every shard a worker serves is then either stored or lost in the crash.
+  Cluster cluster(dir, 2, 1, {"--no-backups"});
+  // A short job that finishes before the crash.
+  const CliResult small =
+      RunCli({"submit", ExamplePart("t_bracket"), "--perturbations", "100", "-c",
+              cluster.coordinator(), "--wait", "--quiet", "--out", dir.File("small-before.json")},
+             dir);
+  ASSERT_EQ(small.exit_code, 0) << small.err;
+  const std::uint64_t served_by_small = cluster.TotalServed();
+
+  std::vector<std::string> submit = {"submit"};
+  submit.insert(submit.end(), kLongJob.begin(), kLongJob.end());
+  submit.insert(submit.end(),
+                {"-c", cluster.coordinator(), "--shard-size", std::to_string(kShardSize)});
+  const CliResult submitted = RunCli(submit, dir);
+  ASSERT_EQ(submitted.exit_code, 0) << submitted.err;
+  const std::string job = Trim(submitted.out);
+
+  ASSERT_TRUE(WaitUntil([&] { return cluster.TotalServed() >= served_by_small + 15; }, 60s));
+  cluster.KillCoordinator();
+  // The two shards in flight see their call cancelled; let the counters settle.
+  std::uint64_t before = 0;
+  ASSERT_TRUE(WaitUntil(
+      [&] {
+        for (const std::string& w : cluster.workers()) {
+          if (WorkerInfo(w).shards_in_flight() != 0) return false;
+        }
+        return true;
+      },
+      10s));
+  before = cluster.TotalServed() - served_by_small;
+  ASSERT_GE(before, 15u);
+  ASSERT_LT(before, kShards) << "the job finished before the coordinator was killed";
+
+  cluster.StartCoordinator();  // same --db
+  const CliResult watched = RunCli({"watch", job, "-c", cluster.coordinator(), "-q"}, dir);
+  ASSERT_EQ(watched.exit_code, 0) << watched.out << watched.err << cluster.coordinator_log();
+  ASSERT_EQ(RunCli({"result", job, "-c", cluster.coordinator(), "-q", "--out",
+                    dir.File("remote.json")},
+                   dir)
+                .exit_code,
+            0);
+  EXPECT_EQ(CanonicalResult(dir.File("remote.json")), CanonicalResult(dir.File("local.json")));
+
+  // Shards served after the restart: at most the ones not stored before the crash. Every
+  // shard served before it was stored except, at most, the calls in flight when it died
+  // (two workers, one slot each).
+  const std::uint64_t after = cluster.TotalServed() - served_by_small - before;
+  EXPECT_LE(after, kShards - before + 2) << "before " << before;
+  EXPECT_LT(after, kShards) << "the restarted coordinator redid the whole job";
+  EXPECT_NE(cluster.coordinator_log().find("replayed from the database"), std::string::npos);
+
+  // The job finished before the crash is still served, unchanged.
+  ASSERT_EQ(RunCli({"jobs", "-c", cluster.coordinator()}, dir).exit_code, 0);
+  const CliResult old = RunCli(
+      {"result", "job-000001", "-c", cluster.coordinator(), "-q", "--out", dir.File("small-after.json")},
+      dir);
+  ASSERT_EQ(old.exit_code, 0) << old.err;
+  EXPECT_EQ(ReadFile(dir.File("small-after.json")), ReadFile(dir.File("small-before.json")));
+}
+
+TEST(CoordinatorRestart, RestartedCoordinatorKeepsCancelledAndUnknownJobsApart) {
+  TempDir dir;
+  Cluster cluster(dir, 1, 1);
+  std::vector<std::string> submit = {"submit"};
+  submit.insert(submit.end(), kLongJob.begin(), kLongJob.end());
+  submit.insert(submit.end(), {"-c", cluster.coordinator()});
+  const CliResult submitted = RunCli(submit, dir);
+  ASSERT_EQ(submitted.exit_code, 0) << submitted.err;
+  const std::string job = Trim(submitted.out);
+  const CliResult cancelled = RunCli({"cancel", job, "-c", cluster.coordinator()}, dir);
+  ASSERT_EQ(cancelled.exit_code, 0) << cancelled.err;
+  EXPECT_NE(cancelled.out.find("CANCELLED"), std::string::npos);
+
+  cluster.KillCoordinator();
+  cluster.StartCoordinator();
+  const CliResult result = RunCli({"result", job, "-c", cluster.coordinator(), "-q"}, dir);
+  EXPECT_EQ(result.exit_code, 1);
+  EXPECT_NE(result.err.find("cancelled"), std::string::npos) << result.err;
+  const CliResult unknown = RunCli({"result", "job-999999", "-c", cluster.coordinator()}, dir);
+  EXPECT_EQ(unknown.exit_code, 2);
+  EXPECT_NE(unknown.err.find("job_id"), std::string::npos) << unknown.err;
+}
+
+}  // namespace
+}  // namespace tolgrasp::e2e

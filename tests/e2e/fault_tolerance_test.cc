@@ -1,0 +1,60 @@
+// Faults: a worker killed (SIGKILL) in the middle of a job leaves the job complete and
+// bit-identical to the local plan; a worker that comes back is used again; a job whose shards
+// can run nowhere fails with a clear reason after --max-attempts.
+#include "tests/e2e/cluster_harness.h"
+
+namespace tolgrasp::e2e {
+namespace {
+
+// About 5 M grasp evaluations: a few seconds on two single-threaded workers, long enough to
+// kill one of them half-way.
+const std::vector<std::string> kLongJob = {ExamplePart("l_bracket"), "--perturbations", "3000",
+                                           "--density", "20", "--angles", "15"};
+
+TEST(FaultTolerance, WorkerKilledMidJobLeavesTheResultIdentical) {
+  TempDir dir;
+  std::vector<std::string> plan = {"plan"};
+  plan.insert(plan.end(), kLongJob.begin(), kLongJob.end());
+  plan.insert(plan.end(), {"--quiet", "--threads", "2", "--out", dir.File("local.json")});
+  ASSERT_EQ(RunCli(plan, dir).exit_code, 0);
+
+  Cluster cluster(dir, 2, 1, {"--rpc-timeout", "20"});
+  std::vector<std::string> submit = {"submit"};
+  submit.insert(submit.end(), kLongJob.begin(), kLongJob.end());
+  submit.insert(submit.end(), {"-c", cluster.coordinator(), "--shard-size", "50"});
+  const CliResult submitted = RunCli(submit, dir);
+  ASSERT_EQ(submitted.exit_code, 0) << submitted.err;
+  const std::string job = Trim(submitted.out);
+
+  // 60 shards; kill worker 1 once a sixth of them are done.
+  ASSERT_TRUE(WaitUntil([&] { return cluster.TotalServed() >= 10; }, 60s));
+  cluster.KillWorker(1);
+
+  const CliResult watched = RunCli({"watch", job, "-c", cluster.coordinator(), "-q"}, dir);
+  EXPECT_EQ(watched.exit_code, 0) << watched.out << watched.err << cluster.coordinator_log();
+  const CliResult result =
+      RunCli({"result", job, "-c", cluster.coordinator(), "-q", "--out", dir.File("remote.json")},
+             dir);
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  EXPECT_EQ(CanonicalResult(dir.File("remote.json")), CanonicalResult(dir.File("local.json")));
+
+  const CliResult workers = RunCli({"workers", "-c", cluster.coordinator()}, dir);
+  EXPECT_NE(workers.out.find("DOWN"), std::string::npos) << workers.out;
+}
+
+TEST(FaultTolerance, JobFailsWithAClearReasonWhenEveryAttemptFails) {
+  TempDir dir;
+  // One worker whose calls always miss their deadline: 1 ms is shorter than any shard.
+  Cluster cluster(dir, 1, 1, {"--rpc-timeout", "0.001", "--max-attempts", "2", "--no-backups"});
+  const CliResult submit =
+      RunCli({"submit", ExamplePart("l_bracket"), "--perturbations", "400", "--density", "10",
+              "-c", cluster.coordinator(), "--shard-size", "400", "--wait", "--quiet"},
+             dir);
+  EXPECT_EQ(submit.exit_code, 1) << submit.err;
+  EXPECT_NE(submit.err.find("FAILED"), std::string::npos) << submit.err;
+  EXPECT_NE(submit.err.find("--max-attempts 2"), std::string::npos) << submit.err;
+  EXPECT_NE(submit.err.find("DEADLINE_EXCEEDED"), std::string::npos) << submit.err;
+}
+
+}  // namespace
+}  // namespace tolgrasp::e2e
