@@ -194,13 +194,13 @@ Result<std::vector<Grasp>> GenerateCandidates(const Part& part, const CandidateP
     counts[j] = std::max<std::size_t>(1, static_cast<std::size_t>(rounded));
     total_points += static_cast<double>(counts[j]);
   }
-  const double lower_bound = total_points * static_cast<double>(params.angles.size());
-  if (lower_bound > static_cast<double>(limits.max_candidates)) {
-    return TooMany(static_cast<std::size_t>(lower_bound), limits.max_candidates);
+  const double at_least = total_points * static_cast<double>(params.angles.size());
+  if (at_least > static_cast<double>(limits.max_candidates)) {
+    return TooMany(static_cast<std::size_t>(at_least), limits.max_candidates);
   }
 
   std::vector<Grasp> grasps;
-  grasps.reserve(static_cast<std::size_t>(lower_bound));
+  grasps.reserve(static_cast<std::size_t>(at_least));
   for (std::size_t j = 0; j < m; ++j) {
     const std::size_t first = static_cast<std::size_t>(s_C[j]);
     const std::size_t stretch = (static_cast<std::size_t>(s_C[(j + 1) % m]) + n - first) % n;
