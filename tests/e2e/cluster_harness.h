@@ -257,6 +257,15 @@ class Cluster {
     worker_addresses_.push_back(workers_.back()->WaitForAddress());
   }
 
+  // A new worker process on worker i's old address (after KillWorker(i)).
+  void RestartWorker(std::size_t i) {
+    workers_.at(i) = std::make_unique<Process>(
+        std::vector<std::string>{kWorkerBin, "--listen", worker_addresses_.at(i), "--threads",
+                                 std::to_string(threads_)},
+        dir_.File("worker-" + std::to_string(i) + "-restarted.log"));
+    workers_.at(i)->WaitForAddress();
+  }
+
   void StartCoordinator() {
     std::string list;
     for (const std::string& a : worker_addresses_) list += (list.empty() ? "" : ",") + a;

@@ -6,10 +6,11 @@
 namespace tolgrasp::e2e {
 namespace {
 
-const std::vector<std::string> kLongJob = {ExamplePart("l_bracket"), "--perturbations", "3000",
+// 36 M grasp evaluations in 100 shards: a second or two on two single-threaded workers.
+const std::vector<std::string> kLongJob = {ExamplePart("l_bracket"), "--perturbations", "20000",
                                            "--density", "20", "--angles", "15"};
-constexpr std::uint64_t kShardSize = 50;
-constexpr std::uint64_t kShards = 3000 / kShardSize;
+constexpr std::uint64_t kShardSize = 200;
+constexpr std::uint64_t kShards = 20000 / kShardSize;
 
 TEST(CoordinatorRestart, ResumesFromTheDatabaseWithoutRedoingShards) {
   TempDir dir;
@@ -36,7 +37,7 @@ TEST(CoordinatorRestart, ResumesFromTheDatabaseWithoutRedoingShards) {
   ASSERT_EQ(submitted.exit_code, 0) << submitted.err;
   const std::string job = Trim(submitted.out);
 
-  ASSERT_TRUE(WaitUntil([&] { return cluster.TotalServed() >= served_by_small + 15; }, 60s));
+  ASSERT_TRUE(WaitUntil([&] { return cluster.TotalServed() >= served_by_small + 20; }, 60s));
   cluster.KillCoordinator();
   // The two shards in flight see their call cancelled; let the counters settle.
   std::uint64_t before = 0;
@@ -49,7 +50,7 @@ TEST(CoordinatorRestart, ResumesFromTheDatabaseWithoutRedoingShards) {
       },
       10s));
   before = cluster.TotalServed() - served_by_small;
-  ASSERT_GE(before, 15u);
+  ASSERT_GE(before, 20u);
   ASSERT_LT(before, kShards) << "the job finished before the coordinator was killed";
 
   cluster.StartCoordinator();  // same --db

@@ -6,9 +6,9 @@
 namespace tolgrasp::e2e {
 namespace {
 
-// About 5 M grasp evaluations: a few seconds on two single-threaded workers, long enough to
-// kill one of them half-way.
-const std::vector<std::string> kLongJob = {ExamplePart("l_bracket"), "--perturbations", "3000",
+// 36 M grasp evaluations (1800 candidates x 20000 perturbations): a second or two on two
+// single-threaded workers, long enough to kill one of them part-way.
+const std::vector<std::string> kLongJob = {ExamplePart("l_bracket"), "--perturbations", "20000",
                                            "--density", "20", "--angles", "15"};
 
 TEST(FaultTolerance, WorkerKilledMidJobLeavesTheResultIdentical) {
@@ -21,14 +21,15 @@ TEST(FaultTolerance, WorkerKilledMidJobLeavesTheResultIdentical) {
   Cluster cluster(dir, 2, 1, {"--rpc-timeout", "20"});
   std::vector<std::string> submit = {"submit"};
   submit.insert(submit.end(), kLongJob.begin(), kLongJob.end());
-  submit.insert(submit.end(), {"-c", cluster.coordinator(), "--shard-size", "50"});
+  submit.insert(submit.end(), {"-c", cluster.coordinator(), "--shard-size", "200"});
   const CliResult submitted = RunCli(submit, dir);
   ASSERT_EQ(submitted.exit_code, 0) << submitted.err;
   const std::string job = Trim(submitted.out);
 
-  // 60 shards; kill worker 1 once a sixth of them are done.
-  ASSERT_TRUE(WaitUntil([&] { return cluster.TotalServed() >= 10; }, 60s));
+  // 100 shards; kill worker 1 once a fifth of them are done.
+  ASSERT_TRUE(WaitUntil([&] { return cluster.TotalServed() >= 20; }, 60s));
   cluster.KillWorker(1);
+  ASSERT_LT(WorkerInfo(cluster.workers()[0]).shards_served(), 90u) << "killed too late";
 
   const CliResult watched = RunCli({"watch", job, "-c", cluster.coordinator(), "-q"}, dir);
   EXPECT_EQ(watched.exit_code, 0) << watched.out << watched.err << cluster.coordinator_log();
@@ -40,6 +41,36 @@ TEST(FaultTolerance, WorkerKilledMidJobLeavesTheResultIdentical) {
 
   const CliResult workers = RunCli({"workers", "-c", cluster.coordinator()}, dir);
   EXPECT_NE(workers.out.find("DOWN"), std::string::npos) << workers.out;
+  // The shard the dead worker was computing failed there and was retried on the other.
+  EXPECT_NE(cluster.coordinator_log().find("failed (1/3): " + cluster.workers()[1]),
+            std::string::npos)
+      << cluster.coordinator_log();
+}
+
+TEST(FaultTolerance, AWorkerThatComesBackIsUsedAgain) {
+  TempDir dir;
+  Cluster cluster(dir, 2, 1);
+  cluster.KillWorker(1);
+  ASSERT_TRUE(WaitUntil(
+      [&] {
+        return RunCli({"workers", "-c", cluster.coordinator()}, dir).out.find("DOWN") !=
+               std::string::npos;
+      },
+      10s, 100ms));
+  cluster.RestartWorker(1);  // same address
+  ASSERT_TRUE(WaitUntil(
+      [&] {
+        return RunCli({"workers", "-c", cluster.coordinator()}, dir).out.find("DOWN") ==
+               std::string::npos;
+      },
+      10s, 100ms))
+      << cluster.coordinator_log();
+  const CliResult submit =
+      RunCli({"submit", ExamplePart("l_bracket"), "--perturbations", "4000", "--density", "10",
+              "-c", cluster.coordinator(), "--shard-size", "100", "--wait", "--quiet"},
+             dir);
+  ASSERT_EQ(submit.exit_code, 0) << submit.err;
+  EXPECT_GT(WorkerInfo(cluster.workers()[1]).shards_served(), 0u) << cluster.coordinator_log();
 }
 
 TEST(FaultTolerance, JobFailsWithAClearReasonWhenEveryAttemptFails) {
