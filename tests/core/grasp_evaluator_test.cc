@@ -31,7 +31,7 @@ namespace tolgrasp {
 namespace {
 
 #ifdef TOLGRASP_SANITIZED
-constexpr int kTriples = 30000;  // ASan/UBSan are ~10x slower; still thousands of each kind
+constexpr int kTriples = 100000;  // ASan/UBSan are ~10x slower: ~4 s instead of ~0.5 s
 #else
 constexpr int kTriples = 200000;
 #endif
