@@ -46,13 +46,14 @@ std::string EncodeCounts(const ShardCounts& counts) {
 Result<std::unique_ptr<JobStore>> JobStore::Open(const std::string& path) {
   Result<std::unique_ptr<Database>> db = Database::Open(path);
   if (!db.ok()) return db.status();
-  for (const char* pragma : {"PRAGMA journal_mode=WAL;", "PRAGMA synchronous=NORMAL;",
-                             "PRAGMA busy_timeout=5000;"}) {
+  for (const char* pragma : {"PRAGMA locking_mode=EXCLUSIVE;", "PRAGMA journal_mode=WAL;",
+                             "PRAGMA synchronous=NORMAL;"}) {
     if (Status s = db.value()->Exec(pragma); !s.ok()) return s;
   }
   if (Status s = db.value()->Exec(kSchema); !s.ok()) {
-    return Status::InvalidArgument("--db: " + path + " is not a tolgrasp database: " +
-                                   s.message());
+    return Status::InvalidArgument("--db: " + path +
+                                   " is not a tolgrasp database or is in use by another "
+                                   "coordinator: " + s.message());
   }
   return std::unique_ptr<JobStore>(new JobStore(std::move(db).value()));
 }
@@ -113,12 +114,15 @@ Status JobStore::SetEnded(const std::string& id, v1::JobState state, double fini
 
 Status JobStore::InsertShard(const std::string& id, const StoredShard& shard) {
   std::lock_guard lock(mu_);
-  Result<Statement> st = db_->Prepare(
-      "INSERT OR REPLACE INTO shards (job, unit, round, range_begin, range_end, counts, worker, "
-      "compute_seconds) VALUES (?, ?, ?, ?, ?, ?, ?, ?)");
-  if (!st.ok()) return st.status();
-  return st.value()
-      .Bind(1, id)
+  if (!insert_shard_) {
+    Result<Statement> st = db_->Prepare(
+        "INSERT OR REPLACE INTO shards (job, unit, round, range_begin, range_end, counts, "
+        "worker, compute_seconds) VALUES (?, ?, ?, ?, ?, ?, ?, ?)");
+    if (!st.ok()) return st.status();
+    insert_shard_.emplace(std::move(st).value());
+  }
+  insert_shard_->Reset();
+  return insert_shard_->Bind(1, id)
       .Bind(2, static_cast<std::int64_t>(shard.unit))
       .Bind(3, static_cast<std::int64_t>(shard.round))
       .Bind(4, static_cast<std::int64_t>(shard.range.begin))

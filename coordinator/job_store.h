@@ -4,6 +4,10 @@
 // unfinished job by replaying its shards in unit order (see Scheduler::Restore), so no shard
 // whose counts were stored is evaluated again.
 //
+// One coordinator per file: the database is opened in exclusive locking mode, so a second
+// coordinator on the same --db fails at startup instead of corrupting the first one's state
+// (and no per-transaction file locks are taken).
+//
 // Durability: WAL journal with synchronous=NORMAL -- a commit survives the coordinator process
 // being killed (SIGKILL), which is the failure this store is for; a power loss may lose the
 // last commits, which then are simply recomputed.
@@ -75,6 +79,8 @@ class JobStore {
 
   std::mutex mu_;
   std::unique_ptr<Database> db_;  // guarded by mu_
+  // InsertShard runs once per shard (thousands a second): prepared once. Guarded by mu_.
+  std::optional<Statement> insert_shard_;
 };
 
 }  // namespace tolgrasp::coordinator

@@ -629,7 +629,7 @@ void Scheduler::Kick() {
 void Scheduler::Run() {
   std::unique_lock lock(mu_);
   while (!stopping_) {
-    changed_.wait_for(lock, options_.tick, [this] { return stopping_; });
+    stop_cv_.wait_for(lock, options_.tick, [this] { return stopping_; });
     std::vector<std::shared_ptr<Call>> freed;
     freed.swap(finished_calls_);
     Actions actions;
@@ -652,6 +652,7 @@ void Scheduler::Stop() {
       actions.cancel.push_back(call);
     }
     changed_.notify_all();
+    stop_cv_.notify_all();
   }
   Perform(actions);
   if (ticker_.joinable()) ticker_.join();

@@ -110,7 +110,8 @@ class Scheduler {
   const SchedulerOptions options_;
 
   mutable std::mutex mu_;
-  mutable std::condition_variable changed_;
+  mutable std::condition_variable changed_;   // progress changed (watchers)
+  std::condition_variable stop_cv_;           // wakes the ticker early on Stop()
   std::map<std::string, std::unique_ptr<Job>> jobs_;  // active (queued or running); guarded by mu_
   std::vector<std::string> running_;                  // round-robin order; guarded by mu_
   std::deque<std::string> queued_;                    // guarded by mu_

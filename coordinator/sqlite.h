@@ -36,6 +36,8 @@ class Statement {
   Result<bool> Step();
   // Runs to completion (for statements without rows).
   Status Run();
+  // Makes the statement runnable again (bindings are kept until rebound).
+  void Reset() { sqlite3_reset(stmt_); }
 
   std::int64_t Int(int column) const { return sqlite3_column_int64(stmt_, column); }
   double Real(int column) const { return sqlite3_column_double(stmt_, column); }
