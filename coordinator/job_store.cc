@@ -48,7 +48,10 @@ Result<std::unique_ptr<JobStore>> JobStore::Open(const std::string& path) {
   if (!db.ok()) return db.status();
   for (const char* pragma : {"PRAGMA locking_mode=EXCLUSIVE;", "PRAGMA journal_mode=WAL;",
                              "PRAGMA synchronous=NORMAL;"}) {
-    if (Status s = db.value()->Exec(pragma); !s.ok()) return s;
+    if (Status s = db.value()->Exec(pragma); !s.ok()) {
+      return Status::InvalidArgument("--db: cannot use " + path +
+                                     " (in use by another coordinator?): " + s.message());
+    }
   }
   if (Status s = db.value()->Exec(kSchema); !s.ok()) {
     return Status::InvalidArgument("--db: " + path +
