@@ -34,7 +34,7 @@ struct BenchCommand {
   JobFlags job;
   RemoteFlags remote;
   bool local = false;
-  std::vector<int> nodes = {1, 2};
+  std::string nodes = "1,2";  // --nodes, comma-separated
   std::string mode = "both";
   int repeats = 1;
   int threads_per_worker = 1;
@@ -203,10 +203,25 @@ void WriteSvg(const std::string& path, const std::vector<Row>& rows) {
 }
 
 void RunBench(const BenchCommand& command) {
-  if (command.nodes.empty()) throw UsageError("--nodes: give at least one node count");
-  for (int n : command.nodes) {
-    if (n < 1) throw UsageError("--nodes: node counts must be >= 1, got " + std::to_string(n));
+  std::vector<int> nodes;
+  {
+    std::stringstream list(command.nodes);
+    std::string item;
+    while (std::getline(list, item, ',')) {
+      std::size_t used = 0;
+      int n = 0;
+      try {
+        n = std::stoi(item, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used != item.size() || n < 1 || n > 100000) {
+        throw UsageError("--nodes: expected node counts >= 1 like 1,2,4, got '" + item + "'");
+      }
+      nodes.push_back(n);
+    }
   }
+  if (nodes.empty()) throw UsageError("--nodes: give at least one node count");
   std::vector<std::string> modes;
   if (command.mode == "both") {
     modes = {"sync", "first-k"};
@@ -218,7 +233,6 @@ void RunBench(const BenchCommand& command) {
   const v1::JobSpec spec = BuildJobSpec(command.job);
   (void)ResolveOrThrow(spec);  // bad jobs fail here, before any cluster starts
 
-  std::vector<int> nodes = command.nodes;
   std::sort(nodes.begin(), nodes.end());
   nodes.erase(std::unique(nodes.begin(), nodes.end()), nodes.end());
   std::vector<Row> rows;
@@ -311,8 +325,7 @@ void AddBenchCommand(CLI::App& app) {
       "--csv scale.csv --svg scale.svg");
   AddJobFlags(scale, &command->job);
   AddRemoteFlags(scale, &command->remote);
-  scale->add_option("--nodes", command->nodes, "Node counts, e.g. 1,2,4 (default 1,2)")
-      ->delimiter(',');
+  scale->add_option("--nodes", command->nodes, "Node counts, e.g. 1,2,4 (default 1,2)");
   scale->add_flag("--local", command->local,
                   "Start a local cluster of n single-threaded workers for each node count n "
                   "(otherwise use --coordinator; n is then the shard count per round)");
