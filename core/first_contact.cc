@@ -26,6 +26,10 @@ bool FlushOverlap(double lat_a, double along_a, double lat_b, double along_b, do
                   double w, double* u_lo, double* u_hi) {
   const double dlat = lat_b - lat_a;
   const double dalong = along_b - along_a;
+  // Cheap rejection of the common, clearly tilted edge without the square root: len <=
+  // |dlat| + |dalong|, so this implies the exact test below fails (the factor 2 covers the
+  // rounding of both sides many times over; a borderline edge falls through to the test).
+  if (std::abs(dalong) > 2 * kFlushSlopeTol * (std::abs(dlat) + std::abs(dalong))) return false;
   const double len = std::sqrt(dlat * dlat + dalong * dalong);
   if (!(len > 0)) return false;
   if (std::abs(dalong) > kFlushSlopeTol * len) return false;
@@ -59,21 +63,19 @@ FirstContact FindFirstContact(std::span<const Vec2> v_P, const Grasp& grasp, dou
   std::size_t best_index = 0;
   double best_u = 0;
 
-  // Jaw coordinates of vertex k: lat = (v - p).d, along = (v - p).a.
+  // Jaw coordinates of vertex k: lat = (v - p).d, along = (v - p).a, in plain scalars (this
+  // loop is most of f_C's cost: no vector temporaries, no shuffles).
+  const double dx = d_P.x(), dy = d_P.y(), ax = a_P.x(), ay = a_P.y();
   const double lat_p = p_P.dot(d_P), along_p = p_P.dot(a_P);
-  const auto coords = [&](std::size_t k, double* lat, double* along) {
-    const Vec2& x = v_P[k];
-    *lat = x.x() * d_P.x() + x.y() * d_P.y() - lat_p;
-    *along = x.x() * a_P.x() + x.y() * a_P.y() - along_p;
-  };
-  double lat0, along0;
-  coords(0, &lat0, &along0);
-  const double lat_first = lat0;
-  const double along_first = along0;
+  const double lat_first = v_P[0].x() * dx + v_P[0].y() * dy - lat_p;
+  const double along_first = v_P[0].x() * ax + v_P[0].y() * ay - along_p;
+  double lat0 = lat_first, along0 = along_first;
   for (std::size_t i = 0; i < n; ++i) {
     double lat1, along1;
     if (i + 1 < n) {
-      coords(i + 1, &lat1, &along1);
+      const double x = v_P[i + 1].x(), y = v_P[i + 1].y();
+      lat1 = x * dx + y * dy - lat_p;
+      along1 = x * ax + y * ay - along_p;
     } else {
       lat1 = lat_first;
       along1 = along_first;
@@ -87,9 +89,12 @@ FirstContact FindFirstContact(std::span<const Vec2> v_P, const Grasp& grasp, dou
     }
     // Edge i under a jaw corner, strictly inside the edge: the endpoints lie strictly on
     // either side of the corner's line (a product of offsets < 0). A crossing's travel lies
-    // between the endpoints' travels, so edges that cannot beat the best are skipped.
-    if (std::min(along0, along1) < best_along) {
-      if (lat0 * lat1 < 0) {
+    // between the endpoints' travels, so edges that cannot beat the best are skipped. The
+    // (cheap, usually false) crossing tests come first.
+    const bool cross_0 = lat0 * lat1 < 0;
+    const bool cross_w = (lat0 - w) * (lat1 - w) < 0;
+    if ((cross_0 || cross_w) && std::min(along0, along1) < best_along) {
+      if (cross_0) {
         const double along = along0 - lat0 * (along1 - along0) / (lat1 - lat0);
         if (along < best_along) {
           best_along = along;
@@ -98,7 +103,7 @@ FirstContact FindFirstContact(std::span<const Vec2> v_P, const Grasp& grasp, dou
           best_u = 0;
         }
       }
-      if ((lat0 - w) * (lat1 - w) < 0) {
+      if (cross_w) {
         const double along = along0 + (w - lat0) * (along1 - along0) / (lat1 - lat0);
         if (along < best_along) {
           best_along = along;
@@ -114,16 +119,18 @@ FirstContact FindFirstContact(std::span<const Vec2> v_P, const Grasp& grasp, dou
   if (best_code == 0) return out;
 
   const auto jaw_coords = [&](std::size_t k, double* lat, double* along) {
-    const Vec2 rel = v_P[k % n] - p_P;
+    const Vec2 rel = v_P[k >= n ? k - n : k] - p_P;
     *lat = rel.dot(d_P);
     *along = rel.dot(a_P);
   };
   // Flush check on the edge(s) through the contact: the contacted edge for a corner, both
   // neighbouring edges for a vertex.
-  const std::size_t first_edge = best_code == 1 ? (best_index + n - 1) % n : best_index;
+  const std::size_t first_edge =
+      best_code == 1 ? (best_index == 0 ? n - 1 : best_index - 1) : best_index;
   const int edges_to_check = best_code == 1 ? 2 : 1;
   for (int k = 0; k < edges_to_check; ++k) {
-    const std::size_t e = (first_edge + static_cast<std::size_t>(k)) % n;
+    std::size_t e = first_edge + static_cast<std::size_t>(k);
+    if (e >= n) e -= n;
     double lat_a, along_a, lat_b, along_b, u_lo, u_hi;
     jaw_coords(e, &lat_a, &along_a);
     jaw_coords(e + 1, &lat_b, &along_b);

@@ -38,16 +38,15 @@ constexpr double kPivotTieTol = 1e-12;
 inline std::size_t Next(std::size_t i, std::size_t n) { return i + 1 == n ? 0 : i + 1; }
 inline std::size_t Prev(std::size_t i, std::size_t n) { return i == 0 ? n - 1 : i - 1; }
 
-PushOutcome Fail(PushOutcome out, PushFailure failure) {
+void Fail(PushOutcome& out, PushFailure failure) {
   out.ok = false;
   out.failure = failure;
-  return out;
 }
 
 // M4 on a line {o + s u} (part on the left) whose support is [contact_lo, contact_hi] and on
 // which jaw 1 covers [t, t + w] for every t in [t_lo, t_hi]. Fills out->jaw and the
 // explanation fields, and decides.
-PushOutcome Cover(const PerturbedPart& part, PushOutcome out, const Vec2& o, const Vec2& u,
+void Cover(const PerturbedPart& part, PushOutcome& out, const Vec2& o, const Vec2& u,
                   double contact_lo, double contact_hi, double t_lo, double t_hi, double w,
                   double mu, int edge, bool slip) {
   out.jaw.o_P = o;
@@ -73,12 +72,11 @@ PushOutcome Cover(const PerturbedPart& part, PushOutcome out, const Vec2& o, con
   }
   out.ok = true;
   out.failure = PushFailure::kNone;
-  return out;
 }
 
 // Jaw 1 flush on polygon edge e, covering sigma in [sig, sig + w] of the line {o + sigma s}
 // (s = +-unit edge direction, o on the edge line) for every sig in [sig_lo, sig_hi].
-PushOutcome AlignOnEdge(const PerturbedPart& part, PushOutcome out, std::size_t e,
+void AlignOnEdge(const PerturbedPart& part, PushOutcome& out, std::size_t e,
                         const Vec2& o, const Vec2& s, double sig_lo, double sig_hi, double w,
                         double mu, bool slip) {
   const std::size_t n = part.v_P.size();
@@ -103,7 +101,7 @@ PushOutcome AlignOnEdge(const PerturbedPart& part, PushOutcome out, std::size_t 
 // edge). The jaw extends `reach` from q towards v2 and w - reach the other way; the support
 // is the segment q v2 (force balance needs the squeeze line between the two supports).
 // part_left: whether the part lies left of the direction q -> v2.
-PushOutcome AlignOnTwoPoints(const PerturbedPart& part, PushOutcome out, const Vec2& q,
+void AlignOnTwoPoints(const PerturbedPart& part, PushOutcome& out, const Vec2& q,
                              const Vec2& v2, double reach, bool part_left, double w, double mu) {
   const Vec2 g = v2 - q;
   const double len = g.norm();
@@ -177,8 +175,15 @@ SweepHit PivotSweep(std::span<const Vec2> v, const Vec2& q, const Vec2& j, const
     // Crossings of edge i with the circle |x - q| = reach, on the x > 0 side only.
     if (i != skip_a && i != skip_b && (xa > 0 || xb > 0)) {
       const double b2 = xb * xb + yb * yb;
-      if (a2 > r2 || b2 > r2) {
-        const double dx = xb - xa, dy = yb - ya;
+      const double dx = xb - xa, dy = yb - ya;
+      // Most edges lie well outside the square [-reach, reach]^2 around q and so cannot
+      // meet the circle: skip them without the quadratic. The margin (1e-3 of reach plus the
+      // edge's extent) is orders above the rounding of the roots below, so a crossing the
+      // quadratic would report is never skipped.
+      const double box = reach + 1e-3 * (reach + std::abs(dx) + std::abs(dy));
+      const bool outside_box = std::min(xa, xb) > box || std::min(ya, yb) > box ||
+                               std::max(ya, yb) < -box;
+      if (!outside_box && (a2 > r2 || b2 > r2)) {
         const double dd = dx * dx + dy * dy;
         const double half_b = xa * dx + ya * dy;
         const double disc = half_b * half_b - dd * (a2 - r2);
@@ -252,7 +257,7 @@ bool Obstructed(std::span<const Vec2> v, const Vec2& o, const Vec2& s, const Vec
 // M5 on aligning edge e. Frame: o on e's line (the corner q, or the pivot vertex), s the unit
 // direction along e towards C's side, theta the angle between jaw and e (sin_t, cos_t > 0).
 // The jaw's far-from-C end may end anywhere in [sig_lo, max(0, sigma_f - mu r)].
-PushOutcome SlipOnEdge(const PerturbedPart& part, PushOutcome out, std::size_t e,
+void SlipOnEdge(const PerturbedPart& part, PushOutcome& out, std::size_t e,
                        const Vec2& o, const Vec2& s, double sin_t, double cos_t,
                        double sig_lo, const Gripper& gripper) {
   const double w = gripper.width;
@@ -291,8 +296,8 @@ PushOutcome SlipOnEdge(const PerturbedPart& part, PushOutcome out, std::size_t e
   return AlignOnEdge(part, out, e, o, s, sig_lo, sig_hi, w, mu, /*slip=*/true);
 }
 
-PushOutcome PushFlush(const PerturbedPart& part, const Grasp& grasp,
-                      const FirstContact& contact, const Gripper& gripper, PushOutcome out) {
+void PushFlush(const PerturbedPart& part, const Grasp& grasp,
+                      const FirstContact& contact, const Gripper& gripper, PushOutcome& out) {
   const std::size_t n = part.v_P.size();
   const std::size_t e = static_cast<std::size_t>(contact.edge);
   const Vec2& va = part.v_P[e];
@@ -308,9 +313,9 @@ PushOutcome PushFlush(const PerturbedPart& part, const Grasp& grasp,
                false);
 }
 
-PushOutcome PushCornerOnEdge(const PerturbedPart& part, const Grasp& grasp,
+void PushCornerOnEdge(const PerturbedPart& part, const Grasp& grasp,
                              const FirstContact& contact, const Gripper& gripper,
-                             PushOutcome out) {
+                             PushOutcome& out) {
   const double w = gripper.width;
   const double mu = gripper.mu;
   const std::size_t n = part.v_P.size();
@@ -367,9 +372,9 @@ PushOutcome PushCornerOnEdge(const PerturbedPart& part, const Grasp& grasp,
   return Fail(out, PushFailure::kRotatesAway);
 }
 
-PushOutcome PushVertexOnFace(const PerturbedPart& part, const Grasp& grasp,
+void PushVertexOnFace(const PerturbedPart& part, const Grasp& grasp,
                              const FirstContact& contact, const Gripper& gripper,
-                             PushOutcome out) {
+                             PushOutcome& out) {
   const double w = gripper.width;
   const double mu = gripper.mu;
   const std::size_t n = part.v_P.size();
@@ -454,15 +459,20 @@ PushOutcome Push(const PerturbedPart& part, const Grasp& grasp, const FirstConta
   PushOutcome out;
   switch (contact.kind) {
     case FirstContact::Kind::kNone:
-      return Fail(out, PushFailure::kNoContact);
+      Fail(out, PushFailure::kNoContact);
+      return out;
     case FirstContact::Kind::kFlush:
-      return PushFlush(part, grasp, contact, gripper, out);
+      PushFlush(part, grasp, contact, gripper, out);
+      return out;
     case FirstContact::Kind::kCornerOnEdge:
-      return PushCornerOnEdge(part, grasp, contact, gripper, out);
+      PushCornerOnEdge(part, grasp, contact, gripper, out);
+      return out;
     case FirstContact::Kind::kVertexOnFace:
-      return PushVertexOnFace(part, grasp, contact, gripper, out);
+      PushVertexOnFace(part, grasp, contact, gripper, out);
+      return out;
   }
-  return Fail(out, PushFailure::kNoContact);
+  Fail(out, PushFailure::kNoContact);
+  return out;
 }
 
 }  // namespace tolgrasp
