@@ -171,6 +171,18 @@ TEST(GraspEvaluatorTest, FastPathMatchesReferenceOnRandomTriples) {
                         << reference << " (" << trace.verdict << ")";
           if (mismatches > 10) return;
         }
+        if (trace.push.ok) {
+          // The trace covers the whole range in order and its verdict is all of its samples.
+          ASSERT_FALSE(trace.closure.empty());
+          ASSERT_EQ(trace.closure.front().t, trace.push.jaw.t_lo);
+          ASSERT_EQ(trace.closure.back().t, trace.push.jaw.t_hi);
+          bool all_close = true;
+          for (std::size_t i = 0; i < trace.closure.size(); ++i) {
+            if (i > 0) ASSERT_LT(trace.closure[i - 1].t, trace.closure[i].t);
+            all_close = all_close && trace.closure[i].closure.ok();
+          }
+          ASSERT_EQ(all_close, trace.success);
+        }
         Record(trace, &tally);
       }
     }
