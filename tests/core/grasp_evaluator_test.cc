@@ -178,7 +178,9 @@ TEST(GraspEvaluatorTest, FastPathMatchesReferenceOnRandomTriples) {
           ASSERT_EQ(trace.closure.back().t, trace.push.jaw.t_hi);
           bool all_close = true;
           for (std::size_t i = 0; i < trace.closure.size(); ++i) {
-            if (i > 0) ASSERT_LT(trace.closure[i - 1].t, trace.closure[i].t);
+            if (i > 0) {
+              ASSERT_LT(trace.closure[i - 1].t, trace.closure[i].t);
+            }
             all_close = all_close && trace.closure[i].closure.ok();
           }
           ASSERT_EQ(all_close, trace.success);
