@@ -179,7 +179,8 @@ TEST(GraspEvaluatorTest, FastPathMatchesReferenceOnRandomTriples) {
           bool all_close = true;
           for (std::size_t i = 0; i < trace.closure.size(); ++i) {
             if (i > 0) {
-              ASSERT_LT(trace.closure[i - 1].t, trace.closure[i].t);
+              // Equal only for the midpoint of breakpoints one ulp apart.
+              ASSERT_LE(trace.closure[i - 1].t, trace.closure[i].t);
             }
             all_close = all_close && trace.closure[i].closure.ok();
           }
