@@ -64,22 +64,28 @@ FirstContact FindFirstContact(std::span<const Vec2> v_P, const Grasp& grasp, dou
   double best_u = 0;
 
   // Jaw coordinates of vertex k: lat = (v - p).d, along = (v - p).a, in plain scalars (this
-  // loop is most of f_C's cost: no vector temporaries, no shuffles).
+  // loop is most of f_C's cost).
   const double dx = d_P.x(), dy = d_P.y(), ax = a_P.x(), ay = a_P.y();
   const double lat_p = p_P.dot(d_P), along_p = p_P.dot(a_P);
-  const double lat_first = v_P[0].x() * dx + v_P[0].y() * dy - lat_p;
-  const double along_first = v_P[0].x() * ax + v_P[0].y() * ay - along_p;
-  double lat0 = lat_first, along0 = along_first;
+  // Most vertices lie outside the jaw's strip 0 <= lat <= w, and an edge with both ends on
+  // the same side of the strip offers nothing (no vertex in the strip, no corner crossing:
+  // both offset products are >= 0), so only lat is computed for every vertex and along only
+  // for the few edges that touch the strip (recomputed by the same expression, so the same
+  // value, for the vertex shared by two such edges).
+  const auto lat_of = [&](std::size_t k) { return v_P[k].x() * dx + v_P[k].y() * dy - lat_p; };
+  const auto along_of = [&](std::size_t k) {
+    return v_P[k].x() * ax + v_P[k].y() * ay - along_p;
+  };
+  const double lat_first = lat_of(0);
+  double lat0 = lat_first;
   for (std::size_t i = 0; i < n; ++i) {
-    double lat1, along1;
-    if (i + 1 < n) {
-      const double x = v_P[i + 1].x(), y = v_P[i + 1].y();
-      lat1 = x * dx + y * dy - lat_p;
-      along1 = x * ax + y * ay - along_p;
-    } else {
-      lat1 = lat_first;
-      along1 = along_first;
+    const std::size_t i1 = i + 1 < n ? i + 1 : 0;
+    const double lat1 = i1 == 0 ? lat_first : lat_of(i1);
+    if ((lat0 < 0 && lat1 < 0) || (lat0 > w && lat1 > w)) {
+      lat0 = lat1;
+      continue;
     }
+    const double along0 = along_of(i), along1 = along_of(i1);
     // Vertex i on the face (corners included).
     if (lat0 >= 0 && lat0 <= w && along0 < best_along) {
       best_along = along0;
@@ -89,12 +95,9 @@ FirstContact FindFirstContact(std::span<const Vec2> v_P, const Grasp& grasp, dou
     }
     // Edge i under a jaw corner, strictly inside the edge: the endpoints lie strictly on
     // either side of the corner's line (a product of offsets < 0). A crossing's travel lies
-    // between the endpoints' travels, so edges that cannot beat the best are skipped. The
-    // (cheap, usually false) crossing tests come first.
-    const bool cross_0 = lat0 * lat1 < 0;
-    const bool cross_w = (lat0 - w) * (lat1 - w) < 0;
-    if ((cross_0 || cross_w) && std::min(along0, along1) < best_along) {
-      if (cross_0) {
+    // between the endpoints' travels, so edges that cannot beat the best are skipped.
+    if (std::min(along0, along1) < best_along) {
+      if (lat0 * lat1 < 0) {
         const double along = along0 - lat0 * (along1 - along0) / (lat1 - lat0);
         if (along < best_along) {
           best_along = along;
@@ -103,7 +106,7 @@ FirstContact FindFirstContact(std::span<const Vec2> v_P, const Grasp& grasp, dou
           best_u = 0;
         }
       }
-      if (cross_w) {
+      if ((lat0 - w) * (lat1 - w) < 0) {
         const double along = along0 + (w - lat0) * (along1 - along0) / (lat1 - lat0);
         if (along < best_along) {
           best_along = along;
@@ -114,7 +117,6 @@ FirstContact FindFirstContact(std::span<const Vec2> v_P, const Grasp& grasp, dou
       }
     }
     lat0 = lat1;
-    along0 = along1;
   }
   if (best_code == 0) return out;
 
