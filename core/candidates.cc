@@ -7,6 +7,7 @@
 #include <string>
 #include <utility>
 
+#include "core/first_contact.h"
 #include "core/format.h"
 
 namespace tolgrasp {
@@ -201,6 +202,13 @@ Result<std::vector<Grasp>> GenerateCandidates(const Part& part, const CandidateP
 
   std::vector<Grasp> grasps;
   grasps.reserve(static_cast<std::size_t>(at_least));
+  const double reach_tolerance = kReachTolerance * outline.Diameter();
+  auto reachable = [&](const Grasp& g) {
+    if (!(params.reachable_width > 0)) return true;
+    const FirstContact contact = FindFirstContact(outline.vertices(), g, params.reachable_width);
+    return contact.kind != FirstContact::Kind::kNone &&
+           std::abs(contact.travel) <= reach_tolerance;
+  };
   for (std::size_t j = 0; j < m; ++j) {
     const std::size_t first = static_cast<std::size_t>(s_C[j]);
     const std::size_t stretch = (static_cast<std::size_t>(s_C[(j + 1) % m]) + n - first) % n;
@@ -245,6 +253,7 @@ Result<std::vector<Grasp>> GenerateCandidates(const Part& part, const CandidateP
         for (int side : sides) {
           if (side == 0) continue;
           g.side = side;
+          if (!reachable(g)) continue;
           if (grasps.size() >= limits.max_candidates) {
             return TooMany(limits.max_candidates + 1, limits.max_candidates);
           }

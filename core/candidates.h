@@ -23,11 +23,22 @@ inline constexpr double kFlushTolerance = 1e-9;
 // below any intended difference in density.
 inline constexpr double kCountRoundingTolerance = 1e-9;
 
+// A pose is reachable when its nominal first contact is at travel 0 within this fraction of
+// the part's diameter: rounding of p on its edge is ~1e-16 relative, real obstructions are
+// whole features away.
+inline constexpr double kReachTolerance = 1e-9;
+
 struct CandidateParams {
   double filter_fraction = 0.0;  // d_C as a fraction of r_max; 0 = collinear merge only
   double density = 1.5;          // rho: contact points per mean S_C edge length
   std::vector<double> angles;    // Phi, radians, each in (-pi/2, pi/2)
   bool both_sides_at_zero = false;  // at phi = 0 (flush jaw) emit the jaw on both sides
+  // > 0: keep only poses a jaw of this width (part units) can take, i.e. whose sweep from
+  // infinity onto the nominal S_0 first touches at p (|travel| <= kReachTolerance * diameter).
+  // Drops the contact points inside a U-channel's slot, behind a step or deep in a notch: such
+  // a pose's jaw lands on another feature, so its label (contact point, edge) would be false
+  // and it would duplicate the pose that really grasps there. 0 keeps every pose.
+  double reachable_width = 0;
 };
 
 struct CandidateLimits {
@@ -58,10 +69,10 @@ std::vector<int> FilterPolygonRdp(const Polygon& outline, double d);
 //     phi = 0 whenever d_C = 0): side +1 (the paper's "left" at phi = 0), and also -1 when
 //     both_sides_at_zero. On the paper's edge frame this gives side -1 for phi > 0, +1 for
 //     phi < 0.
-//   - Contact points a jaw from infinity cannot reach (inside a U-channel's slot, where the
-//     arms are hit first) are kept: a grasp is a jaw pose, and the same pose is swept onto
-//     every perturbation by f_C, which reports whatever it really hits first. Dropping them
-//     would need a reachability rule of its own and changes nothing for correct mechanics.
+//   - Poses a jaw from infinity cannot take (inside a U-channel's slot, where the arms are hit
+//     first) are dropped when params.reachable_width > 0 (ResolveJob sets it to the gripper
+//     width): the reachability rule is f_C itself on the nominal part. With 0 they are kept,
+//     and f_C reports whatever they really hit first on every perturbation.
 // Errors name "candidates.density", "candidates.angles[i]", "candidates.filter" and the value,
 // or RESOURCE_EXHAUSTED naming "candidates" and the limit.
 Result<std::vector<Grasp>> GenerateCandidates(const Part& part, const CandidateParams& params,

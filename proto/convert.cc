@@ -583,6 +583,7 @@ Result<ResolvedJob> ResolveJob(const v1::JobSpec& spec_in, const JobLimits& limi
 
   CandidateLimits candidate_limits;
   candidate_limits.max_candidates = limits.max_candidates;
+  params.value().reachable_width = gripper->width;
   Result<std::vector<Grasp>> candidates = GenerateCandidates(*part, *params, candidate_limits);
   if (!candidates.ok()) return candidates.status();
   if (candidates->empty()) {

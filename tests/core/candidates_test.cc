@@ -263,18 +263,37 @@ TEST(CandidatesTest, InvariantUnderVertexRelabelling) {
   }
 }
 
-TEST(CandidatesTest, UnreachableContactsInsideASlotAreKept) {
-  // U-channel: the slot floor (edge 4, y = 1) is only reachable from above, between the arms.
+TEST(CandidatesTest, UnreachableContactsInsideASlotAreDroppedWhenAWidthIsGiven) {
+  // U-channel 6 x 4 with a 4-wide, 3-deep slot: inner arm walls are edges 3 (x = 5) and 5
+  // (x = 1), the slot floor edge 4 (y = 1). A jaw approaching an inner arm wall along -x or +x
+  // from infinity hits the opposite arm's OUTER wall first, so every pose on edges 3 and 5 is
+  // unreachable. The slot floor is reachable from above by a jaw narrower than the slot (the
+  // point at x = 3 with a jaw of width 1 extending to x = 2 or 4 touches only the floor) but
+  // not by a jaw of width 5 (it would land on the arm tips at y = 4 first).
   const Part part = MustPart({{0, 0}, {6, 0}, {6, 4}, {5, 4}, {5, 1}, {1, 1}, {1, 4}, {0, 4}},
                              Vec2(3, 2));
   CandidateParams params;
   params.density = 1.5;
   params.angles = {0.0};
-  Result<std::vector<Grasp>> grasps = GenerateCandidates(part, params);
-  ASSERT_TRUE(grasps.ok());
-  int on_inner_arm = 0;
-  for (const Grasp& g : *grasps) on_inner_arm += (g.edge == 3 || g.edge == 5);
-  EXPECT_GT(on_inner_arm, 0);
+  auto count_on = [&](double width, std::vector<int> edges) {
+    params.reachable_width = width;
+    Result<std::vector<Grasp>> grasps = GenerateCandidates(part, params);
+    EXPECT_TRUE(grasps.ok());
+    int count = 0;
+    for (const Grasp& g : *grasps) {
+      for (int e : edges) count += (g.edge == e);
+      if (width > 0) {  // every kept pose touches the nominal part at p first
+        const FirstContact contact = FindFirstContact(part.outline.vertices(), g, width);
+        EXPECT_NEAR(contact.travel, 0.0, 1e-9) << "edge " << g.edge;
+      }
+    }
+    return count;
+  };
+  EXPECT_GT(count_on(0.0, {3, 5}), 0);   // width 0: every pose is kept
+  EXPECT_EQ(count_on(1.0, {3, 5}), 0);   // inner arm walls: never reachable
+  EXPECT_GT(count_on(1.0, {4}), 0);      // slot floor: reachable by a narrow jaw
+  EXPECT_EQ(count_on(5.0, {4}), 0);      // ... not by a wide one
+  EXPECT_GT(count_on(5.0, {0, 1, 2, 6, 7}), 0);  // outer walls stay
 }
 
 TEST(CandidatesTest, ErrorsNameTheField) {
