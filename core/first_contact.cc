@@ -70,22 +70,23 @@ FirstContact FindFirstContact(std::span<const Vec2> v_P, const Grasp& grasp, dou
   // Most vertices lie outside the jaw's strip 0 <= lat <= w, and an edge with both ends on
   // the same side of the strip offers nothing (no vertex in the strip, no corner crossing:
   // both offset products are >= 0), so only lat is computed for every vertex and along only
-  // for the few edges that touch the strip (recomputed by the same expression, so the same
-  // value, for the vertex shared by two such edges).
+  // for the edges that touch the strip.
   const auto lat_of = [&](std::size_t k) { return v_P[k].x() * dx + v_P[k].y() * dy - lat_p; };
   const auto along_of = [&](std::size_t k) {
     return v_P[k].x() * ax + v_P[k].y() * ay - along_p;
   };
-  const double lat_first = lat_of(0);
-  double lat0 = lat_first;
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::size_t i1 = i + 1 < n ? i + 1 : 0;
-    const double lat1 = i1 == 0 ? lat_first : lat_of(i1);
+  // Edge i from vertex i (lat0) to vertex i1 (lat1); along of vertex i is carried from the
+  // previous edge when that one computed it.
+  double lat0 = lat_of(0), along0 = 0;
+  bool have_along0 = false;
+  const auto visit_edge = [&](std::size_t i, std::size_t i1, double lat1) {
     if ((lat0 < 0 && lat1 < 0) || (lat0 > w && lat1 > w)) {
       lat0 = lat1;
-      continue;
+      have_along0 = false;
+      return;
     }
-    const double along0 = along_of(i), along1 = along_of(i1);
+    if (!have_along0) along0 = along_of(i);
+    const double along1 = along_of(i1);
     // Vertex i on the face (corners included).
     if (lat0 >= 0 && lat0 <= w && along0 < best_along) {
       best_along = along0;
@@ -117,7 +118,12 @@ FirstContact FindFirstContact(std::span<const Vec2> v_P, const Grasp& grasp, dou
       }
     }
     lat0 = lat1;
-  }
+    along0 = along1;
+    have_along0 = true;
+  };
+  const double lat_first = lat0;
+  for (std::size_t i = 0; i + 1 < n; ++i) visit_edge(i, i + 1, lat_of(i + 1));
+  visit_edge(n - 1, 0, lat_first);
   if (best_code == 0) return out;
 
   const auto jaw_coords = [&](std::size_t k, double* lat, double* along) {

@@ -157,8 +157,10 @@ SweepHit PivotSweep(std::span<const Vec2> v, const Vec2& q, const Vec2& j, const
   double xa, ya;
   to_frame(0, &xa, &ya);
   const double x_first = xa, y_first = ya;
+  double a2 = xa * xa + ya * ya;
+  const std::size_t skip_a1 = Next(skip_a, n), skip_b1 = Next(skip_b, n);
   for (std::size_t i = 0; i < n; ++i) {
-    const std::size_t i1 = Next(i, n);
+    const std::size_t i1 = i + 1 == n ? 0 : i + 1;
     double xb, yb;
     if (i1 == 0) {
       xb = x_first;
@@ -166,15 +168,14 @@ SweepHit PivotSweep(std::span<const Vec2> v, const Vec2& q, const Vec2& j, const
     } else {
       to_frame(i1, &xb, &yb);
     }
-    const double a2 = xa * xa + ya * ya;
-    const bool skip_vertex = i == skip_a || i == skip_b || i == Next(skip_a, n) ||
-                             i == Next(skip_b, n);
-    if (!skip_vertex && xa > 0 && a2 <= r2 && a2 > 0) {
+    const double b2 = xb * xb + yb * yb;
+    // Vertex i: within reach on the x > 0 side (cheap tests first; most vertices fail them).
+    if (xa > 0 && a2 <= r2 && a2 > 0 && i != skip_a && i != skip_b && i != skip_a1 &&
+        i != skip_b1) {
       consider(xa, ya, SweepHit::Kind::kVertex, i);
     }
     // Crossings of edge i with the circle |x - q| = reach, on the x > 0 side only.
-    if (i != skip_a && i != skip_b && (xa > 0 || xb > 0)) {
-      const double b2 = xb * xb + yb * yb;
+    if ((xa > 0 || xb > 0) && i != skip_a && i != skip_b) {
       const double dx = xb - xa, dy = yb - ya;
       // Most edges lie well outside the square [-reach, reach]^2 around q and so cannot
       // meet the circle: skip them without the quadratic. The margin (1e-3 of reach plus the
@@ -198,6 +199,7 @@ SweepHit PivotSweep(std::span<const Vec2> v, const Vec2& q, const Vec2& j, const
     }
     xa = xb;
     ya = yb;
+    a2 = b2;
   }
   return best;
 }
