@@ -281,6 +281,7 @@ class Cluster {
     coordinator_->Signal(SIGKILL);
     coordinator_->Reap(5s);
   }
+  void SignalWorker(std::size_t i, int signal) { workers_.at(i)->Signal(signal); }
   void KillWorker(std::size_t i) {
     workers_.at(i)->Signal(SIGKILL);
     workers_.at(i)->Reap(5s);

@@ -8,19 +8,35 @@ namespace {
 
 TEST(FirstK, ReducesExactlyKShardsAndCancelsTheOthers) {
   TempDir dir;
-  // 10 slots for 10 shards: every shard is in flight at once, so the n - k that lose the race
-  // are running when the k-th comes back and must be cancelled on their workers.
+  // 10 slots for 10 shards: every shard is in flight at once. Worker 1 is then frozen
+  // (SIGSTOP), so the first k = 2 can only come from worker 0 and worker 1's five shards are
+  // certainly still running when the coordinator cancels them; once it continues, it sees the
+  // cancellation and stops them.
   Cluster cluster(dir, 2, 1, {"--worker-slots", "5"});
   constexpr int kShards = 10, kFirst = 2;
-  constexpr std::uint64_t kPerturbations = 1000, kShardSize = kPerturbations / kShards;
-  const std::string out = dir.File("first-k.json");
+  constexpr std::uint64_t kPerturbations = 20000, kShardSize = kPerturbations / kShards;
   const CliResult submit = RunCli(
       {"submit", ExamplePart("l_bracket"), "--perturbations", std::to_string(kPerturbations),
-       "--density", "10", "--angles", "9", "-c", cluster.coordinator(), "--mode", "first-k",
-       "--shards", std::to_string(kShards), "--first", std::to_string(kFirst), "--wait",
-       "--quiet", "--out", out},
+       "--density", "20", "--angles", "15", "-c", cluster.coordinator(), "--mode", "first-k",
+       "--shards", std::to_string(kShards), "--first", std::to_string(kFirst)},
       dir);
   ASSERT_EQ(submit.exit_code, 0) << submit.err << cluster.coordinator_log();
+  const std::string job = Trim(submit.out);
+  ASSERT_TRUE(WaitUntil(
+      [&] {
+        return WorkerInfo(cluster.workers()[0]).shards_in_flight() == 5 &&
+               WorkerInfo(cluster.workers()[1]).shards_in_flight() == 5;
+      },
+      20s, 2ms))
+      << cluster.coordinator_log();
+  cluster.SignalWorker(1, SIGSTOP);
+  const CliResult watched = RunCli({"watch", job, "-c", cluster.coordinator(), "-q"}, dir);
+  cluster.SignalWorker(1, SIGCONT);
+  ASSERT_EQ(watched.exit_code, 0) << watched.err << cluster.coordinator_log();
+
+  const std::string out = dir.File("first-k.json");
+  ASSERT_EQ(RunCli({"result", job, "-c", cluster.coordinator(), "-q", "--out", out}, dir).exit_code,
+            0);
   Result<v1::PlanResult> result = ParseResultJson(ReadFile(out), out);
   ASSERT_TRUE(result.ok()) << result.status().message();
   EXPECT_EQ(result->collection(), "first-k");
@@ -39,20 +55,20 @@ TEST(FirstK, ReducesExactlyKShardsAndCancelsTheOthers) {
     EXPECT_EQ(c.trials(), kFirst * kShardSize);
   }
 
-  // On the workers: every one of the n shards ended, k (plus any that finished before the
-  // cancellation reached them) served, the rest cancelled.
-  std::uint64_t served = 0, cancelled = 0;
+  // On the workers: all n shards ended; worker 1 cancelled all five of its own, worker 0
+  // served at least the k reduced ones (its other three raced the cancellation).
   ASSERT_TRUE(WaitUntil(
       [&] {
-        served = cluster.TotalServed();
-        cancelled = cluster.TotalCancelled();
-        return served + cancelled == kShards;
+        return WorkerInfo(cluster.workers()[0]).shards_in_flight() == 0 &&
+               WorkerInfo(cluster.workers()[1]).shards_in_flight() == 0;
       },
-      10s))
-      << "served " << served << ", cancelled " << cancelled;
-  EXPECT_GE(served, static_cast<std::uint64_t>(kFirst));
-  EXPECT_GE(cancelled, 1u) << "no shard was cancelled on a worker";
-  for (const std::string& w : cluster.workers()) EXPECT_EQ(WorkerInfo(w).shards_in_flight(), 0u);
+      20s));
+  const v1::InfoResponse w0 = WorkerInfo(cluster.workers()[0]);
+  const v1::InfoResponse w1 = WorkerInfo(cluster.workers()[1]);
+  EXPECT_EQ(w1.shards_cancelled(), 5u);
+  EXPECT_EQ(w1.shards_served(), 0u);
+  EXPECT_GE(w0.shards_served(), static_cast<std::uint64_t>(kFirst));
+  EXPECT_EQ(w0.shards_served() + w0.shards_cancelled(), 5u);
 }
 
 TEST(FirstK, AdaptiveRoundsEachUseKShards) {
