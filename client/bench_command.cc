@@ -4,6 +4,7 @@
 // least 1, reduced; the rest cancelled). Measured per job, as the paper does:
 //   average compute   mean over the nodes of the worker-side compute time of their shards
 //                     (the paper's "average MATLAB runtime")
+//   slowest node      the largest per-node compute time (the paper's overall MATLAB time)
 //   overall           the coordinator's wall time of the job: the slowest node plus every
 //                     overhead (RPC, serialisation, scheduling) -- the paper's overall time
 //   overhead          overall - average compute
@@ -62,13 +63,13 @@ Stat Summarize(const std::vector<double>& values) {
 struct Row {
   int nodes = 0;
   std::string mode;
-  Stat compute, overall;
+  Stat compute, slowest, overall;
   double overhead = 0, speedup_compute = 0, speedup_overall = 0, efficiency = 0;
   std::uint64_t perturbations_used = 0;
 };
 
 struct Sample {
-  double compute = 0, overall = 0;
+  double compute = 0, slowest = 0, overall = 0;
   std::uint64_t used = 0;
 };
 
@@ -94,7 +95,10 @@ Sample RunJob(CoordinatorClient& client, const v1::JobSpec& spec, int nodes,
   std::map<std::string, double> per_worker;
   for (const v1::ShardTiming& s : response.shards()) per_worker[s.worker()] += s.compute_seconds();
   Sample sample;
-  for (const auto& [worker, seconds] : per_worker) sample.compute += seconds;
+  for (const auto& [worker, seconds] : per_worker) {
+    sample.compute += seconds;
+    sample.slowest = std::max(sample.slowest, seconds);
+  }
   if (!per_worker.empty()) sample.compute /= static_cast<double>(per_worker.size());
   sample.overall = response.result().wall_time_seconds();
   sample.used = response.result().perturbations_evaluated();
@@ -252,13 +256,14 @@ void RunBench(const BenchCommand& command) {
     }
     CoordinatorClient client(remote);
     for (const std::string& mode : modes) {
-      std::vector<double> compute, overall;
+      std::vector<double> compute, slowest, overall;
       Row row;
       row.nodes = n;
       row.mode = mode;
       for (int r = 0; r < command.repeats; ++r) {
         const Sample s = RunJob(client, spec, n, mode);
         compute.push_back(s.compute);
+        slowest.push_back(s.slowest);
         overall.push_back(s.overall);
         row.perturbations_used = s.used;
         if (!command.quiet) {
@@ -268,6 +273,7 @@ void RunBench(const BenchCommand& command) {
         }
       }
       row.compute = Summarize(compute);
+      row.slowest = Summarize(slowest);
       row.overall = Summarize(overall);
       row.overhead = row.overall.mean - row.compute.mean;
       rows.push_back(row);
@@ -289,21 +295,26 @@ void RunBench(const BenchCommand& command) {
   }
 
   std::ostringstream csv;
-  csv << "nodes,mode,repeats,perturbations_used,compute_mean_s,compute_sd_s,overall_mean_s,"
-         "overall_sd_s,overhead_s,speedup_compute,speedup_overall,efficiency\n";
-  std::printf("%5s %-7s %8s %18s %18s %10s %9s %9s %10s\n", "nodes", "mode", "used",
-              "avg compute (s)", "overall (s)", "overhead", "speedup", "speedup", "efficiency");
-  std::printf("%5s %-7s %8s %18s %18s %10s %9s %9s %10s\n", "", "", "", "", "", "(s)",
+  csv << "nodes,mode,repeats,perturbations_used,compute_mean_s,compute_sd_s,slowest_mean_s,"
+         "slowest_sd_s,overall_mean_s,overall_sd_s,overhead_s,speedup_compute,speedup_overall,"
+         "efficiency\n";
+  std::printf("%5s %-7s %8s %16s %16s %16s %9s %8s %8s %10s\n", "nodes", "mode", "used",
+              "avg compute (s)", "slowest node (s)", "overall (s)", "overhead", "speedup",
+              "speedup", "efficiency");
+  std::printf("%5s %-7s %8s %16s %16s %16s %9s %8s %8s %10s\n", "", "", "", "", "", "", "(s)",
               "compute", "overall", "(overall)");
   for (const Row& r : rows) {
-    char compute[64], overall[64];
+    char compute[64], slowest[64], overall[64];
     std::snprintf(compute, sizeof(compute), "%.3f +- %.3f", r.compute.mean, r.compute.sd);
+    std::snprintf(slowest, sizeof(slowest), "%.3f +- %.3f", r.slowest.mean, r.slowest.sd);
     std::snprintf(overall, sizeof(overall), "%.3f +- %.3f", r.overall.mean, r.overall.sd);
-    std::printf("%5d %-7s %8llu %18s %18s %10.3f %9.2f %9.2f %9.1f%%\n", r.nodes, r.mode.c_str(),
-                static_cast<unsigned long long>(r.perturbations_used), compute, overall,
-                r.overhead, r.speedup_compute, r.speedup_overall, 100 * r.efficiency);
+    std::printf("%5d %-7s %8llu %16s %16s %16s %9.3f %8.2f %8.2f %9.1f%%\n", r.nodes,
+                r.mode.c_str(), static_cast<unsigned long long>(r.perturbations_used), compute,
+                slowest, overall, r.overhead, r.speedup_compute, r.speedup_overall,
+                100 * r.efficiency);
     csv << r.nodes << "," << r.mode << "," << command.repeats << "," << r.perturbations_used
-        << "," << r.compute.mean << "," << r.compute.sd << "," << r.overall.mean << ","
+        << "," << r.compute.mean << "," << r.compute.sd << "," << r.slowest.mean << ","
+        << r.slowest.sd << "," << r.overall.mean << ","
         << r.overall.sd << "," << r.overhead << "," << r.speedup_compute << ","
         << r.speedup_overall << "," << r.efficiency << "\n";
   }

@@ -102,9 +102,10 @@ class Process {
   Process(const Process&) = delete;
   Process& operator=(const Process&) = delete;
 
-  // The word after "listening on " on stdout. Fails the test on timeout.
-  std::string WaitForAddress(std::chrono::milliseconds timeout = 20s) {
-    const std::string marker = "listening on ";
+  // The word after `marker` on stdout (default: a server's "listening on "). Throws on
+  // timeout or if the process exits first.
+  std::string WaitForAddress(std::chrono::milliseconds timeout = 20s,
+                             const std::string& marker = "listening on ") {
     const auto deadline = std::chrono::steady_clock::now() + timeout;
     for (;;) {
       const std::size_t at = buffer_.find(marker);
@@ -147,6 +148,7 @@ class Process {
     return true;
   }
   int exit_status() const { return exit_status_; }
+  pid_t pid() const { return pid_; }
   const std::string& log_path() const { return log_; }
 
  private:
