@@ -24,6 +24,11 @@
 
 namespace {
 
+// ":50051" (all interfaces, as in the docs' examples) -> "0.0.0.0:50051".
+std::string Normalize(const std::string& address) {
+  return !address.empty() && address.front() == ':' ? "0.0.0.0" + address : address;
+}
+
 std::string WithPort(const std::string& address, int port) {
   const std::size_t colon = address.rfind(':');
   const std::string host = colon == std::string::npos ? address : address.substr(0, colon);
@@ -107,6 +112,7 @@ int main(int argc, char** argv) {
   app.add_option("--max-shards", max_shards, "largest shard count per round accepted")
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
+  listen = Normalize(listen);
 
   tolgrasp::Result<std::vector<std::string>> targets = co::ParseWorkerTargets(workers);
   if (!targets.ok()) {

@@ -9,6 +9,8 @@
 #include <string>
 #include <thread>
 
+#include <unistd.h>
+
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/signal_set.hpp>
 #include <CLI/CLI.hpp>
@@ -22,6 +24,11 @@ namespace {
 
 // Seconds a SIGTERM'd worker waits for in-flight calls to finish before closing them.
 constexpr double kDefaultGraceSeconds = 2.0;
+
+// ":50051" (all interfaces, as in the docs' examples) -> "0.0.0.0:50051".
+std::string Normalize(const std::string& address) {
+  return !address.empty() && address.front() == ':' ? "0.0.0.0" + address : address;
+}
 
 std::string WithPort(const std::string& address, int port) {
   const std::size_t colon = address.rfind(':');
@@ -59,11 +66,15 @@ int main(int argc, char** argv) {
   app.add_option("--max-candidates", limits.max_candidates, "largest candidate set accepted")
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
+  listen = Normalize(listen);
 
   tolgrasp::worker::WorkerOptions options;
   options.threads = threads;
   options.limits = limits;
   options.cache_entries = cache_entries;
+  char host[256] = {};
+  gethostname(host, sizeof(host) - 1);
+  options.name = std::string(host) + " pid " + std::to_string(getpid());
   tolgrasp::worker::WorkerService service(options);
 
   grpc::EnableDefaultHealthCheckService(true);
