@@ -399,6 +399,10 @@ void Scheduler::DispatchBackups(Actions& actions) {
           pool_.Acquire({task.copies.front()->worker->address}, true);
       if (!worker) return;  // no other worker has a free slot
       task.backed_up = true;
+      std::cerr << "coordinator: " << id << " shard " << RangeText(task.range) << " running "
+                << Seconds(now - task.first_start) << " s on "
+                << task.copies.front()->worker->address << ": backup copy on "
+                << worker->address << "\n";
       Launch(job, t, std::move(worker), true, actions);
     }
   }

@@ -47,6 +47,44 @@ TEST(FaultTolerance, WorkerKilledMidJobLeavesTheResultIdentical) {
       << cluster.coordinator_log();
 }
 
+TEST(FaultTolerance, AStragglerGetsABackupCopyAndTheFirstCopyWins) {
+  TempDir dir;
+  std::vector<std::string> plan = {"plan"};
+  plan.insert(plan.end(), kLongJob.begin(), kLongJob.end());
+  plan.insert(plan.end(), {"--quiet", "--threads", "2", "--out", dir.File("local.json")});
+  ASSERT_EQ(RunCli(plan, dir).exit_code, 0);
+
+  // The default deadline (120 s) is far beyond the test's bound: only a backup copy can
+  // finish the job while worker 1 is frozen.
+  Cluster cluster(dir, 2, 1);
+  std::vector<std::string> submit = {"submit"};
+  submit.insert(submit.end(), kLongJob.begin(), kLongJob.end());
+  submit.insert(submit.end(), {"-c", cluster.coordinator(), "--shard-size", "400"});
+  const CliResult submitted = RunCli(submit, dir);
+  ASSERT_EQ(submitted.exit_code, 0) << submitted.err;
+  const std::string job = Trim(submitted.out);
+  ASSERT_TRUE(WaitUntil(
+      [&] {
+        return cluster.TotalServed() >= 4 &&
+               WorkerInfo(cluster.workers()[1]).shards_in_flight() == 1;
+      },
+      60s, 2ms));
+  cluster.SignalWorker(1, SIGSTOP);  // its shard in flight becomes a straggler
+  const CliResult watched =
+      RunCli({"watch", job, "-c", cluster.coordinator(), "-q"}, dir, std::chrono::seconds(60));
+  cluster.SignalWorker(1, SIGCONT);
+  ASSERT_EQ(watched.exit_code, 0) << watched.err << cluster.coordinator_log();
+  EXPECT_NE(cluster.coordinator_log().find(": backup copy on " + cluster.workers()[0]),
+            std::string::npos)
+      << cluster.coordinator_log();
+  ASSERT_EQ(RunCli({"result", job, "-c", cluster.coordinator(), "-q", "--out",
+                    dir.File("remote.json")},
+                   dir)
+                .exit_code,
+            0);
+  EXPECT_EQ(CanonicalResult(dir.File("remote.json")), CanonicalResult(dir.File("local.json")));
+}
+
 TEST(FaultTolerance, AWorkerThatComesBackIsUsedAgain) {
   TempDir dir;
   Cluster cluster(dir, 2, 1);
