@@ -1,7 +1,8 @@
 // tolgrasp bench scale: the paper's scaling experiment (Section VI, Table II, Figs. 16-18) on
 // a real cluster or one started here. For every node count n (and repeat), one job is
-// submitted with n shards per round: synchronous (all n reduced) and first-k (k = n/5, at
-// least 1, reduced; the rest cancelled). Measured per job, as the paper does:
+// submitted with n shards per round (times --shards-per-node): synchronous (all reduced) and
+// first-k (k = shards/5, at least 1, reduced; the rest cancelled). Measured per job, as the
+// paper does:
 //   average compute   mean over the nodes of the worker-side compute time of their shards
 //                     (the paper's "average MATLAB runtime")
 //   slowest node      the largest per-node compute time (the paper's overall MATLAB time)
@@ -39,6 +40,7 @@ struct BenchCommand {
   std::string mode = "both";
   int repeats = 1;
   int threads_per_worker = 1;
+  int shards_per_node = 1;  // 1: the paper's even split, one shard per node and round
   std::string csv_path, svg_path;
   bool quiet = false;
 };
@@ -74,13 +76,14 @@ struct Sample {
 };
 
 Sample RunJob(CoordinatorClient& client, const v1::JobSpec& spec, int nodes,
-              const std::string& mode) {
+              int shards_per_node, const std::string& mode) {
   v1::SubmitRequest request;
   *request.mutable_job() = spec;
-  request.set_shards(static_cast<std::uint32_t>(nodes));
+  const int shards = nodes * shards_per_node;
+  request.set_shards(static_cast<std::uint32_t>(shards));
   if (mode == "first-k") {
     request.set_mode(v1::COLLECTION_MODE_FIRST_K);
-    request.set_first(static_cast<std::uint32_t>(std::max(1, nodes / 5)));
+    request.set_first(static_cast<std::uint32_t>(std::max(1, shards / 5)));
   } else {
     request.set_mode(v1::COLLECTION_MODE_SYNC);
   }
@@ -261,7 +264,7 @@ void RunBench(const BenchCommand& command) {
       row.nodes = n;
       row.mode = mode;
       for (int r = 0; r < command.repeats; ++r) {
-        const Sample s = RunJob(client, spec, n, mode);
+        const Sample s = RunJob(client, spec, n, command.shards_per_node, mode);
         compute.push_back(s.compute);
         slowest.push_back(s.slowest);
         overall.push_back(s.overall);
@@ -346,6 +349,10 @@ void AddBenchCommand(CLI::App& app) {
   scale->add_option("--threads-per-worker", command->threads_per_worker,
                     "--local: threads of each worker (default 1)")
       ->check(CLI::Range(1, 4096));
+  scale->add_option("--shards-per-node", command->shards_per_node,
+                    "Shards per node and round (default 1, the paper's even split; more lets "
+                    "sync mode balance uneven nodes; first-k then uses k = shards/5)")
+      ->check(CLI::Range(1, 10000));
   scale->add_option("--csv", command->csv_path, "Write the table as CSV to this file");
   scale->add_option("--svg", command->svg_path, "Plot speedup vs nodes (SVG) to this file");
   scale->add_flag("--quiet,-q", command->quiet, "No per-run lines");
