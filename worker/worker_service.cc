@@ -57,11 +57,14 @@ WorkerService::WorkerService(WorkerOptions options)
     : options_(std::move(options)), cache_(options_.cache_entries), watcher_(kCancelPollPeriod) {}
 
 Result<std::shared_ptr<const CachedJob>> WorkerService::Resolve(const v1::ShardRequest& request) {
-  std::string key = request.job().SerializeAsString();
-  for (const v1::GraspPose& pose : request.candidates()) {
-    key.push_back('\n');
-    key += pose.SerializeAsString();
-  }
+  // Length-prefixed parts, so that no (job, candidates) pair can spell another's key.
+  std::string key;
+  const auto append = [&key](const std::string& bytes) {
+    key.append(std::to_string(bytes.size())).push_back(':');
+    key.append(bytes);
+  };
+  append(request.job().SerializeAsString());
+  for (const v1::GraspPose& pose : request.candidates()) append(pose.SerializeAsString());
   return cache_.Get(key, [&]() -> Result<std::shared_ptr<const CachedJob>> {
     Result<ResolvedJob> resolved = ResolveJob(request.job(), options_.limits);
     if (!resolved.ok()) {
