@@ -25,7 +25,7 @@ std::vector<IndexRange> MergeRanges(std::vector<IndexRange> ranges);
 
 // Shard size for a synchronous unit of `unit_size` perturbations on `slots` worker slots:
 // about `shards_per_slot` shards per slot, so a slow shard or worker delays the round by a
-// fraction of a shard, not of the round. At least 1.
+// fraction of a shard, not of the round. At least 1; `slots` 0 counts as 1.
 std::uint64_t AutoShardSize(std::uint64_t unit_size, std::uint64_t slots,
                             std::uint64_t shards_per_slot);
 

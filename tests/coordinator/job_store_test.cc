@@ -1,0 +1,129 @@
+// coordinator/job_store.h: what is written is read back the same (jobs, shards in unit/index
+// order, results), state changes persist across reopening, and a second opener of a database in
+// use is refused with a message naming --db.
+#include "coordinator/job_store.h"
+
+#include <unistd.h>
+
+#include <filesystem>
+
+#include <gtest/gtest.h>
+
+namespace tolgrasp::coordinator {
+namespace {
+
+class JobStoreTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    path_ = (std::filesystem::temp_directory_path() /
+             ("tolgrasp-store-" + std::to_string(getpid()) + "-" +
+              ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".db"))
+                .string();
+    Remove();
+  }
+  void TearDown() override { Remove(); }
+  void Remove() {
+    for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(path_ + suffix);
+  }
+  std::string path_;
+};
+
+StoredJob MakeJob(const std::string& id) {
+  StoredJob job;
+  job.id = id;
+  job.request.mutable_job()->mutable_part()->set_name("bracket");
+  job.request.set_mode(v1::COLLECTION_MODE_FIRST_K);
+  job.request.set_shards(10);
+  job.request.set_first(2);
+  job.submitted_unix = 1000.5;
+  job.part_name = "bracket";
+  job.mode = "first-k";
+  return job;
+}
+
+TEST_F(JobStoreTest, RoundTripsJobsShardsAndResults) {
+  {
+    auto store = JobStore::Open(path_);
+    ASSERT_TRUE(store.ok()) << store.status().message();
+    JobStore& s = *store.value();
+    Result<std::string> id = s.NextJobId();
+    ASSERT_TRUE(id.ok());
+    EXPECT_EQ(id.value(), "job-000001");
+    ASSERT_TRUE(s.InsertJob(MakeJob(id.value())).ok());
+    EXPECT_EQ(s.NextJobId().value(), "job-000002");
+    ASSERT_TRUE(s.SetRunning(id.value(), 1001.0).ok());
+    // Out of order on purpose: loading sorts by unit, then range begin.
+    for (auto [unit, begin] : {std::pair<int, int>{1, 50}, {0, 10}, {1, 0}, {0, 0}}) {
+      StoredShard shard;
+      shard.unit = static_cast<std::uint64_t>(unit);
+      shard.round = static_cast<std::uint32_t>(unit);
+      shard.range = {static_cast<std::uint64_t>(begin), static_cast<std::uint64_t>(begin + 10)};
+      shard.counts.successes = {static_cast<std::uint64_t>(begin), 3, 0};
+      shard.counts.evaluated = 10;
+      shard.counts.rejected = 1;
+      shard.worker = "w:1";
+      shard.compute_seconds = 0.25;
+      ASSERT_TRUE(s.InsertShard(id.value(), shard).ok());
+    }
+  }
+  auto store = JobStore::Open(path_);  // reopened: everything persisted
+  ASSERT_TRUE(store.ok()) << store.status().message();
+  JobStore& s = *store.value();
+  Result<std::optional<StoredJob>> job = s.LoadJob("job-000001");
+  ASSERT_TRUE(job.ok() && job.value().has_value());
+  EXPECT_EQ(job.value()->state, v1::JOB_STATE_RUNNING);
+  EXPECT_EQ(job.value()->started_unix, 1001.0);
+  EXPECT_EQ(job.value()->request.first(), 2u);
+  EXPECT_EQ(job.value()->mode, "first-k");
+
+  Result<std::vector<StoredShard>> shards = s.LoadShards("job-000001");
+  ASSERT_TRUE(shards.ok());
+  ASSERT_EQ(shards.value().size(), 4u);
+  const std::vector<std::pair<std::uint64_t, std::uint64_t>> order = {{0, 0}, {0, 10}, {1, 0}, {1, 50}};
+  for (std::size_t i = 0; i < order.size(); ++i) {
+    EXPECT_EQ(shards.value()[i].unit, order[i].first);
+    EXPECT_EQ(shards.value()[i].range.begin, order[i].second);
+    EXPECT_EQ(shards.value()[i].counts.successes[0], order[i].second);
+    EXPECT_EQ(shards.value()[i].counts.rejected, 1u);
+  }
+
+  EXPECT_FALSE(s.LoadResult("job-000001").value().has_value());
+  v1::PlanResult result;
+  result.set_q_star(0.75);
+  result.set_part_name("bracket");
+  ASSERT_TRUE(s.StoreResult("job-000001", result, 1002.0).ok());
+  Result<std::optional<v1::PlanResult>> loaded = s.LoadResult("job-000001");
+  ASSERT_TRUE(loaded.ok() && loaded.value().has_value());
+  EXPECT_EQ(loaded.value()->SerializeAsString(), result.SerializeAsString());
+  EXPECT_EQ(s.LoadJob("job-000001").value()->state, v1::JOB_STATE_DONE);
+  EXPECT_EQ(s.LoadJob("job-000001").value()->q_star, 0.75);
+
+  ASSERT_TRUE(s.SetEnded("job-000001", v1::JOB_STATE_FAILED, 1003.0, "boom").ok());
+  EXPECT_EQ(s.LoadJob("job-000001").value()->error, "boom");
+  EXPECT_FALSE(s.LoadJob("job-000404").value().has_value());
+}
+
+TEST_F(JobStoreTest, ASecondCoordinatorOnTheSameFileIsRefused) {
+  auto first = JobStore::Open(path_);
+  ASSERT_TRUE(first.ok()) << first.status().message();
+  ASSERT_TRUE(first.value()->InsertJob(MakeJob("job-000001")).ok());
+  auto second = JobStore::Open(path_);
+  ASSERT_FALSE(second.ok());
+  EXPECT_NE(second.status().message().find("--db"), std::string::npos)
+      << second.status().message();
+}
+
+TEST_F(JobStoreTest, AFileThatIsNotADatabaseIsRefused) {
+  {
+    std::FILE* f = std::fopen(path_.c_str(), "w");
+    ASSERT_NE(f, nullptr);
+    std::fputs("this is not sqlite, just text that is long enough to have a header......\n", f);
+    std::fclose(f);
+  }
+  auto store = JobStore::Open(path_);
+  ASSERT_FALSE(store.ok());
+  EXPECT_NE(store.status().message().find("--db"), std::string::npos) << store.status().message();
+}
+
+}  // namespace
+}  // namespace tolgrasp::coordinator
