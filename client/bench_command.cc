@@ -75,8 +75,8 @@ struct Sample {
   std::uint64_t used = 0;
 };
 
-Sample RunJob(CoordinatorClient& client, const v1::JobSpec& spec, int nodes,
-              int shards_per_node, const std::string& mode) {
+Sample RunJob(CoordinatorClient& client, const v1::JobSpec& spec, int nodes, int shards_per_node,
+              const std::string& mode) {
   v1::SubmitRequest request;
   *request.mutable_job() = spec;
   const int shards = nodes * shards_per_node;
@@ -109,8 +109,7 @@ Sample RunJob(CoordinatorClient& client, const v1::JobSpec& spec, int nodes,
 }
 
 void WriteSvg(const std::string& path, const std::vector<Row>& rows) {
-  constexpr double kWidth = 640, kHeight = 440, kLeft = 70, kRight = 170, kTop = 30,
-                   kBottom = 60;
+  constexpr double kWidth = 640, kHeight = 440, kLeft = 70, kRight = 170, kTop = 30, kBottom = 60;
   int max_nodes = 1;
   double max_speedup = 1;
   for (const Row& r : rows) {
@@ -271,8 +270,8 @@ void RunBench(const BenchCommand& command) {
         row.perturbations_used = s.used;
         if (!command.quiet) {
           std::cerr << "bench: " << n << " nodes, " << mode << ", run " << (r + 1) << "/"
-                    << command.repeats << ": compute " << s.compute << " s, overall "
-                    << s.overall << " s\n";
+                    << command.repeats << ": compute " << s.compute << " s, overall " << s.overall
+                    << " s\n";
         }
       }
       row.compute = Summarize(compute);
@@ -315,11 +314,10 @@ void RunBench(const BenchCommand& command) {
                 r.mode.c_str(), static_cast<unsigned long long>(r.perturbations_used), compute,
                 slowest, overall, r.overhead, r.speedup_compute, r.speedup_overall,
                 100 * r.efficiency);
-    csv << r.nodes << "," << r.mode << "," << command.repeats << "," << r.perturbations_used
-        << "," << r.compute.mean << "," << r.compute.sd << "," << r.slowest.mean << ","
-        << r.slowest.sd << "," << r.overall.mean << ","
-        << r.overall.sd << "," << r.overhead << "," << r.speedup_compute << ","
-        << r.speedup_overall << "," << r.efficiency << "\n";
+    csv << r.nodes << "," << r.mode << "," << command.repeats << "," << r.perturbations_used << ","
+        << r.compute.mean << "," << r.compute.sd << "," << r.slowest.mean << "," << r.slowest.sd
+        << "," << r.overall.mean << "," << r.overall.sd << "," << r.overhead << ","
+        << r.speedup_compute << "," << r.speedup_overall << "," << r.efficiency << "\n";
   }
   if (!command.csv_path.empty()) WriteTextFile(command.csv_path, csv.str());
   if (!command.svg_path.empty()) WriteSvg(command.svg_path, rows);
@@ -346,12 +344,14 @@ void AddBenchCommand(CLI::App& app) {
   scale->add_option("--mode", command->mode, "sync, first-k or both (default both)");
   scale->add_option("--repeats", command->repeats, "Jobs per node count and mode (default 1)")
       ->check(CLI::Range(1, 1000));
-  scale->add_option("--threads-per-worker", command->threads_per_worker,
-                    "--local: threads of each worker (default 1)")
+  scale
+      ->add_option("--threads-per-worker", command->threads_per_worker,
+                   "--local: threads of each worker (default 1)")
       ->check(CLI::Range(1, 4096));
-  scale->add_option("--shards-per-node", command->shards_per_node,
-                    "Shards per node and round (default 1, the paper's even split; more lets "
-                    "sync mode balance uneven nodes; first-k then uses k = shards/5)")
+  scale
+      ->add_option("--shards-per-node", command->shards_per_node,
+                   "Shards per node and round (default 1, the paper's even split; more lets "
+                   "sync mode balance uneven nodes; first-k then uses k = shards/5)")
       ->check(CLI::Range(1, 10000));
   scale->add_option("--csv", command->csv_path, "Write the table as CSV to this file");
   scale->add_option("--svg", command->svg_path, "Plot speedup vs nodes (SVG) to this file");

@@ -63,11 +63,13 @@ void AddClusterCommand(CLI::App& app) {
       "The binaries are looked up in $TOLGRASP_WORKER_BIN/$TOLGRASP_COORDINATOR_BIN, next to "
       "tolgrasp, in ../worker and ../coordinator (build tree), then $PATH.");
   cluster->add_option("--workers,-n", command->options.workers, "Number of workers (default 2)");
-  cluster->add_option("--threads-per-worker", command->options.threads_per_worker,
-                      "Evaluation threads per worker (default 1)")
+  cluster
+      ->add_option("--threads-per-worker", command->options.threads_per_worker,
+                   "Evaluation threads per worker (default 1)")
       ->check(CLI::Range(1, 4096));
-  cluster->add_option("--port,-p", command->options.coordinator_port,
-                      "Coordinator port on 127.0.0.1 (default 0: any free port, printed)")
+  cluster
+      ->add_option("--port,-p", command->options.coordinator_port,
+                   "Coordinator port on 127.0.0.1 (default 0: any free port, printed)")
       ->check(CLI::Range(0, 65535));
   cluster->add_option("--db", command->options.db_path,
                       "Coordinator database (default: a temporary file, deleted on exit)");

@@ -36,7 +36,9 @@ std::string Join(const std::vector<std::string>& items, const char* separator) {
 ChildProcess::~ChildProcess() { Stop(kStopGrace); }
 
 ChildProcess::ChildProcess(ChildProcess&& other) noexcept
-    : pid_(other.pid_), stdout_fd_(other.stdout_fd_), reaped_(other.reaped_),
+    : pid_(other.pid_),
+      stdout_fd_(other.stdout_fd_),
+      reaped_(other.reaped_),
       buffer_(std::move(other.buffer_)) {
   other.pid_ = -1;
   other.stdout_fd_ = -1;
@@ -175,21 +177,20 @@ void LocalCluster::Start() {
     return options_.log_dir.empty() ? std::string() : options_.log_dir + "/" + name + ".log";
   };
   for (int i = 0; i < options_.workers; ++i) {
-    workers_.push_back(ChildProcess::Spawn(
-        {worker_bin, "--listen", "127.0.0.1:0", "--threads",
-         std::to_string(options_.threads_per_worker)},
-        log("worker-" + std::to_string(i))));
+    workers_.push_back(ChildProcess::Spawn({worker_bin, "--listen", "127.0.0.1:0", "--threads",
+                                            std::to_string(options_.threads_per_worker)},
+                                           log("worker-" + std::to_string(i))));
   }
   for (ChildProcess& worker : workers_) {
     worker_addresses_.push_back(worker.WaitForWord("listening on ", kStartTimeout));
   }
   std::string db = options_.db_path;
   if (db.empty()) {
-    temp_db_ = (std::filesystem::temp_directory_path() /
-                ("tolgrasp-cluster-" + std::to_string(getpid()) + "-" +
-                 std::to_string(std::chrono::steady_clock::now().time_since_epoch().count()) +
-                 ".db"))
-                   .string();
+    temp_db_ =
+        (std::filesystem::temp_directory_path() /
+         ("tolgrasp-cluster-" + std::to_string(getpid()) + "-" +
+          std::to_string(std::chrono::steady_clock::now().time_since_epoch().count()) + ".db"))
+            .string();
     db = temp_db_;
   }
   std::vector<std::string> argv = {coordinator_bin,
@@ -210,7 +211,8 @@ std::string LocalCluster::DeadChild() {
   }
   for (std::size_t i = 0; i < workers_.size(); ++i) {
     if (workers_[i].Exited()) {
-      return "worker " + worker_addresses_.at(i) + " (pid " + std::to_string(workers_[i].pid()) + ")";
+      return "worker " + worker_addresses_.at(i) + " (pid " + std::to_string(workers_[i].pid()) +
+             ")";
     }
   }
   return "";

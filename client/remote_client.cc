@@ -30,19 +30,26 @@ void AddRemoteFlags(CLI::App* command, RemoteFlags* flags) {
   command->add_option("--coordinator,-c", flags->coordinator,
                       "Coordinator address HOST:PORT (default $TOLGRASP_COORDINATOR or "
                       "localhost:50050)");
-  command->add_option("--timeout", flags->timeout_seconds,
-                      "Deadline of each call to the coordinator, seconds (default 30)")
+  command
+      ->add_option("--timeout", flags->timeout_seconds,
+                   "Deadline of each call to the coordinator, seconds (default 30)")
       ->check(CLI::PositiveNumber);
 }
 
 std::string StateName(v1::JobState state) {
   switch (state) {
-    case v1::JOB_STATE_QUEUED: return "QUEUED";
-    case v1::JOB_STATE_RUNNING: return "RUNNING";
-    case v1::JOB_STATE_DONE: return "DONE";
-    case v1::JOB_STATE_FAILED: return "FAILED";
-    case v1::JOB_STATE_CANCELLED: return "CANCELLED";
-    default: return "UNKNOWN";
+    case v1::JOB_STATE_QUEUED:
+      return "QUEUED";
+    case v1::JOB_STATE_RUNNING:
+      return "RUNNING";
+    case v1::JOB_STATE_DONE:
+      return "DONE";
+    case v1::JOB_STATE_FAILED:
+      return "FAILED";
+    case v1::JOB_STATE_CANCELLED:
+      return "CANCELLED";
+    default:
+      return "UNKNOWN";
   }
 }
 

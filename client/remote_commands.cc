@@ -50,8 +50,10 @@ void DeliverResult(CoordinatorClient& client, const std::string& job_id,
                    const OutputFlags& output) {
   const v1::ResultResponse response = client.Result(job_id);
   switch (response.state()) {
-    case v1::JOB_STATE_DONE: break;
-    case v1::JOB_STATE_FAILED: throw RuntimeFailure(job_id + " FAILED: " + response.error());
+    case v1::JOB_STATE_DONE:
+      break;
+    case v1::JOB_STATE_FAILED:
+      throw RuntimeFailure(job_id + " FAILED: " + response.error());
     case v1::JOB_STATE_CANCELLED:
       throw RuntimeFailure(job_id + " was cancelled" +
                            (response.error().empty() ? "" : ": " + response.error()));
@@ -101,9 +103,10 @@ void AddRemoteCommands(CLI::App& app) {
     AddJobFlags(submit, &command->job);
     AddRemoteFlags(submit, &command->remote);
     AddOutputFlags(submit, &command->output);
-    submit->add_option("--mode", command->mode,
-                       "sync (every shard; identical to `plan`) or first-k (the first K of N "
-                       "shards per round, the rest cancelled)")
+    submit
+        ->add_option("--mode", command->mode,
+                     "sync (every shard; identical to `plan`) or first-k (the first K of N "
+                     "shards per round, the rest cancelled)")
         ->capture_default_str();
     submit->add_option("--shards", command->shards,
                        "first-k: N shards per round; sync: shard count per round (0: automatic)");

@@ -56,7 +56,8 @@ Result<std::unique_ptr<JobStore>> JobStore::Open(const std::string& path) {
   if (Status s = db.value()->Exec(kSchema); !s.ok()) {
     return Status::InvalidArgument("--db: " + path +
                                    " is not a tolgrasp database or is in use by another "
-                                   "coordinator: " + s.message());
+                                   "coordinator: " +
+                                   s.message());
   }
   return std::unique_ptr<JobStore>(new JobStore(std::move(db).value()));
 }
@@ -155,7 +156,8 @@ Result<std::vector<StoredJob>> JobStore::QueryJobs(const std::string& where,
                                                    const std::string& id) {
   Result<Statement> st = db_->Prepare(
       "SELECT id, request, mode, state, part_name, submitted, started, finished, error, q_star "
-      "FROM jobs " + where + " ORDER BY seq");
+      "FROM jobs " +
+      where + " ORDER BY seq");
   if (!st.ok()) return st.status();
   Statement& q = st.value();
   if (!id.empty()) q.Bind(1, id);
@@ -228,7 +230,8 @@ Result<std::vector<StoredShard>> JobStore::LoadShards(const std::string& id) {
 
 Result<std::optional<v1::PlanResult>> JobStore::LoadResult(const std::string& id) {
   std::lock_guard lock(mu_);
-  Result<Statement> st = db_->Prepare("SELECT result FROM jobs WHERE id = ? AND result IS NOT NULL");
+  Result<Statement> st =
+      db_->Prepare("SELECT result FROM jobs WHERE id = ? AND result IS NOT NULL");
   if (!st.ok()) return st.status();
   st.value().Bind(1, id);
   Result<bool> row = st.value().Step();

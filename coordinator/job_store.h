@@ -32,19 +32,19 @@ namespace v1 = ::tolgrasp::v1;
 
 struct StoredJob {
   std::string id;
-  v1::SubmitRequest request;     // as accepted (job spec, mode, shards, first, shard size)
+  v1::SubmitRequest request;  // as accepted (job spec, mode, shards, first, shard size)
   v1::JobState state = v1::JOB_STATE_QUEUED;
   double submitted_unix = 0;
-  double started_unix = 0;       // 0 until it first runs
-  double finished_unix = 0;      // 0 until it ends
-  std::string error;             // FAILED / CANCELLED reason
+  double started_unix = 0;   // 0 until it first runs
+  double finished_unix = 0;  // 0 until it ends
+  std::string error;         // FAILED / CANCELLED reason
   std::string part_name;
-  std::string mode;              // "sync" or "first-k"
+  std::string mode;  // "sync" or "first-k"
   double q_star = 0;
 };
 
 struct StoredShard {
-  std::uint64_t unit = 0;        // 0-based index of the AdaptivePlan work unit
+  std::uint64_t unit = 0;  // 0-based index of the AdaptivePlan work unit
   std::uint32_t round = 0;
   IndexRange range;
   ShardCounts counts;

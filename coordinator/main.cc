@@ -3,19 +3,19 @@
 // Prints "tolgrasp-coordinator listening on HOST:PORT" once bound (port 0: picked by the OS).
 // On start it resumes every unfinished job in --db; on SIGTERM/SIGINT it stops accepting
 // calls, cancels the shards in flight and exits, leaving those jobs to the next start.
+#include <grpcpp/ext/proto_server_reflection_plugin.h>
+#include <grpcpp/grpcpp.h>
+#include <grpcpp/health_check_service_interface.h>
+
+#include <CLI/CLI.hpp>
 #include <atomic>
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/signal_set.hpp>
 #include <chrono>
 #include <iostream>
 #include <memory>
 #include <string>
 #include <thread>
-
-#include <boost/asio/io_context.hpp>
-#include <boost/asio/signal_set.hpp>
-#include <CLI/CLI.hpp>
-#include <grpcpp/ext/proto_server_reflection_plugin.h>
-#include <grpcpp/grpcpp.h>
-#include <grpcpp/health_check_service_interface.h>
 
 #include "coordinator/job_store.h"
 #include "coordinator/scheduler.h"

@@ -11,8 +11,7 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 double NowUnix() {
-  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch())
-      .count();
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
 
 double Seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
@@ -25,17 +24,28 @@ std::string RangeText(IndexRange r) {
 
 std::string CodeName(grpc::StatusCode code) {
   switch (code) {
-    case grpc::StatusCode::CANCELLED: return "CANCELLED";
-    case grpc::StatusCode::UNKNOWN: return "UNKNOWN";
-    case grpc::StatusCode::INVALID_ARGUMENT: return "INVALID_ARGUMENT";
-    case grpc::StatusCode::DEADLINE_EXCEEDED: return "DEADLINE_EXCEEDED";
-    case grpc::StatusCode::NOT_FOUND: return "NOT_FOUND";
-    case grpc::StatusCode::RESOURCE_EXHAUSTED: return "RESOURCE_EXHAUSTED";
-    case grpc::StatusCode::FAILED_PRECONDITION: return "FAILED_PRECONDITION";
-    case grpc::StatusCode::UNIMPLEMENTED: return "UNIMPLEMENTED";
-    case grpc::StatusCode::INTERNAL: return "INTERNAL";
-    case grpc::StatusCode::UNAVAILABLE: return "UNAVAILABLE";
-    default: return "code " + std::to_string(static_cast<int>(code));
+    case grpc::StatusCode::CANCELLED:
+      return "CANCELLED";
+    case grpc::StatusCode::UNKNOWN:
+      return "UNKNOWN";
+    case grpc::StatusCode::INVALID_ARGUMENT:
+      return "INVALID_ARGUMENT";
+    case grpc::StatusCode::DEADLINE_EXCEEDED:
+      return "DEADLINE_EXCEEDED";
+    case grpc::StatusCode::NOT_FOUND:
+      return "NOT_FOUND";
+    case grpc::StatusCode::RESOURCE_EXHAUSTED:
+      return "RESOURCE_EXHAUSTED";
+    case grpc::StatusCode::FAILED_PRECONDITION:
+      return "FAILED_PRECONDITION";
+    case grpc::StatusCode::UNIMPLEMENTED:
+      return "UNIMPLEMENTED";
+    case grpc::StatusCode::INTERNAL:
+      return "INTERNAL";
+    case grpc::StatusCode::UNAVAILABLE:
+      return "UNAVAILABLE";
+    default:
+      return "code " + std::to_string(static_cast<int>(code));
   }
 }
 
@@ -92,7 +102,7 @@ struct Scheduler::Job {
   v1::ShardRequest unit_request;  // job + active list of the current unit, range unset
   std::vector<Task> tasks;
   std::deque<std::size_t> pending;
-  std::uint32_t needed = 0;       // shards to reduce before the unit is complete
+  std::uint32_t needed = 0;  // shards to reduce before the unit is complete
   std::uint32_t unit_done = 0;
   ShardCounts unit_counts;
   std::uint64_t unit_perturbations_done = 0;
@@ -158,8 +168,7 @@ void Scheduler::PromoteQueued() {
   }
 }
 
-std::vector<IndexRange> Scheduler::CutSync(const Job& job, IndexRange unit,
-                                           IndexRange part) const {
+std::vector<IndexRange> Scheduler::CutSync(const Job& job, IndexRange unit, IndexRange part) const {
   const v1::SubmitRequest& r = job.stored.request;
   std::uint64_t size = r.shard_size();
   if (size == 0 && r.shards() > 0) size = (unit.size() + r.shards() - 1) / r.shards();
@@ -258,9 +267,10 @@ Status Scheduler::Restore(const StoredJob& stored) {
       }
       std::vector<IndexRange> ranges;
       for (const StoredShard* s : group) ranges.push_back(s->range);
-      const bool complete = job.first_k ? group.size() >= std::min<std::size_t>(
-                                                               job.k, SplitEven(unit.range, job.n).size())
-                                        : !group.empty() && Uncovered(unit.range, ranges).empty();
+      const bool complete =
+          job.first_k
+              ? group.size() >= std::min<std::size_t>(job.k, SplitEven(unit.range, job.n).size())
+              : !group.empty() && Uncovered(unit.range, ranges).empty();
       if (!complete) {
         // This unit is the one that was running: keep what came back, queue the rest.
         job.stored.state = v1::JOB_STATE_QUEUED;
@@ -333,7 +343,8 @@ std::optional<v1::ProgressEvent> Scheduler::Progress(const std::string& id) cons
   event.set_job_id(id);
   event.set_state(job.stored.state);
   event.set_round(job.unit.round + 1);
-  event.set_rounds(static_cast<std::uint32_t>(job.resolved->schedule.perturbations_per_round.size()));
+  event.set_rounds(
+      static_cast<std::uint32_t>(job.resolved->schedule.perturbations_per_round.size()));
   event.set_perturbations_done(job.plan.perturbations_done() + job.unit_perturbations_done);
   event.set_perturbations_total(job.plan.perturbations_total());
   event.set_shards_done(job.unit_done);
@@ -384,11 +395,12 @@ void Scheduler::DispatchBackups(Actions& actions) {
     // Only once a sync unit has nothing left to dispatch, and with a time to compare to.
     if (job.first_k || !job.pending.empty() || job.unit_durations.empty()) continue;
     std::vector<double> durations = job.unit_durations;
-    std::nth_element(durations.begin(), durations.begin() + static_cast<std::ptrdiff_t>(durations.size() / 2),
+    std::nth_element(durations.begin(),
+                     durations.begin() + static_cast<std::ptrdiff_t>(durations.size() / 2),
                      durations.end());
-    const double threshold = std::max(
-        std::chrono::duration<double>(options_.backup_min_age).count(),
-        options_.backup_factor * durations[durations.size() / 2]);
+    const double threshold =
+        std::max(std::chrono::duration<double>(options_.backup_min_age).count(),
+                 options_.backup_factor * durations[durations.size() / 2]);
     for (std::size_t t = 0; t < job.tasks.size(); ++t) {
       Task& task = job.tasks[t];
       if (task.state != Task::State::kRunning || task.copies.size() != 1 || task.backed_up ||
@@ -401,16 +413,15 @@ void Scheduler::DispatchBackups(Actions& actions) {
       task.backed_up = true;
       std::cerr << "coordinator: " << id << " shard " << RangeText(task.range) << " running "
                 << Seconds(now - task.first_start) << " s on "
-                << task.copies.front()->worker->address << ": backup copy on "
-                << worker->address << "\n";
+                << task.copies.front()->worker->address << ": backup copy on " << worker->address
+                << "\n";
       Launch(job, t, std::move(worker), true, actions);
     }
   }
 }
 
-void Scheduler::Launch(Job& job, std::size_t task_index,
-                       std::shared_ptr<WorkerPool::Worker> worker, bool backup,
-                       Actions& actions) {
+void Scheduler::Launch(Job& job, std::size_t task_index, std::shared_ptr<WorkerPool::Worker> worker,
+                       bool backup, Actions& actions) {
   Task& task = job.tasks[task_index];
   auto call = std::make_shared<Call>();
   call->job_id = job.stored.id;
@@ -460,14 +471,12 @@ void Scheduler::OnCallDone(Call* call, grpc::Status status) {
     std::string failure;
     if (ok) {
       const v1::ShardResponse& r = call->response;
-      const std::uint64_t range_size =
-          call->request.range().end() - call->request.range().begin();
-      const bool sizes_ok =
-          (job_ptr == nullptr ||
-           static_cast<std::size_t>(r.successes_size()) == job_ptr->unit.active.size()) &&
-          r.evaluated() == range_size && r.rejected() <= r.evaluated() &&
-          std::all_of(r.successes().begin(), r.successes().end(),
-                      [&](std::uint64_t n) { return n <= r.evaluated(); });
+      const std::uint64_t range_size = call->request.range().end() - call->request.range().begin();
+      const bool sizes_ok = (job_ptr == nullptr || static_cast<std::size_t>(r.successes_size()) ==
+                                                       job_ptr->unit.active.size()) &&
+                            r.evaluated() == range_size && r.rejected() <= r.evaluated() &&
+                            std::all_of(r.successes().begin(), r.successes().end(),
+                                        [&](std::uint64_t n) { return n <= r.evaluated(); });
       if (!sizes_ok) {
         ok = false;
         failure = call->worker->address + ": malformed counts (" +
@@ -498,8 +507,8 @@ void Scheduler::OnCallDone(Call* call, grpc::Status status) {
         counts.successes.assign(r.successes().begin(), r.successes().end());
         counts.evaluated = r.evaluated();
         counts.rejected = r.rejected();
-        const StoredShard stored{job.unit_index, job.unit.round, task.range, counts,
-                                 call->worker->address, r.compute_seconds()};
+        const StoredShard stored{job.unit_index, job.unit.round,        task.range,
+                                 counts,         call->worker->address, r.compute_seconds()};
         if (Status s = store_.InsertShard(job.stored.id, stored); !s.ok()) {
           Fail(job, "database: " + s.message(), actions);
         } else {
@@ -508,8 +517,8 @@ void Scheduler::OnCallDone(Call* call, grpc::Status status) {
           job.unit_perturbations_done += counts.evaluated;
           job.unit_durations.push_back(Seconds(Clock::now() - call->start));
           ++job.unit_done;
-          if (std::find(job.workers_used.begin(), job.workers_used.end(),
-                        call->worker->address) == job.workers_used.end()) {
+          if (std::find(job.workers_used.begin(), job.workers_used.end(), call->worker->address) ==
+              job.workers_used.end()) {
             job.workers_used.push_back(call->worker->address);
           }
           if (job.first_k) job.used.push_back(task.range);
@@ -576,8 +585,7 @@ void Scheduler::CompleteUnit(Job& job, Actions& actions) {
 void Scheduler::Finish(Job& job) {
   const PlanSummary summary = job.plan.Summarize();
   const double finished = NowUnix();
-  v1::PlanResult result = MakePlanResult(*job.resolved, summary,
-                                         finished - job.stored.started_unix,
+  v1::PlanResult result = MakePlanResult(*job.resolved, summary, finished - job.stored.started_unix,
                                          job.first_k ? "first-k" : "sync");
   result.set_workers(static_cast<std::uint32_t>(job.workers_used.size()));
   result.set_threads(pool_.ThreadsOf(job.workers_used));

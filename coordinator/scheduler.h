@@ -47,7 +47,7 @@ struct SchedulerOptions {
   std::uint64_t shard_size = 0;                   // sync default; 0: AutoShardSize
   std::uint64_t shards_per_slot = 4;              // auto sharding target
   bool backups = true;
-  double backup_factor = 3.0;        // straggler: running > factor x the unit's median shard
+  double backup_factor = 3.0;  // straggler: running > factor x the unit's median shard
   std::chrono::milliseconds backup_min_age{200};  // ... and at least this long
   std::size_t max_running_jobs = 16;              // more accepted jobs wait QUEUED
   std::chrono::milliseconds tick{20};             // backup / housekeeping period
@@ -102,25 +102,25 @@ class Scheduler {
   void Fail(Job& job, const std::string& error, Actions& actions);
   void EndJob(Job& job, Actions& actions);  // cancels its calls, drops it from the run list
   void PromoteQueued();
-  void Touch();                              // bumps version_, wakes watchers
-  void Run();                                // ticker thread
+  void Touch();  // bumps version_, wakes watchers
+  void Run();    // ticker thread
 
   WorkerPool& pool_;
   JobStore& store_;
   const SchedulerOptions options_;
 
   mutable std::mutex mu_;
-  mutable std::condition_variable changed_;   // progress changed (watchers)
-  std::condition_variable stop_cv_;           // wakes the ticker early on Stop()
-  std::map<std::string, std::unique_ptr<Job>> jobs_;  // active (queued or running); guarded by mu_
-  std::vector<std::string> running_;                  // round-robin order; guarded by mu_
-  std::deque<std::string> queued_;                    // guarded by mu_
-  std::size_t rr_ = 0;                                // next job to serve; guarded by mu_
-  std::uint64_t version_ = 0;                         // guarded by mu_
-  std::uint64_t next_shard_id_ = 1;                   // guarded by mu_
-  std::map<Call*, std::shared_ptr<Call>> calls_;      // in flight; guarded by mu_
+  mutable std::condition_variable changed_;            // progress changed (watchers)
+  std::condition_variable stop_cv_;                    // wakes the ticker early on Stop()
+  std::map<std::string, std::unique_ptr<Job>> jobs_;   // active (queued or running); guarded by mu_
+  std::vector<std::string> running_;                   // round-robin order; guarded by mu_
+  std::deque<std::string> queued_;                     // guarded by mu_
+  std::size_t rr_ = 0;                                 // next job to serve; guarded by mu_
+  std::uint64_t version_ = 0;                          // guarded by mu_
+  std::uint64_t next_shard_id_ = 1;                    // guarded by mu_
+  std::map<Call*, std::shared_ptr<Call>> calls_;       // in flight; guarded by mu_
   std::vector<std::shared_ptr<Call>> finished_calls_;  // freed by the ticker; guarded by mu_
-  bool stopping_ = false;                             // guarded by mu_
+  bool stopping_ = false;                              // guarded by mu_
   std::thread ticker_;
 };
 

@@ -7,8 +7,7 @@ namespace tolgrasp::coordinator {
 namespace {
 
 double NowUnix() {
-  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch())
-      .count();
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
 
 bool Terminal(v1::JobState state) {
@@ -33,14 +32,16 @@ v1::ProgressEvent EventFor(const StoredJob& job) {
 
 grpc::Status ToGrpc(const Status& status) {
   switch (status.code()) {
-    case Status::Code::kOk: return grpc::Status::OK;
+    case Status::Code::kOk:
+      return grpc::Status::OK;
     case Status::Code::kInvalidArgument:
       return {grpc::StatusCode::INVALID_ARGUMENT, status.message()};
     case Status::Code::kResourceExhausted:
       return {grpc::StatusCode::RESOURCE_EXHAUSTED, status.message()};
     case Status::Code::kFailedPrecondition:
       return {grpc::StatusCode::FAILED_PRECONDITION, status.message()};
-    case Status::Code::kInternal: return {grpc::StatusCode::INTERNAL, status.message()};
+    case Status::Code::kInternal:
+      return {grpc::StatusCode::INTERNAL, status.message()};
   }
   return {grpc::StatusCode::UNKNOWN, status.message()};
 }
@@ -56,8 +57,8 @@ grpc::Status CoordinatorService::ValidateCollection(const v1::SubmitRequest& req
   };
   if (request.shards() > options_.max_shards) {
     return {grpc::StatusCode::RESOURCE_EXHAUSTED,
-            "shards: " + std::to_string(request.shards()) + " exceeds the limit max_shards = " +
-                std::to_string(options_.max_shards)};
+            "shards: " + std::to_string(request.shards()) +
+                " exceeds the limit max_shards = " + std::to_string(options_.max_shards)};
   }
   switch (request.mode()) {
     case v1::COLLECTION_MODE_UNSPECIFIED:
@@ -67,8 +68,10 @@ grpc::Status CoordinatorService::ValidateCollection(const v1::SubmitRequest& req
                        std::to_string(request.first()));
       }
       return grpc::Status::OK;
-    case v1::COLLECTION_MODE_FIRST_K: break;
-    default: return invalid("mode: unknown collection mode " + std::to_string(request.mode()));
+    case v1::COLLECTION_MODE_FIRST_K:
+      break;
+    default:
+      return invalid("mode: unknown collection mode " + std::to_string(request.mode()));
   }
   const std::uint32_t n = request.shards(), k = request.first();
   if (n == 0) return invalid("shards: first-k needs the number of shards n >= 1, got 0");
@@ -120,8 +123,8 @@ grpc::Status CoordinatorService::Submit(grpc::ServerContext* /*context*/,
   job.part_name = request->job().part().name();
   job.mode = request->mode() == v1::COLLECTION_MODE_FIRST_K ? "first-k" : "sync";
   if (Status s = store_.InsertJob(job); !s.ok()) return ToGrpc(s);
-  std::cerr << "coordinator: accepted " << job.id << " (" << job.mode << ", part '"
-            << job.part_name << "', " << resolved->model.candidates.size() << " candidates)"
+  std::cerr << "coordinator: accepted " << job.id << " (" << job.mode << ", part '" << job.part_name
+            << "', " << resolved->model.candidates.size() << " candidates)"
             << (request->client().empty() ? "" : " from " + request->client()) << "\n";
   scheduler_.Add(job, std::make_shared<const ResolvedJob>(std::move(resolved).value()));
   response->set_job_id(job.id);
@@ -152,14 +155,12 @@ grpc::Status CoordinatorService::Watch(grpc::ServerContext* context, const v1::J
     if (Terminal(event->state())) return grpc::Status::OK;
     seen = scheduler_.WaitForChange(seen, options_.watch_heartbeat);
     // Coalesce bursts (thousands of shard completions a second) into one event.
-    std::this_thread::sleep_for(std::min(options_.watch_min_period,
-                                         std::chrono::milliseconds(50)));
+    std::this_thread::sleep_for(std::min(options_.watch_min_period, std::chrono::milliseconds(50)));
   }
   return grpc::Status::OK;
 }
 
-grpc::Status CoordinatorService::Result(grpc::ServerContext* /*context*/,
-                                        const v1::JobRef* request,
+grpc::Status CoordinatorService::Result(grpc::ServerContext* /*context*/, const v1::JobRef* request,
                                         v1::ResultResponse* response) {
   tolgrasp::Result<std::optional<StoredJob>> stored = store_.LoadJob(request->job_id());
   if (!stored.ok()) return ToGrpc(stored.status());
@@ -187,8 +188,7 @@ grpc::Status CoordinatorService::Result(grpc::ServerContext* /*context*/,
   return grpc::Status::OK;
 }
 
-grpc::Status CoordinatorService::Cancel(grpc::ServerContext* /*context*/,
-                                        const v1::JobRef* request,
+grpc::Status CoordinatorService::Cancel(grpc::ServerContext* /*context*/, const v1::JobRef* request,
                                         v1::CancelResponse* response) {
   if (std::optional<v1::JobState> state = scheduler_.Cancel(request->job_id())) {
     response->set_state(*state);

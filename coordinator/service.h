@@ -7,11 +7,11 @@
 // Scheduler, JobStore and WorkerPool, which lock internally.
 #pragma once
 
+#include <grpcpp/grpcpp.h>
+
 #include <atomic>
 #include <chrono>
 #include <cstdint>
-
-#include <grpcpp/grpcpp.h>
 
 #include "coordinator/job_store.h"
 #include "coordinator/scheduler.h"
@@ -22,8 +22,8 @@ namespace tolgrasp::coordinator {
 
 struct ServiceOptions {
   JobLimits limits;
-  std::size_t max_jobs = 1000;           // unfinished jobs accepted at once
-  std::uint32_t max_shards = 100'000;    // n of first-k / explicit sync shard count
+  std::size_t max_jobs = 1000;                      // unfinished jobs accepted at once
+  std::uint32_t max_shards = 100'000;               // n of first-k / explicit sync shard count
   std::chrono::milliseconds watch_min_period{100};  // at most ~10 progress events a second
   std::chrono::milliseconds watch_heartbeat{1000};  // an event at least this often
 };
@@ -53,8 +53,7 @@ class CoordinatorService final : public v1::Coordinator::Service {
 
  private:
   // Checks mode, shards, first and shard_size against the resolved schedule.
-  grpc::Status ValidateCollection(const v1::SubmitRequest& request,
-                                  const ResolvedJob& job) const;
+  grpc::Status ValidateCollection(const v1::SubmitRequest& request, const ResolvedJob& job) const;
 
   Scheduler& scheduler_;
   JobStore& store_;

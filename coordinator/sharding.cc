@@ -57,7 +57,8 @@ std::vector<IndexRange> Uncovered(IndexRange range, std::vector<IndexRange> cove
 std::uint64_t AutoShardSize(std::uint64_t unit_size, std::uint64_t slots,
                             std::uint64_t shards_per_slot) {
   // No slot known yet (no healthy worker): size for one, the shards wait in the queue.
-  const std::uint64_t shards = std::max<std::uint64_t>(1, std::max<std::uint64_t>(1, slots) * shards_per_slot);
+  const std::uint64_t shards =
+      std::max<std::uint64_t>(1, std::max<std::uint64_t>(1, slots) * shards_per_slot);
   return std::max<std::uint64_t>(1, (unit_size + shards - 1) / shards);
 }
 

@@ -4,12 +4,12 @@
 // Thread safety: none; the owner (JobStore) serialises access.
 #pragma once
 
+#include <sqlite3.h>
+
 #include <cstdint>
 #include <memory>
 #include <string>
 #include <string_view>
-
-#include <sqlite3.h>
 
 #include "core/status.h"
 

@@ -1,8 +1,8 @@
 #include "coordinator/worker_pool.h"
 
+#include <arpa/inet.h>
 #include <netdb.h>
 #include <sys/socket.h>
-#include <arpa/inet.h>
 
 #include <algorithm>
 #include <iostream>
@@ -237,7 +237,8 @@ void WorkerPool::ProbeAll() {
     grpc::Status status;
   };
   std::vector<std::unique_ptr<InfoCall>> infos(workers.size());
-  std::size_t info_count = static_cast<std::size_t>(std::count(serving.begin(), serving.end(), true));
+  std::size_t info_count =
+      static_cast<std::size_t>(std::count(serving.begin(), serving.end(), true));
   Latch info_done(info_count);
   for (std::size_t i = 0; i < workers.size(); ++i) {
     if (!serving[i]) continue;
@@ -304,9 +305,14 @@ void WorkerPool::Release(const std::shared_ptr<Worker>& worker, Outcome outcome)
     std::lock_guard lock(mu_);
     --worker->in_flight;
     switch (outcome) {
-      case Outcome::kOk: ++worker->done; break;
-      case Outcome::kCancelled: break;
-      case Outcome::kFailed: ++worker->failed; break;
+      case Outcome::kOk:
+        ++worker->done;
+        break;
+      case Outcome::kCancelled:
+        break;
+      case Outcome::kFailed:
+        ++worker->failed;
+        break;
       case Outcome::kUnavailable:
         ++worker->failed;
         changed = worker->healthy;

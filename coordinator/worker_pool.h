@@ -11,6 +11,9 @@
 // on_change callback is invoked without the mutex held.
 #pragma once
 
+#include <grpcpp/generic/generic_stub.h>
+#include <grpcpp/grpcpp.h>
+
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
@@ -21,9 +24,6 @@
 #include <thread>
 #include <vector>
 
-#include <grpcpp/generic/generic_stub.h>
-#include <grpcpp/grpcpp.h>
-
 #include "core/status.h"
 #include "proto/tolgrasp.grpc.pb.h"
 
@@ -32,12 +32,12 @@ namespace tolgrasp::coordinator {
 namespace v1 = ::tolgrasp::v1;
 
 struct WorkerPoolOptions {
-  std::vector<std::string> targets;     // "host:port" or "dns:///name:port"
+  std::vector<std::string> targets;  // "host:port" or "dns:///name:port"
   std::chrono::milliseconds health_interval{1000};
   std::chrono::milliseconds health_timeout{1000};
   std::chrono::milliseconds resolve_interval{5000};
   int max_message_bytes = 64 * 1024 * 1024;
-  std::uint32_t slots_override = 0;     // > 0: in-flight limit per worker instead of its threads
+  std::uint32_t slots_override = 0;  // > 0: in-flight limit per worker instead of its threads
 };
 
 // Parses "--workers a:1,b:2,dns:///svc:50051"; errors name "--workers" and the bad item.
@@ -53,7 +53,7 @@ class WorkerPool {
     // Guarded by the pool's mutex:
     bool healthy = false;
     bool info_known = false;
-    bool gone = false;             // no longer in DNS; dropped once idle
+    bool gone = false;  // no longer in DNS; dropped once idle
     std::uint32_t cores = 0, threads = 0, limit = 0, in_flight = 0;
     std::uint64_t done = 0, failed = 0;
     std::string version;
@@ -74,7 +74,7 @@ class WorkerPool {
   std::shared_ptr<Worker> Acquire(const std::vector<std::string>& avoid, bool strict);
   void Release(const std::shared_ptr<Worker>& worker, Outcome outcome);
 
-  std::uint32_t TotalSlots() const;    // sum of limits over healthy workers
+  std::uint32_t TotalSlots() const;  // sum of limits over healthy workers
   std::uint32_t HealthyCount() const;
   std::uint32_t FreeSlots() const;
   std::vector<v1::WorkerStatus> Status() const;

@@ -6,6 +6,8 @@
 // Thread safety: all methods may be called from any thread.
 #pragma once
 
+#include <grpcpp/server_context.h>
+
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -13,8 +15,6 @@
 #include <map>
 #include <mutex>
 #include <thread>
-
-#include <grpcpp/server_context.h>
 
 namespace tolgrasp::worker {
 

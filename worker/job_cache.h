@@ -23,7 +23,7 @@
 namespace tolgrasp::worker {
 
 struct CachedJob {
-  JobModel model;                      // candidates from the request if it had any
+  JobModel model;                         // candidates from the request if it had any
   std::uint64_t perturbations_total = 0;  // N of the resolved schedule
 };
 
@@ -46,7 +46,7 @@ class JobCache {
   };
   const std::size_t capacity_;
   mutable std::mutex mu_;
-  std::list<Entry> entries_;  // most recently used first; guarded by mu_
+  std::list<Entry> entries_;             // most recently used first; guarded by mu_
   std::uint64_t hits_ = 0, misses_ = 0;  // guarded by mu_
 };
 

@@ -2,21 +2,20 @@
 // health service and server reflection. Prints "tolgrasp-worker listening on HOST:PORT" once
 // bound (with --listen HOST:0 the port is picked by the OS and the real one is printed), and
 // shuts down gracefully on SIGTERM/SIGINT: running shards are cancelled, the server drains.
+#include <grpcpp/ext/proto_server_reflection_plugin.h>
+#include <grpcpp/grpcpp.h>
+#include <grpcpp/health_check_service_interface.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/signal_set.hpp>
 #include <chrono>
 #include <cstdio>
 #include <iostream>
 #include <memory>
 #include <string>
 #include <thread>
-
-#include <unistd.h>
-
-#include <boost/asio/io_context.hpp>
-#include <boost/asio/signal_set.hpp>
-#include <CLI/CLI.hpp>
-#include <grpcpp/ext/proto_server_reflection_plugin.h>
-#include <grpcpp/grpcpp.h>
-#include <grpcpp/health_check_service_interface.h>
 
 #include "worker/worker_service.h"
 
@@ -90,8 +89,8 @@ int main(int argc, char** argv) {
     std::cerr << "tolgrasp-worker: cannot listen on " << listen << "\n";
     return 1;
   }
-  std::cout << "tolgrasp-worker listening on " << WithPort(listen, port) << " (threads "
-            << threads << ")" << std::endl;
+  std::cout << "tolgrasp-worker listening on " << WithPort(listen, port) << " (threads " << threads
+            << ")" << std::endl;
 
   boost::asio::io_context io;
   boost::asio::signal_set signals(io, SIGINT, SIGTERM);

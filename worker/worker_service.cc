@@ -41,14 +41,16 @@ std::string PrefixField(std::string_view prefix, const std::string& message) {
 
 grpc::Status ToGrpc(const Status& status) {
   switch (status.code()) {
-    case Status::Code::kOk: return grpc::Status::OK;
+    case Status::Code::kOk:
+      return grpc::Status::OK;
     case Status::Code::kInvalidArgument:
       return {grpc::StatusCode::INVALID_ARGUMENT, status.message()};
     case Status::Code::kResourceExhausted:
       return {grpc::StatusCode::RESOURCE_EXHAUSTED, status.message()};
     case Status::Code::kFailedPrecondition:
       return {grpc::StatusCode::FAILED_PRECONDITION, status.message()};
-    case Status::Code::kInternal: return {grpc::StatusCode::INTERNAL, status.message()};
+    case Status::Code::kInternal:
+      return {grpc::StatusCode::INTERNAL, status.message()};
   }
   return {grpc::StatusCode::UNKNOWN, status.message()};
 }
@@ -106,9 +108,9 @@ grpc::Status WorkerService::EvaluateShard(grpc::ServerContext* context,
 
   const v1::IndexRange& r = request->range();
   if (r.begin() >= r.end()) {
-    return {grpc::StatusCode::INVALID_ARGUMENT,
-            "range: must be non-empty [begin, end), got [" + std::to_string(r.begin()) + ", " +
-                std::to_string(r.end()) + ")"};
+    return {grpc::StatusCode::INVALID_ARGUMENT, "range: must be non-empty [begin, end), got [" +
+                                                    std::to_string(r.begin()) + ", " +
+                                                    std::to_string(r.end()) + ")"};
   }
   if (r.end() > job.perturbations_total) {
     return {grpc::StatusCode::INVALID_ARGUMENT,
@@ -125,8 +127,7 @@ grpc::Status WorkerService::EvaluateShard(grpc::ServerContext* context,
     if (active[i] >= num_candidates) {
       return {grpc::StatusCode::INVALID_ARGUMENT,
               "active[" + std::to_string(i) + "]: candidate " + std::to_string(active[i]) +
-                  " out of range (the job has " + std::to_string(num_candidates) +
-                  " candidates)"};
+                  " out of range (the job has " + std::to_string(num_candidates) + " candidates)"};
     }
     if (i > 0 && active[i] <= active[i - 1]) {
       return {grpc::StatusCode::INVALID_ARGUMENT,
@@ -144,8 +145,8 @@ grpc::Status WorkerService::EvaluateShard(grpc::ServerContext* context,
 
   std::atomic<bool> cancel{false};
   const std::uint64_t watch_id = watcher_.Register(context, &cancel);
-  Result<ShardCounts> counts = tolgrasp::EvaluateShard(job.model, IndexRange{r.begin(), r.end()},
-                                                       active, threads, &cancel);
+  Result<ShardCounts> counts =
+      tolgrasp::EvaluateShard(job.model, IndexRange{r.begin(), r.end()}, active, threads, &cancel);
   watcher_.Unregister(watch_id);
   if (cancel.load() || context->IsCancelled()) {
     ++cancelled_;
@@ -164,8 +165,7 @@ grpc::Status WorkerService::EvaluateShard(grpc::ServerContext* context,
 }
 
 grpc::Status WorkerService::Info(grpc::ServerContext* /*context*/,
-                                 const v1::InfoRequest* /*request*/,
-                                 v1::InfoResponse* response) {
+                                 const v1::InfoRequest* /*request*/, v1::InfoResponse* response) {
   response->set_version(TOLGRASP_VERSION);
   response->set_cores(std::max(1u, std::thread::hardware_concurrency()));
   response->set_threads(static_cast<std::uint32_t>(options_.threads));

@@ -7,11 +7,11 @@
 // counters are atomics, the cache and the cancel watcher lock internally.
 #pragma once
 
+#include <grpcpp/grpcpp.h>
+
 #include <atomic>
 #include <cstdint>
 #include <string>
-
-#include <grpcpp/grpcpp.h>
 
 #include "proto/convert.h"
 #include "proto/tolgrasp.grpc.pb.h"
@@ -24,10 +24,10 @@ namespace tolgrasp::worker {
 grpc::Status ToGrpc(const Status& status);
 
 struct WorkerOptions {
-  int threads = 1;                   // evaluation threads shared by all concurrent shards
-  std::string name;                  // reported in ShardResponse.worker (address or hostname)
-  JobLimits limits;                  // the same limits the coordinator enforces
-  std::size_t cache_entries = 4;     // resolved jobs kept (LRU)
+  int threads = 1;                // evaluation threads shared by all concurrent shards
+  std::string name;               // reported in ShardResponse.worker (address or hostname)
+  JobLimits limits;               // the same limits the coordinator enforces
+  std::size_t cache_entries = 4;  // resolved jobs kept (LRU)
 };
 
 class WorkerService final : public v1::Worker::Service {

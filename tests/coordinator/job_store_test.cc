@@ -3,11 +3,10 @@
 // use is refused with a message naming --db.
 #include "coordinator/job_store.h"
 
+#include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <filesystem>
-
-#include <gtest/gtest.h>
 
 namespace tolgrasp::coordinator {
 namespace {
@@ -79,7 +78,8 @@ TEST_F(JobStoreTest, RoundTripsJobsShardsAndResults) {
   Result<std::vector<StoredShard>> shards = s.LoadShards("job-000001");
   ASSERT_TRUE(shards.ok());
   ASSERT_EQ(shards.value().size(), 4u);
-  const std::vector<std::pair<std::uint64_t, std::uint64_t>> order = {{0, 0}, {0, 10}, {1, 0}, {1, 50}};
+  const std::vector<std::pair<std::uint64_t, std::uint64_t>> order = {
+      {0, 0}, {0, 10}, {1, 0}, {1, 50}};
   for (std::size_t i = 0; i < order.size(); ++i) {
     EXPECT_EQ(shards.value()[i].unit, order[i].first);
     EXPECT_EQ(shards.value()[i].range.begin, order[i].second);
@@ -109,8 +109,7 @@ TEST_F(JobStoreTest, ASecondCoordinatorOnTheSameFileIsRefused) {
   ASSERT_TRUE(first.value()->InsertJob(MakeJob("job-000001")).ok());
   auto second = JobStore::Open(path_);
   ASSERT_FALSE(second.ok());
-  EXPECT_NE(second.status().message().find("--db"), std::string::npos)
-      << second.status().message();
+  EXPECT_NE(second.status().message().find("--db"), std::string::npos) << second.status().message();
 }
 
 TEST_F(JobStoreTest, AFileThatIsNotADatabaseIsRefused) {

@@ -2,10 +2,10 @@
 // Uncovered/MergeRanges agree with a per-index model.
 #include "coordinator/sharding.h"
 
+#include <gtest/gtest.h>
+
 #include <random>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 namespace tolgrasp::coordinator {
 namespace {

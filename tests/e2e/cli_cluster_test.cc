@@ -60,9 +60,8 @@ TEST(BenchScale, LocalRunWritesCsvAndSvg) {
   EXPECT_NE(ReadFile(svg).find("<svg"), std::string::npos);
   EXPECT_NE(bench.out.find("efficiency"), std::string::npos) << bench.out;
 
-  const CliResult bad = RunCli({"bench", "scale", "--local", "--nodes", "0,2",
-                                ExamplePart("l_bracket")},
-                               dir);
+  const CliResult bad =
+      RunCli({"bench", "scale", "--local", "--nodes", "0,2", ExamplePart("l_bracket")}, dir);
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.err.find("--nodes"), std::string::npos) << bad.err;
 }

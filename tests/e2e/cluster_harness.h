@@ -5,6 +5,8 @@
 #pragma once
 
 #include <fcntl.h>
+#include <grpcpp/grpcpp.h>
+#include <gtest/gtest.h>
 #include <poll.h>
 #include <signal.h>
 #include <sys/prctl.h>
@@ -21,9 +23,6 @@
 #include <string>
 #include <thread>
 #include <vector>
-
-#include <grpcpp/grpcpp.h>
-#include <gtest/gtest.h>
 
 #include "proto/convert.h"
 #include "proto/tolgrasp.grpc.pb.h"
@@ -252,10 +251,10 @@ class Cluster {
 
   void StartWorker() {
     const std::size_t i = workers_.size();
-    workers_.push_back(std::make_unique<Process>(
-        std::vector<std::string>{kWorkerBin, "--listen", "127.0.0.1:0", "--threads",
-                                 std::to_string(threads_)},
-        dir_.File("worker-" + std::to_string(i) + ".log")));
+    workers_.push_back(
+        std::make_unique<Process>(std::vector<std::string>{kWorkerBin, "--listen", "127.0.0.1:0",
+                                                           "--threads", std::to_string(threads_)},
+                                  dir_.File("worker-" + std::to_string(i) + ".log")));
     worker_addresses_.push_back(workers_.back()->WaitForAddress());
   }
 
@@ -271,8 +270,9 @@ class Cluster {
   void StartCoordinator() {
     std::string list;
     for (const std::string& a : worker_addresses_) list += (list.empty() ? "" : ",") + a;
-    std::vector<std::string> argv = {kCoordinatorBin, "--listen", "127.0.0.1:0", "--workers",
-                                     list, "--db", db_, "--health-interval", "0.2"};
+    std::vector<std::string> argv = {
+        kCoordinatorBin, "--listen", "127.0.0.1:0",       "--workers", list,
+        "--db",          db_,        "--health-interval", "0.2"};
     argv.insert(argv.end(), coordinator_args_.begin(), coordinator_args_.end());
     coordinator_ = std::make_unique<Process>(
         argv, dir_.File("coordinator-" + std::to_string(++coordinator_starts_) + ".log"));

@@ -7,8 +7,8 @@ namespace tolgrasp::e2e {
 namespace {
 
 // 36 M grasp evaluations in 100 shards: a second or two on two single-threaded workers.
-const std::vector<std::string> kLongJob = {ExamplePart("l_bracket"), "--perturbations", "20000",
-                                           "--density", "20", "--angles", "15"};
+const std::vector<std::string> kLongJob = {
+    ExamplePart("l_bracket"), "--perturbations", "20000", "--density", "20", "--angles", "15"};
 constexpr std::uint64_t kShardSize = 200;
 constexpr std::uint64_t kShards = 20000 / kShardSize;
 
@@ -56,11 +56,11 @@ TEST(CoordinatorRestart, ResumesFromTheDatabaseWithoutRedoingShards) {
   cluster.StartCoordinator();  // same --db
   const CliResult watched = RunCli({"watch", job, "-c", cluster.coordinator(), "-q"}, dir);
   ASSERT_EQ(watched.exit_code, 0) << watched.out << watched.err << cluster.coordinator_log();
-  ASSERT_EQ(RunCli({"result", job, "-c", cluster.coordinator(), "-q", "--out",
-                    dir.File("remote.json")},
-                   dir)
-                .exit_code,
-            0);
+  ASSERT_EQ(
+      RunCli({"result", job, "-c", cluster.coordinator(), "-q", "--out", dir.File("remote.json")},
+             dir)
+          .exit_code,
+      0);
   EXPECT_EQ(CanonicalResult(dir.File("remote.json")), CanonicalResult(dir.File("local.json")));
 
   // Shards served after the restart: at most the ones not stored before the crash. Every
@@ -73,9 +73,9 @@ TEST(CoordinatorRestart, ResumesFromTheDatabaseWithoutRedoingShards) {
 
   // The job finished before the crash is still served, unchanged.
   ASSERT_EQ(RunCli({"jobs", "-c", cluster.coordinator()}, dir).exit_code, 0);
-  const CliResult old = RunCli(
-      {"result", "job-000001", "-c", cluster.coordinator(), "-q", "--out", dir.File("small-after.json")},
-      dir);
+  const CliResult old = RunCli({"result", "job-000001", "-c", cluster.coordinator(), "-q", "--out",
+                                dir.File("small-after.json")},
+                               dir);
   ASSERT_EQ(old.exit_code, 0) << old.err;
   EXPECT_EQ(ReadFile(dir.File("small-after.json")), ReadFile(dir.File("small-before.json")));
 }

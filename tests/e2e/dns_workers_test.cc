@@ -12,15 +12,15 @@ TEST(DnsWorkers, EveryResolvedAddressIsAWorker) {
   Process worker({kWorkerBin, "--listen", "127.0.0.1:0", "--threads", "1"}, dir.File("w.log"));
   const std::string address = worker.WaitForAddress();
   const std::string port = address.substr(address.rfind(':') + 1);
-  Process coordinator({kCoordinatorBin, "--listen", "127.0.0.1:0", "--workers",
-                       "dns:///localhost:" + port, "--db", dir.File("c.db"),
-                       "--health-interval", "0.2", "--resolve-interval", "0.5"},
-                      dir.File("c.log"));
+  Process coordinator(
+      {kCoordinatorBin, "--listen", "127.0.0.1:0", "--workers", "dns:///localhost:" + port, "--db",
+       dir.File("c.db"), "--health-interval", "0.2", "--resolve-interval", "0.5"},
+      dir.File("c.log"));
   const std::string c = coordinator.WaitForAddress();
 
-  const CliResult submit = RunCli({"submit", ExamplePart("t_bracket"), "--perturbations", "100",
-                                   "-c", c, "--wait", "--quiet"},
-                                  dir);
+  const CliResult submit = RunCli(
+      {"submit", ExamplePart("t_bracket"), "--perturbations", "100", "-c", c, "--wait", "--quiet"},
+      dir);
   ASSERT_EQ(submit.exit_code, 0) << submit.err << ReadFile(coordinator.log_path());
   const CliResult workers = RunCli({"workers", "-c", c}, dir);
   ASSERT_EQ(workers.exit_code, 0);

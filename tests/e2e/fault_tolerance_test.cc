@@ -8,8 +8,8 @@ namespace {
 
 // 36 M grasp evaluations (1800 candidates x 20000 perturbations): a second or two on two
 // single-threaded workers, long enough to kill one of them part-way.
-const std::vector<std::string> kLongJob = {ExamplePart("l_bracket"), "--perturbations", "20000",
-                                           "--density", "20", "--angles", "15"};
+const std::vector<std::string> kLongJob = {
+    ExamplePart("l_bracket"), "--perturbations", "20000", "--density", "20", "--angles", "15"};
 
 TEST(FaultTolerance, WorkerKilledMidJobLeavesTheResultIdentical) {
   TempDir dir;
@@ -33,9 +33,8 @@ TEST(FaultTolerance, WorkerKilledMidJobLeavesTheResultIdentical) {
 
   const CliResult watched = RunCli({"watch", job, "-c", cluster.coordinator(), "-q"}, dir);
   EXPECT_EQ(watched.exit_code, 0) << watched.out << watched.err << cluster.coordinator_log();
-  const CliResult result =
-      RunCli({"result", job, "-c", cluster.coordinator(), "-q", "--out", dir.File("remote.json")},
-             dir);
+  const CliResult result = RunCli(
+      {"result", job, "-c", cluster.coordinator(), "-q", "--out", dir.File("remote.json")}, dir);
   ASSERT_EQ(result.exit_code, 0) << result.err;
   EXPECT_EQ(CanonicalResult(dir.File("remote.json")), CanonicalResult(dir.File("local.json")));
 
@@ -77,11 +76,11 @@ TEST(FaultTolerance, AStragglerGetsABackupCopyAndTheFirstCopyWins) {
   EXPECT_NE(cluster.coordinator_log().find(": backup copy on " + cluster.workers()[0]),
             std::string::npos)
       << cluster.coordinator_log();
-  ASSERT_EQ(RunCli({"result", job, "-c", cluster.coordinator(), "-q", "--out",
-                    dir.File("remote.json")},
-                   dir)
-                .exit_code,
-            0);
+  ASSERT_EQ(
+      RunCli({"result", job, "-c", cluster.coordinator(), "-q", "--out", dir.File("remote.json")},
+             dir)
+          .exit_code,
+      0);
   EXPECT_EQ(CanonicalResult(dir.File("remote.json")), CanonicalResult(dir.File("local.json")));
 }
 
@@ -116,8 +115,8 @@ TEST(FaultTolerance, JobFailsWithAClearReasonWhenEveryAttemptFails) {
   // One worker whose calls always miss their deadline: 1 ms is shorter than any shard.
   Cluster cluster(dir, 1, 1, {"--rpc-timeout", "0.001", "--max-attempts", "2", "--no-backups"});
   const CliResult submit =
-      RunCli({"submit", ExamplePart("l_bracket"), "--perturbations", "400", "--density", "10",
-              "-c", cluster.coordinator(), "--shard-size", "400", "--wait", "--quiet"},
+      RunCli({"submit", ExamplePart("l_bracket"), "--perturbations", "400", "--density", "10", "-c",
+              cluster.coordinator(), "--shard-size", "400", "--wait", "--quiet"},
              dir);
   EXPECT_EQ(submit.exit_code, 1) << submit.err;
   EXPECT_NE(submit.err.find("FAILED"), std::string::npos) << submit.err;

@@ -15,11 +15,11 @@ TEST(FirstK, ReducesExactlyKShardsAndCancelsTheOthers) {
   Cluster cluster(dir, 2, 1, {"--worker-slots", "5"});
   constexpr int kShards = 10, kFirst = 2;
   constexpr std::uint64_t kPerturbations = 20000, kShardSize = kPerturbations / kShards;
-  const CliResult submit = RunCli(
-      {"submit", ExamplePart("l_bracket"), "--perturbations", std::to_string(kPerturbations),
-       "--density", "20", "--angles", "15", "-c", cluster.coordinator(), "--mode", "first-k",
-       "--shards", std::to_string(kShards), "--first", std::to_string(kFirst)},
-      dir);
+  const CliResult submit =
+      RunCli({"submit", ExamplePart("l_bracket"), "--perturbations", std::to_string(kPerturbations),
+              "--density", "20", "--angles", "15", "-c", cluster.coordinator(), "--mode", "first-k",
+              "--shards", std::to_string(kShards), "--first", std::to_string(kFirst)},
+             dir);
   ASSERT_EQ(submit.exit_code, 0) << submit.err << cluster.coordinator_log();
   const std::string job = Trim(submit.out);
   ASSERT_TRUE(WaitUntil(
@@ -75,11 +75,10 @@ TEST(FirstK, AdaptiveRoundsEachUseKShards) {
   TempDir dir;
   Cluster cluster(dir, 2, 1);
   const std::string out = dir.File("first-k-rounds.json");
-  const CliResult submit =
-      RunCli({"submit", ExamplePart("t_bracket"), "--rounds", "40,80", "-c", cluster.coordinator(),
-              "--mode", "first-k", "--shards", "4", "--first", "1", "--wait", "--quiet", "--out",
-              out},
-             dir);
+  const CliResult submit = RunCli(
+      {"submit", ExamplePart("t_bracket"), "--rounds", "40,80", "-c", cluster.coordinator(),
+       "--mode", "first-k", "--shards", "4", "--first", "1", "--wait", "--quiet", "--out", out},
+      dir);
   ASSERT_EQ(submit.exit_code, 0) << submit.err;
   Result<v1::PlanResult> result = ParseResultJson(ReadFile(out), out);
   ASSERT_TRUE(result.ok());

@@ -9,8 +9,8 @@ namespace tolgrasp::e2e {
 namespace {
 
 // Adaptive, two rounds, so elimination between rounds is exercised across shards.
-const std::vector<std::string> kJob = {ExamplePart("l_bracket"), "--rounds", "60,140",
-                                       "--density", "4", "--seed", "7"};
+const std::vector<std::string> kJob = {
+    ExamplePart("l_bracket"), "--rounds", "60,140", "--density", "4", "--seed", "7"};
 
 std::string LocalResult(const TempDir& dir, const std::vector<std::string>& job,
                         const std::string& name) {
@@ -24,8 +24,8 @@ std::string LocalResult(const TempDir& dir, const std::vector<std::string>& job,
 }
 
 std::string RemoteResult(const TempDir& dir, const Cluster& cluster,
-                         const std::vector<std::string>& job,
-                         const std::vector<std::string>& extra, const std::string& name) {
+                         const std::vector<std::string>& job, const std::vector<std::string>& extra,
+                         const std::string& name) {
   std::vector<std::string> args = {"submit"};
   args.insert(args.end(), job.begin(), job.end());
   const std::string out = dir.File(name);
@@ -44,9 +44,8 @@ TEST_P(SyncEquivalence, BitIdenticalToLocalForEveryShardSize) {
   Cluster cluster(dir, GetParam(), 1);
   for (const char* shard_size : {"7", "64"}) {
     SCOPED_TRACE(std::string("shard size ") + shard_size);
-    const std::string remote =
-        RemoteResult(dir, cluster, kJob, {"--shard-size", shard_size},
-                     std::string("remote-") + shard_size + ".json");
+    const std::string remote = RemoteResult(dir, cluster, kJob, {"--shard-size", shard_size},
+                                            std::string("remote-") + shard_size + ".json");
     EXPECT_EQ(remote, local);
   }
   // And the automatic sharding.
@@ -54,7 +53,9 @@ TEST_P(SyncEquivalence, BitIdenticalToLocalForEveryShardSize) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Workers, SyncEquivalence, ::testing::Values(1, 3),
-                         [](const auto& param_info) { return std::to_string(param_info.param) + "_workers"; });
+                         [](const auto& param_info) {
+                           return std::to_string(param_info.param) + "_workers";
+                         });
 
 TEST(SyncEquivalence, RawResultSaysSyncAndCountsWorkers) {
   TempDir dir;
