@@ -80,6 +80,36 @@ TEST(CoordinatorRestart, ResumesFromTheDatabaseWithoutRedoingShards) {
   EXPECT_EQ(ReadFile(dir.File("small-after.json")), ReadFile(dir.File("small-before.json")));
 }
 
+TEST(CoordinatorRestart, FirstKJobResumesWithTheShardsItHadReduced) {
+  TempDir dir;
+  Cluster cluster(dir, 2, 1);
+  // Two rounds of 40 shards (500 and 1000 perturbations), 30 reduced per round.
+  const CliResult submitted =
+      RunCli({"submit", ExamplePart("l_bracket"), "--rounds", "20000,40000", "--density", "20",
+              "--angles", "15", "-c", cluster.coordinator(), "--mode", "first-k", "--shards", "40",
+              "--first", "30"},
+             dir);
+  ASSERT_EQ(submitted.exit_code, 0) << submitted.err;
+  const std::string job = Trim(submitted.out);
+  // Past round 1's 30 shards, into round 2.
+  ASSERT_TRUE(WaitUntil([&] { return cluster.TotalServed() >= 45; }, 60s));
+  cluster.KillCoordinator();
+  cluster.StartCoordinator();
+  const CliResult watched = RunCli({"watch", job, "-c", cluster.coordinator(), "-q"}, dir);
+  ASSERT_EQ(watched.exit_code, 0) << watched.err << cluster.coordinator_log();
+  const std::string out = dir.File("first-k.json");
+  ASSERT_EQ(RunCli({"result", job, "-c", cluster.coordinator(), "-q", "--out", out}, dir).exit_code,
+            0);
+  Result<v1::PlanResult> result = ParseResultJson(ReadFile(out), out);
+  ASSERT_TRUE(result.ok()) << result.status().message();
+  EXPECT_EQ(result->perturbations_evaluated(), 30u * 500u + 30u * 1000u);
+  std::uint64_t used = 0;
+  for (const v1::IndexRange& r : result->perturbations_used()) used += r.end() - r.begin();
+  EXPECT_EQ(used, 30u * 500u + 30u * 1000u);
+  EXPECT_NE(cluster.coordinator_log().find("replayed from the database"), std::string::npos)
+      << cluster.coordinator_log();
+}
+
 TEST(CoordinatorRestart, RestartedCoordinatorKeepsCancelledAndUnknownJobsApart) {
   TempDir dir;
   Cluster cluster(dir, 1, 1);
