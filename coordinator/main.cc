@@ -3,14 +3,10 @@
 // Prints "tolgrasp-coordinator listening on HOST:PORT" once bound (port 0: picked by the OS).
 // On start it resumes every unfinished job in --db; on SIGTERM/SIGINT it stops accepting
 // calls, cancels the shards in flight and exits, leaving those jobs to the next start.
-#include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/grpcpp.h>
-#include <grpcpp/health_check_service_interface.h>
 
 #include <CLI/CLI.hpp>
 #include <atomic>
-#include <boost/asio/io_context.hpp>
-#include <boost/asio/signal_set.hpp>
 #include <chrono>
 #include <iostream>
 #include <memory>
@@ -21,19 +17,9 @@
 #include "coordinator/scheduler.h"
 #include "coordinator/service.h"
 #include "coordinator/worker_pool.h"
+#include "proto/grpc_server.h"
 
 namespace {
-
-// ":50051" (all interfaces, as in the docs' examples) -> "0.0.0.0:50051".
-std::string Normalize(const std::string& address) {
-  return !address.empty() && address.front() == ':' ? "0.0.0.0" + address : address;
-}
-
-std::string WithPort(const std::string& address, int port) {
-  const std::size_t colon = address.rfind(':');
-  const std::string host = colon == std::string::npos ? address : address.substr(0, colon);
-  return host + ":" + std::to_string(port);
-}
 
 std::chrono::milliseconds Ms(double seconds) {
   return std::chrono::milliseconds(static_cast<std::int64_t>(seconds * 1000.0));
@@ -112,7 +98,7 @@ int main(int argc, char** argv) {
   app.add_option("--max-shards", max_shards, "largest shard count per round accepted")
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
-  listen = Normalize(listen);
+  listen = tolgrasp::NormalizeListenAddress(listen);
 
   tolgrasp::Result<std::vector<std::string>> targets = co::ParseWorkerTargets(workers);
   if (!targets.ok()) {
@@ -172,34 +158,18 @@ int main(int argc, char** argv) {
   service_options.max_shards = max_shards;
   co::CoordinatorService service(scheduler, *store.value(), pool, service_options);
 
-  grpc::EnableDefaultHealthCheckService(true);
-  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
-  grpc::ServerBuilder builder;
   int port = 0;
-  builder.AddListeningPort(listen, grpc::InsecureServerCredentials(), &port);
-  builder.SetMaxReceiveMessageSize(max_message_mb * 1024 * 1024);
-  builder.SetMaxSendMessageSize(max_message_mb * 1024 * 1024);
-  builder.RegisterService(&service);
-  std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
-  if (!server || port == 0) {
+  std::unique_ptr<grpc::Server> server =
+      tolgrasp::StartGrpcServer(listen, &service, max_message_mb, &port);
+  if (!server) {
     std::cerr << "tolgrasp-coordinator: cannot listen on " << listen << "\n";
     return 1;
   }
-  std::cout << "tolgrasp-coordinator listening on " << WithPort(listen, port) << " ("
+  std::cout << "tolgrasp-coordinator listening on " << tolgrasp::WithPort(listen, port) << " ("
             << pool.HealthyCount() << " healthy workers, db " << db_path << ")" << std::endl;
 
-  boost::asio::io_context io;
-  boost::asio::signal_set signals(io, SIGINT, SIGTERM);
-  signals.async_wait([&](const boost::system::error_code& error, int signal) {
-    if (error) return;
-    std::cerr << "tolgrasp-coordinator: signal " << signal << ", shutting down" << std::endl;
-    service.Shutdown();
-    server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(2));
-  });
-  std::thread signal_thread([&] { io.run(); });
-  server->Wait();
-  io.stop();
-  signal_thread.join();
+  tolgrasp::ServeUntilSignalled(
+      *server, "tolgrasp-coordinator", [&] { service.Shutdown(); }, 2.0);
   scheduler_ptr.store(nullptr);
   scheduler.Stop();
   pool.Stop();

@@ -3,6 +3,8 @@
 #include <iostream>
 #include <thread>
 
+#include "proto/grpc_server.h"
+
 namespace tolgrasp::coordinator {
 namespace {
 
@@ -29,22 +31,6 @@ v1::ProgressEvent EventFor(const StoredJob& job) {
 }
 
 }  // namespace
-
-grpc::Status ToGrpc(const Status& status) {
-  switch (status.code()) {
-    case Status::Code::kOk:
-      return grpc::Status::OK;
-    case Status::Code::kInvalidArgument:
-      return {grpc::StatusCode::INVALID_ARGUMENT, status.message()};
-    case Status::Code::kResourceExhausted:
-      return {grpc::StatusCode::RESOURCE_EXHAUSTED, status.message()};
-    case Status::Code::kFailedPrecondition:
-      return {grpc::StatusCode::FAILED_PRECONDITION, status.message()};
-    case Status::Code::kInternal:
-      return {grpc::StatusCode::INTERNAL, status.message()};
-  }
-  return {grpc::StatusCode::UNKNOWN, status.message()};
-}
 
 CoordinatorService::CoordinatorService(Scheduler& scheduler, JobStore& store, WorkerPool& pool,
                                        ServiceOptions options)
@@ -106,7 +92,7 @@ grpc::Status CoordinatorService::Submit(grpc::ServerContext* /*context*/,
     return {grpc::StatusCode::INVALID_ARGUMENT, "job: missing (SubmitRequest.job)"};
   }
   tolgrasp::Result<ResolvedJob> resolved = ResolveJob(request->job(), options_.limits);
-  if (!resolved.ok()) return ToGrpc(resolved.status());
+  if (!resolved.ok()) return ToGrpcStatus(resolved.status());
   if (grpc::Status s = ValidateCollection(*request, resolved.value()); !s.ok()) return s;
   if (scheduler_.ActiveJobs() >= options_.max_jobs) {
     return {grpc::StatusCode::RESOURCE_EXHAUSTED,
@@ -114,7 +100,7 @@ grpc::Status CoordinatorService::Submit(grpc::ServerContext* /*context*/,
                 " unfinished jobs already accepted (coordinator --max-jobs); retry later"};
   }
   tolgrasp::Result<std::string> id = store_.NextJobId();
-  if (!id.ok()) return ToGrpc(id.status());
+  if (!id.ok()) return ToGrpcStatus(id.status());
   StoredJob job;
   job.id = id.value();
   job.request = *request;
@@ -122,7 +108,7 @@ grpc::Status CoordinatorService::Submit(grpc::ServerContext* /*context*/,
   job.submitted_unix = NowUnix();
   job.part_name = request->job().part().name();
   job.mode = request->mode() == v1::COLLECTION_MODE_FIRST_K ? "first-k" : "sync";
-  if (Status s = store_.InsertJob(job); !s.ok()) return ToGrpc(s);
+  if (Status s = store_.InsertJob(job); !s.ok()) return ToGrpcStatus(s);
   std::cerr << "coordinator: accepted " << job.id << " (" << job.mode << ", part '" << job.part_name
             << "', " << resolved->model.candidates.size() << " candidates)"
             << (request->client().empty() ? "" : " from " + request->client()) << "\n";
@@ -140,7 +126,7 @@ grpc::Status CoordinatorService::Watch(grpc::ServerContext* context, const v1::J
     std::optional<v1::ProgressEvent> event = scheduler_.Progress(request->job_id());
     if (!event) {
       tolgrasp::Result<std::optional<StoredJob>> stored = store_.LoadJob(request->job_id());
-      if (!stored.ok()) return ToGrpc(stored.status());
+      if (!stored.ok()) return ToGrpcStatus(stored.status());
       if (!stored.value()) return NotFound(request->job_id());
       // Finished (or ended while we looked): one last event with the outcome.
       writer->Write(EventFor(*stored.value()));
@@ -163,7 +149,7 @@ grpc::Status CoordinatorService::Watch(grpc::ServerContext* context, const v1::J
 grpc::Status CoordinatorService::Result(grpc::ServerContext* /*context*/, const v1::JobRef* request,
                                         v1::ResultResponse* response) {
   tolgrasp::Result<std::optional<StoredJob>> stored = store_.LoadJob(request->job_id());
-  if (!stored.ok()) return ToGrpc(stored.status());
+  if (!stored.ok()) return ToGrpcStatus(stored.status());
   if (!stored.value()) return NotFound(request->job_id());
   const StoredJob& job = *stored.value();
   std::optional<v1::ProgressEvent> live = scheduler_.Progress(job.id);
@@ -171,11 +157,11 @@ grpc::Status CoordinatorService::Result(grpc::ServerContext* /*context*/, const 
   response->set_error(job.error);
   if (job.state == v1::JOB_STATE_DONE) {
     tolgrasp::Result<std::optional<v1::PlanResult>> result = store_.LoadResult(job.id);
-    if (!result.ok()) return ToGrpc(result.status());
+    if (!result.ok()) return ToGrpcStatus(result.status());
     if (result.value()) *response->mutable_result() = std::move(*result.value());
   }
   tolgrasp::Result<std::vector<StoredShard>> shards = store_.LoadShards(job.id);
-  if (!shards.ok()) return ToGrpc(shards.status());
+  if (!shards.ok()) return ToGrpcStatus(shards.status());
   for (const StoredShard& s : shards.value()) {
     v1::ShardTiming* timing = response->add_shards();
     timing->set_unit(static_cast<std::uint32_t>(s.unit));
@@ -195,7 +181,7 @@ grpc::Status CoordinatorService::Cancel(grpc::ServerContext* /*context*/, const 
     return grpc::Status::OK;
   }
   tolgrasp::Result<std::optional<StoredJob>> stored = store_.LoadJob(request->job_id());
-  if (!stored.ok()) return ToGrpc(stored.status());
+  if (!stored.ok()) return ToGrpcStatus(stored.status());
   if (!stored.value()) return NotFound(request->job_id());
   response->set_state(stored.value()->state);  // already ended: cancelling changes nothing
   return grpc::Status::OK;
@@ -205,7 +191,7 @@ grpc::Status CoordinatorService::ListJobs(grpc::ServerContext* /*context*/,
                                           const v1::ListJobsRequest* /*request*/,
                                           v1::ListJobsResponse* response) {
   tolgrasp::Result<std::vector<StoredJob>> jobs = store_.LoadJobs();
-  if (!jobs.ok()) return ToGrpc(jobs.status());
+  if (!jobs.ok()) return ToGrpcStatus(jobs.status());
   for (const StoredJob& job : jobs.value()) {
     v1::JobSummary* s = response->add_jobs();
     s->set_job_id(job.id);

@@ -28,8 +28,6 @@ struct ServiceOptions {
   std::chrono::milliseconds watch_heartbeat{1000};  // an event at least this often
 };
 
-grpc::Status ToGrpc(const Status& status);
-
 class CoordinatorService final : public v1::Coordinator::Service {
  public:
   CoordinatorService(Scheduler& scheduler, JobStore& store, WorkerPool& pool,

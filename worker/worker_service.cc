@@ -7,6 +7,8 @@
 #include <numeric>
 #include <thread>
 
+#include "proto/grpc_server.h"
+
 namespace tolgrasp::worker {
 namespace {
 
@@ -38,22 +40,6 @@ std::string PrefixField(std::string_view prefix, const std::string& message) {
 }
 
 }  // namespace
-
-grpc::Status ToGrpc(const Status& status) {
-  switch (status.code()) {
-    case Status::Code::kOk:
-      return grpc::Status::OK;
-    case Status::Code::kInvalidArgument:
-      return {grpc::StatusCode::INVALID_ARGUMENT, status.message()};
-    case Status::Code::kResourceExhausted:
-      return {grpc::StatusCode::RESOURCE_EXHAUSTED, status.message()};
-    case Status::Code::kFailedPrecondition:
-      return {grpc::StatusCode::FAILED_PRECONDITION, status.message()};
-    case Status::Code::kInternal:
-      return {grpc::StatusCode::INTERNAL, status.message()};
-  }
-  return {grpc::StatusCode::UNKNOWN, status.message()};
-}
 
 WorkerService::WorkerService(WorkerOptions options)
     : options_(std::move(options)), cache_(options_.cache_entries), watcher_(kCancelPollPeriod) {}
@@ -103,7 +89,7 @@ grpc::Status WorkerService::EvaluateShard(grpc::ServerContext* context,
     return {grpc::StatusCode::INVALID_ARGUMENT, "job: missing (a shard carries its whole job)"};
   }
   Result<std::shared_ptr<const CachedJob>> cached = Resolve(*request);
-  if (!cached.ok()) return ToGrpc(cached.status());
+  if (!cached.ok()) return ToGrpcStatus(cached.status());
   const CachedJob& job = *cached.value();
 
   const v1::IndexRange& r = request->range();
@@ -152,7 +138,7 @@ grpc::Status WorkerService::EvaluateShard(grpc::ServerContext* context,
     ++cancelled_;
     return {grpc::StatusCode::CANCELLED, "shard cancelled"};
   }
-  if (!counts.ok()) return ToGrpc(counts.status());
+  if (!counts.ok()) return ToGrpcStatus(counts.status());
 
   response->mutable_successes()->Assign(counts->successes.begin(), counts->successes.end());
   response->set_evaluated(counts->evaluated);

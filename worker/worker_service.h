@@ -20,9 +20,6 @@
 
 namespace tolgrasp::worker {
 
-// core Status -> gRPC status with the same message.
-grpc::Status ToGrpc(const Status& status);
-
 struct WorkerOptions {
   int threads = 1;                // evaluation threads shared by all concurrent shards
   std::string name;               // reported in ShardResponse.worker (address or hostname)
