@@ -21,6 +21,7 @@ const char* ToString(ClosureFailure failure) {
     case ClosureFailure::kNone: return "none";
     case ClosureFailure::kNoJawOneSupport: return "no_jaw1_support";
     case ClosureFailure::kNoJawTwoContact: return "no_jaw2_contact";
+    case ClosureFailure::kSqueezedOut: return "squeezed_out";
     case ClosureFailure::kFrictionLineMissesSupport: return "friction_line_misses_support";
     case ClosureFailure::kVertexNotOpposite: return "vertex_not_opposite";
     case ClosureFailure::kVertexNotConvex: return "vertex_not_convex";
@@ -161,6 +162,10 @@ ClosureOutcome ClosureGeometry::Judge(const Candidate& c, double t) const {
   o.contact.s = c.s;
   o.contact.h = c.h;
   o.contact.p_P = PointAt(c.s, c.h);
+  if (!(c.h > kMinSqueezeHeight * width_)) {
+    o.failure = ClosureFailure::kSqueezedOut;
+    return o;
+  }
   const std::size_t f = static_cast<std::size_t>(c.feature);
   if (c.kind == JawTwoContactKind::kVertex) {
     const std::size_t e_before = prev(f), e_after = f;

@@ -82,6 +82,12 @@ namespace tolgrasp {
 // 1e-6-unit height difference, which any jaw compliance closes).
 inline constexpr double kFlushSlope = 1e-9;
 
+// Jaw 2 must touch the part strictly above jaw 1's line: a contact at height <= this times w
+// (e.g. a wedge's tip after jaw 2 slid down its flank to jaw 1) means the jaws meet with the
+// part squeezed out between them, which no rule may credit, whatever mu. 1e-9 w is the scale of
+// the push's coverage margin (kCoverageTol): far above rounding, far below any real part.
+inline constexpr double kMinSqueezeHeight = 1e-9;
+
 enum class ClosureMode : std::uint8_t { kNone, kFriction, kConvexVertex, kSlip };
 const char* ToString(ClosureMode mode);
 
@@ -95,6 +101,8 @@ enum class ClosureFailure : std::uint8_t {
   kSlipBlocked,                // steep corner whose slide reaches another feature first
   kSlipEndFails,               // the slide's end configuration satisfies neither rule 1 nor 2
   kSteepTie,                   // a steep corner tied with another contact: no rule applies
+  kSqueezedOut,                // jaw 2's contact lies on jaw 1's line (height <= kMinSqueezeHeight
+                               // * w): nothing of the part is between the jaws, it slips out
 };
 const char* ToString(ClosureFailure failure);
 

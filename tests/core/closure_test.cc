@@ -345,3 +345,47 @@ TEST(ClosureTest, IntervalsMatchDirectEvaluation) {
 
 }  // namespace
 }  // namespace tolgrasp
+
+namespace tolgrasp {
+namespace {
+
+// A wedge squeezed out of the jaws must never count as closure (found in review: it once did,
+// through slip closure ending at the wedge's tip on jaw 1's own line, even with mu = 0).
+// Triangle (0,0), (10,0), (10,10), C at its centroid (20/3, 10/3); jaw width 4. The grasp
+// approaches the bottom edge from below at p = (5, 0), a = +y, side -1: the jaw extends along
+// -LeftPerp(a) = +x, over x in [5, 9]. First contact is flush on edge 0 and C's foot x = 6.67
+// lies inside [5, 9]: a zero-slip aligned push at t = 5. Jaw 2 closes from above over
+// x in [5, 9]; the highest point of the band is the hypotenuse y = x at the band's right end
+// (9, 9). The hypotenuse is 45 degrees from the jaws:
+//   - mu = 0 or 0.5 (cone 0 or 26.6 degrees): too steep, jaw 2's corner slides down the
+//     hypotenuse to its lower end, the tip (0, 0), which lies ON jaw 1's line: the wedge is
+//     squeezed out from between the jaws. Expected: failure (squeezed_out).
+//   - mu = 1.5 (cone 56.3 degrees): the corner sticks at (9, 9) and its squeeze line x = 9 meets
+//     jaw 1's section [5, 9]: friction closure, success.
+TEST(ClosureSqueezeTest, WedgeSqueezedOutOfTheJawsNeverCloses) {
+  PerturbedPart wedge;
+  wedge.v_P = {Vec2(0, 0), Vec2(10, 0), Vec2(10, 10)};
+  wedge.p_PC = Vec2(20.0 / 3.0, 10.0 / 3.0);
+  Grasp grasp;
+  grasp.p_P = Vec2(5, 0);
+  grasp.a_P = Vec2(0, 1);
+  grasp.side = -1;
+  for (double mu : {0.0, 0.5}) {
+    const Gripper gripper{4.0, mu};
+    const GraspTrace trace = ExplainGrasp(wedge, grasp, gripper);
+    EXPECT_FALSE(trace.success) << "mu " << mu << ": " << trace.verdict;
+    EXPECT_EQ(trace.stage, GraspTrace::Stage::kClosure) << trace.verdict;
+    GraspEvaluator evaluator(gripper);
+    evaluator.Reset(wedge);
+    EXPECT_FALSE(evaluator.Succeeds(grasp)) << "mu " << mu;
+  }
+  const Gripper grippy{4.0, 1.5};
+  const GraspTrace trace = ExplainGrasp(wedge, grasp, grippy);
+  EXPECT_TRUE(trace.success) << trace.verdict;
+  GraspEvaluator evaluator(grippy);
+  evaluator.Reset(wedge);
+  EXPECT_TRUE(evaluator.Succeeds(grasp));
+}
+
+}  // namespace
+}  // namespace tolgrasp
