@@ -14,10 +14,7 @@ constexpr std::uint64_t kShards = 20000 / kShardSize;
 
 TEST(CoordinatorRestart, ResumesFromTheDatabaseWithoutRedoingShards) {
   TempDir dir;
-  std::vector<std::string> plan = {"plan"};
-  plan.insert(plan.end(), kLongJob.begin(), kLongJob.end());
-  plan.insert(plan.end(), {"--quiet", "--threads", "2", "--out", dir.File("local.json")});
-  ASSERT_EQ(RunCli(plan, dir).exit_code, 0);
+  ASSERT_EQ(PlanLocally(kLongJob, dir, dir.File("local.json")), 0);
 
   // Backups off: every shard a worker serves is then either stored or lost in the crash.
   Cluster cluster(dir, 2, 1, {"--no-backups"});

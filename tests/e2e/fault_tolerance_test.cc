@@ -13,10 +13,7 @@ const std::vector<std::string> kLongJob = {
 
 TEST(FaultTolerance, WorkerKilledMidJobLeavesTheResultIdentical) {
   TempDir dir;
-  std::vector<std::string> plan = {"plan"};
-  plan.insert(plan.end(), kLongJob.begin(), kLongJob.end());
-  plan.insert(plan.end(), {"--quiet", "--threads", "2", "--out", dir.File("local.json")});
-  ASSERT_EQ(RunCli(plan, dir).exit_code, 0);
+  ASSERT_EQ(PlanLocally(kLongJob, dir, dir.File("local.json")), 0);
 
   Cluster cluster(dir, 2, 1, {"--rpc-timeout", "20"});
   std::vector<std::string> submit = {"submit"};
@@ -48,10 +45,7 @@ TEST(FaultTolerance, WorkerKilledMidJobLeavesTheResultIdentical) {
 
 TEST(FaultTolerance, AStragglerGetsABackupCopyAndTheFirstCopyWins) {
   TempDir dir;
-  std::vector<std::string> plan = {"plan"};
-  plan.insert(plan.end(), kLongJob.begin(), kLongJob.end());
-  plan.insert(plan.end(), {"--quiet", "--threads", "2", "--out", dir.File("local.json")});
-  ASSERT_EQ(RunCli(plan, dir).exit_code, 0);
+  ASSERT_EQ(PlanLocally(kLongJob, dir, dir.File("local.json")), 0);
 
   // The default deadline (120 s) is far beyond the test's bound: only a backup copy can
   // finish the job while worker 1 is frozen.
