@@ -24,5 +24,7 @@ void AddLocalCommands(CLI::App& app);
 // submit, watch, result, cancel, jobs, workers, cluster, bench (client/remote_commands.cc,
 // client/cluster_command.cc, client/bench_command.cc).
 void AddRemoteCommands(CLI::App& app);
+// bound, compare, sweep, tradeoff: the paper's analyses (client/study_commands.cc, analysis/).
+void AddStudyCommands(CLI::App& app);
 
 }  // namespace tolgrasp::cli

@@ -14,6 +14,7 @@
 #include "client/progress_bar.h"
 #include "client/render.h"
 #include "client/result_output.h"
+#include "client/trace_plot.h"
 #include "core/planner.h"
 #include "core/tolerance.h"
 
@@ -72,7 +73,9 @@ std::string DescribeTolerance(const ResolvedJob& job) {
 }
 
 void RunPlan(const PlanCommand& command) {
-  const ResolvedJob job = ResolveOrThrow(BuildJobSpec(command.job));
+  JobFlags flags = command.job;
+  flags.trace = flags.trace || !command.output.trace_path.empty();  // --trace FILE records it
+  const ResolvedJob job = ResolveOrThrow(BuildJobSpec(flags));
   const int threads = LocalThreads(command.threads);
   if (!command.output.quiet) {
     std::cerr << "tolgrasp plan: " << (job.spec.part().name().empty() ? "part" : job.spec.part().name())
@@ -93,6 +96,11 @@ void RunPlan(const PlanCommand& command) {
   options.cancel = &g_cancel;
   const std::size_t rounds = job.schedule.perturbations_per_round.size();
   options.progress = [&bar, rounds](const PlanProgress& p) {
+    if (p.confirmation) {
+      bar.Update(p.perturbations_done, p.perturbations_total,
+                 "confirming the top " + std::to_string(p.active) + " on fresh perturbations");
+      return;
+    }
     bar.Update(p.perturbations_done, p.perturbations_total,
                "round " + std::to_string(p.round + 1) + "/" + std::to_string(rounds) + ", " +
                    std::to_string(p.active) + " active" +
@@ -131,6 +139,7 @@ struct RenderCommand {
   std::string svg_path;
   std::string png_path;
   RenderOptions options;
+  bool trace = false;  // draw the convergence trace instead of the whisker diagram
 };
 
 void RunRender(const RenderCommand& command) {
@@ -138,6 +147,11 @@ void RunRender(const RenderCommand& command) {
     throw UsageError("render: give --svg FILE and/or --png FILE, got neither");
   }
   const v1::PlanResult result = ReadResultFile(command.result_path);
+  if (command.trace) {
+    RenderTracePlot(result, TracePlotOptions{command.options.size_px}, command.svg_path,
+                    command.png_path);
+    return;
+  }
   RenderWhiskerDiagram(result, command.options, command.svg_path, command.png_path);
 }
 
@@ -181,6 +195,9 @@ void AddLocalCommands(CLI::App& app) {
                      "Draw the 2-sigma tolerance ellipse of every vertex and of C");
     render->add_option("--size", command->options.size_px,
                        "Picture width in pixels (SVG: points), 200..8000 (default 900)");
+    render->add_flag("--trace", command->trace,
+                     "Draw the convergence trace (Q* and g* per block, Fig. 10) instead; the "
+                     "result must have one (plan --trace FILE)");
     render->callback([command] { RunRender(*command); });
   }
 }

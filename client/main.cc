@@ -36,6 +36,7 @@ int main(int argc, char** argv) {
   try {
     tolgrasp::cli::AddLocalCommands(app);
     tolgrasp::cli::AddRemoteCommands(app);
+    tolgrasp::cli::AddStudyCommands(app);
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);

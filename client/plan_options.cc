@@ -55,6 +55,8 @@ void AddJobFlags(CLI::App* command, JobFlags* flags) {
                       "Isotropic centre-of-mass standard deviation, part units");
   command->add_option("--tolerance-preset", flags->tolerance_preset,
                       "paper (the paper's variances 0.2 r_max / 0.7 r_max) or none (zero)");
+  command->add_option("--sigma-scale", flags->sigma_scale,
+                      "Multiply every tolerance standard deviation by this factor (default 1)");
   command->add_flag("--com-at-centroid", flags->com_at_centroid,
                     "Centre of mass of each perturbation = its own area centroid");
   command->add_option("--rounds", flags->rounds,
@@ -70,6 +72,15 @@ void AddJobFlags(CLI::App* command, JobFlags* flags) {
                       "Convergence window in perturbations (default 50; implies --converge)");
   command->add_option("--converge-tolerance", flags->converge_tolerance,
                       "Convergence tolerance on Q* (default 0.01; implies --converge)");
+  command->add_option("--check-every", flags->check_every,
+                      "Block size in perturbations of convergence checks and of --trace "
+                      "(default 10; does not imply --converge)");
+  command->add_option("--confirm", flags->confirm,
+                      "Held-out confirmation after an adaptive or early-stopped plan: C fresh "
+                      "perturbations for g* and the top K; its Q is the reported Q* (default "
+                      "500; 0 disables)");
+  command->add_option("--confirm-top", flags->confirm_top,
+                      "K: candidates confirmed, by selection rank, g* first (default 5)");
 }
 
 v1::JobSpec BuildJobSpec(const JobFlags& flags) {
@@ -168,6 +179,8 @@ v1::JobSpec BuildJobSpec(const JobFlags& flags) {
     tolerance->set_preset(v1::Tolerance::PRESET_NONE);
   }
 
+  if (flags.sigma_scale) tolerance->set_scale(*flags.sigma_scale);
+
   if (flags.keep_fraction) spec.set_keep_fraction(*flags.keep_fraction);
   if (flags.confidence) spec.set_confidence(*flags.confidence);
   v1::Convergence* convergence = spec.mutable_convergence();
@@ -176,6 +189,28 @@ v1::JobSpec BuildJobSpec(const JobFlags& flags) {
   }
   if (flags.converge_window) convergence->set_window(*flags.converge_window);
   if (flags.converge_tolerance) convergence->set_tolerance(*flags.converge_tolerance);
+  // Range checks here only for what a uint32 field cannot carry; ResolveJob checks the rest.
+  auto uint32_flag = [](std::int64_t value, const char* field, std::int64_t min,
+                        const char* problem) {
+    if (value < min || value > std::numeric_limits<std::uint32_t>::max()) {
+      throw UsageError(std::string(field) + ": " + problem + ", got " + std::to_string(value));
+    }
+    return static_cast<std::uint32_t>(value);
+  };
+  if (flags.check_every) {
+    convergence->set_check_every(uint32_flag(*flags.check_every, "convergence.check_every", 1,
+                                             "must be >= 1 perturbation (--check-every)"));
+  }
+  if (flags.confirm) {
+    spec.mutable_confirmation()->set_perturbations(
+        uint32_flag(*flags.confirm, "confirmation.perturbations", 0,
+                    "must be >= 0 perturbations, 0 disables (--confirm)"));
+  }
+  if (flags.confirm_top) {
+    spec.mutable_confirmation()->set_top(uint32_flag(
+        *flags.confirm_top, "confirmation.top", 1, "must be >= 1 candidate (--confirm-top)"));
+  }
+  if (flags.trace) spec.set_trace(true);
   return spec;
 }
 

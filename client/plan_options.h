@@ -31,6 +31,7 @@ struct JobFlags {
   std::optional<double> vertex_sigma;          // --vertex-sigma (part units)
   std::optional<double> com_sigma;             // --com-sigma (part units)
   std::string tolerance_preset;                // --tolerance-preset paper|none
+  std::optional<double> sigma_scale;           // --sigma-scale (Tolerance.scale)
   bool com_at_centroid = false;                // --com-at-centroid
   std::vector<std::uint64_t> rounds;           // --rounds 20,480 (perturbations_per_round)
   std::optional<double> keep_fraction;         // --keep-fraction
@@ -38,6 +39,11 @@ struct JobFlags {
   bool converge = false;                       // --converge
   std::optional<std::uint32_t> converge_window;     // --converge-window
   std::optional<double> converge_tolerance;         // --converge-tolerance
+  // Signed so that a negative value is reported with its field name, not as a parse error.
+  std::optional<std::int64_t> check_every;     // --check-every (convergence.check_every)
+  std::optional<std::int64_t> confirm;         // --confirm C (confirmation.perturbations)
+  std::optional<std::int64_t> confirm_top;     // --confirm-top K (confirmation.top)
+  bool trace = false;  // set by commands whose --trace FILE asks for JobSpec.trace
 };
 
 // Registers PART (positional, optional) and every job flag above on `command`.

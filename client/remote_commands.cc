@@ -67,7 +67,9 @@ void DeliverResult(CoordinatorClient& client, const std::string& job_id,
 
 void RunSubmit(const SubmitCommand& command) {
   v1::SubmitRequest request;
-  *request.mutable_job() = BuildJobSpec(command.job);
+  JobFlags job = command.job;
+  job.trace = job.trace || !command.output.trace_path.empty();  // --trace FILE records it
+  *request.mutable_job() = BuildJobSpec(job);
   if (command.mode == "sync") {
     request.set_mode(v1::COLLECTION_MODE_SYNC);
   } else if (command.mode == "first-k") {

@@ -13,6 +13,7 @@
 
 #include "client/commands.h"
 #include "client/render.h"
+#include "client/trace_plot.h"
 
 namespace tolgrasp::cli {
 namespace {
@@ -37,6 +38,9 @@ void AddOutputFlags(CLI::App* command, OutputFlags* flags) {
                       "Write the full result (PlanResult JSON, docs/formats.md) to this file");
   command->add_option("--csv", flags->csv_path, "Write one CSV row per candidate to this file");
   command->add_option("--svg", flags->svg_path, "Write the whisker diagram (SVG) to this file");
+  command->add_option("--trace", flags->trace_path,
+                      "Record Q* and g* after every block of --check-every perturbations and "
+                      "write them as CSV to this file (Fig. 10; render it with render --trace)");
   command->add_option("--top", flags->top, "Rows in the printed table of best grasps (default 10)");
   command->add_flag("--quiet,-q", flags->quiet, "No progress and no table (files are still written)");
 }
@@ -82,7 +86,18 @@ void PrintResultTable(std::ostream& out, const v1::PlanResult& result, std::size
   }
   out << "Q*  = " << Fixed(result.q_star(), 4) << "  (one-sided "
       << Fixed(100 * result.job().confidence(), 0) << "% lower bound "
-      << Fixed(result.q_star_lower(), 4) << ")\n";
+      << Fixed(result.q_star_lower(), 4) << ")";
+  if (result.confirmed()) {
+    out << " on " << result.confirmation_perturbations_evaluated()
+        << " held-out perturbations; the selection's own estimate was "
+        << Fixed(result.q_star_selection(), 4) << " (biased up by the selection)";
+  }
+  out << "\n";
+  if (result.trace_size() > 0) {
+    out << "trace " << result.trace_size() << " blocks of "
+        << result.job().convergence().check_every() << ", g* settled after "
+        << result.settled_at() << " perturbations\n";
+  }
   out << "candidates " << result.candidates_size() << ", perturbations "
       << result.perturbations_evaluated() << " (rejected as unphysical "
       << result.perturbations_rejected() << "), rounds " << result.rounds()
@@ -138,6 +153,11 @@ void WriteResultFiles(const OutputFlags& flags, const v1::PlanResult& result) {
     WriteTextFile(flags.csv_path, csv.str());
   }
   if (!flags.svg_path.empty()) RenderWhiskerDiagram(result, RenderOptions{}, flags.svg_path, "");
+  if (!flags.trace_path.empty()) {
+    std::ostringstream csv;
+    WriteTraceCsv(csv, result);
+    WriteTextFile(flags.trace_path, csv.str());
+  }
 }
 
 v1::PlanResult ReadResultFile(const std::string& path) {

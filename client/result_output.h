@@ -17,11 +17,12 @@ struct OutputFlags {
   std::string out_path;   // --out RESULT.json
   std::string csv_path;   // --csv FILE
   std::string svg_path;   // --svg FILE (whisker diagram of the result)
+  std::string trace_path; // --trace FILE (convergence trace CSV; plan/submit also record it)
   std::size_t top = 10;   // --top N rows in the table
   bool quiet = false;     // --quiet: no progress, no table
 };
 
-// Registers --out, --csv, --svg, --top and --quiet on `command`.
+// Registers --out, --csv, --svg, --trace, --top and --quiet on `command`.
 void AddOutputFlags(CLI::App* command, OutputFlags* flags);
 
 // The table of the `top` best candidates (rank, index, contact x y, angle, side, edge, Q,
@@ -34,8 +35,9 @@ void PrintResultTable(std::ostream& out, const v1::PlanResult& result, std::size
 // q,q_lower,successes,trials,eliminated_round
 void WriteCandidatesCsv(std::ostream& out, const v1::PlanResult& result);
 
-// Writes every file named in `flags` (result JSON, CSV, SVG). Throws UsageError naming the
-// path if it cannot be created (bad directory, permissions), RuntimeFailure if writing fails.
+// Writes every file named in `flags` (result JSON, CSV, SVG, trace CSV). Throws UsageError
+// naming the path if it cannot be created (bad directory, permissions) or, for --trace, if the
+// result has no trace; RuntimeFailure if writing fails.
 void WriteResultFiles(const OutputFlags& flags, const v1::PlanResult& result);
 
 // Writes `text` to `path` (to path.tmp, then renamed, so readers never see half a file).

@@ -345,8 +345,16 @@ std::optional<v1::ProgressEvent> Scheduler::Progress(const std::string& id) cons
   event.set_round(job.unit.round + 1);
   event.set_rounds(
       static_cast<std::uint32_t>(job.resolved->schedule.perturbations_per_round.size()));
-  event.set_perturbations_done(job.plan.perturbations_done() + job.unit_perturbations_done);
-  event.set_perturbations_total(job.plan.perturbations_total());
+  if (job.unit.confirmation) {  // the held-out unit: its own progress, after the last round
+    event.set_round(event.rounds());
+    event.set_perturbations_done(job.unit_perturbations_done);
+    event.set_perturbations_total(job.unit.range.size());
+    event.set_message("confirming the top " + std::to_string(job.unit.active.size()) +
+                      " on fresh perturbations");
+  } else {
+    event.set_perturbations_done(job.plan.perturbations_done() + job.unit_perturbations_done);
+    event.set_perturbations_total(job.plan.perturbations_total());
+  }
   event.set_shards_done(job.unit_done);
   event.set_shards_total(job.needed);
   std::uint32_t in_flight = 0;
@@ -590,9 +598,14 @@ void Scheduler::Finish(Job& job) {
   result.set_workers(static_cast<std::uint32_t>(job.workers_used.size()));
   result.set_threads(pool_.ThreadsOf(job.workers_used));
   if (job.first_k) {
+    // Units never straddle N: ranges below it are the selection's, the others the held-out
+    // confirmation's [N, N + C).
+    const std::uint64_t n = job.plan.perturbations_total();
     result.clear_perturbations_used();
+    result.clear_confirmation_used();
     for (IndexRange r : MergeRanges(job.used)) {
-      v1::IndexRange* used = result.add_perturbations_used();
+      v1::IndexRange* used =
+          r.begin < n ? result.add_perturbations_used() : result.add_confirmation_used();
       used->set_begin(r.begin);
       used->set_end(r.end);
     }

@@ -77,10 +77,20 @@ grpc::Status CoordinatorService::ValidateCollection(const v1::SubmitRequest& req
                      " perturbations (perturbations_per_round[" + std::to_string(m) + "])");
     }
   }
-  if (job.schedule.convergence.enabled && job.schedule.convergence.check_every < n) {
+  // Trace cuts the same blocks as convergence.
+  if ((job.schedule.convergence.enabled || job.schedule.trace) &&
+      job.schedule.convergence.check_every < n) {
     return invalid("shards: " + std::to_string(n) +
                    " shards do not fit a convergence block of convergence.check_every = " +
                    std::to_string(job.schedule.convergence.check_every) + " perturbations");
+  }
+  std::uint64_t total = 0;
+  for (std::uint64_t m : rounds) total += m;
+  const std::uint64_t confirmation = PerturbationIndexEnd(job.schedule) - total;  // 0 or C
+  if (confirmation > 0 && confirmation < n) {
+    return invalid("shards: " + std::to_string(n) +
+                   " shards do not fit the confirmation unit of confirmation.perturbations = " +
+                   std::to_string(confirmation) + " perturbations");
   }
   return grpc::Status::OK;
 }

@@ -80,17 +80,34 @@ Status ValidateSchedule(const ScheduleOptions& schedule) {
                                    FormatDouble(schedule.confidence));
   }
   const ConvergenceOptions& c = schedule.convergence;
+  if ((c.enabled || schedule.trace) && c.check_every == 0) {
+    return Status::InvalidArgument("convergence.check_every: must be >= 1, got 0");
+  }
   if (c.enabled) {
     if (c.window == 0) return Status::InvalidArgument("convergence.window: must be >= 1, got 0");
-    if (c.check_every == 0) {
-      return Status::InvalidArgument("convergence.check_every: must be >= 1, got 0");
-    }
     if (!std::isfinite(c.tolerance) || !(c.tolerance > 0)) {
       return Status::InvalidArgument("convergence.tolerance: must be finite and > 0, got " +
                                      FormatDouble(c.tolerance));
     }
   }
+  const ConfirmationOptions& confirm = schedule.confirmation;
+  if (confirm.perturbations > 0) {
+    if (confirm.top == 0) return Status::InvalidArgument("confirmation.top: must be >= 1, got 0");
+    if (confirm.perturbations > (std::uint64_t{1} << 62) - total) {
+      return Status::InvalidArgument(
+          "confirmation.perturbations: N + confirmation perturbations overflows, got " +
+          std::to_string(confirm.perturbations));
+    }
+  }
   return Status::Ok();
+}
+
+std::uint64_t PerturbationIndexEnd(const ScheduleOptions& schedule) {
+  const auto& rounds = schedule.perturbations_per_round;
+  const std::uint64_t n = std::accumulate(rounds.begin(), rounds.end(), std::uint64_t{0});
+  // A plan can be confirmed only if it is adaptive or may stop early.
+  const bool may_confirm = rounds.size() > 1 || schedule.convergence.enabled;
+  return n + (may_confirm ? schedule.confirmation.perturbations : 0);
 }
 
 AdaptivePlan::AdaptivePlan(std::size_t num_candidates, ScheduleOptions schedule)
@@ -107,17 +124,34 @@ AdaptivePlan::AdaptivePlan(std::size_t num_candidates, ScheduleOptions schedule)
   std::iota(active_.begin(), active_.end(), std::uint32_t{0});
 }
 
-bool AdaptivePlan::done() const {
+bool AdaptivePlan::selection_done() const {
   return converged_ || round_ >= schedule_.perturbations_per_round.size();
+}
+
+bool AdaptivePlan::Confirms() const {
+  return schedule_.confirmation.perturbations > 0 &&
+         (schedule_.perturbations_per_round.size() > 1 || converged_);
+}
+
+bool AdaptivePlan::done() const {
+  return selection_done() && (!Confirms() || confirmation_done_);
 }
 
 WorkUnit AdaptivePlan::Next() const {
   if (done()) throw std::logic_error("AdaptivePlan::Next: the plan is done");
   WorkUnit unit;
+  if (selection_done()) {
+    unit.round = static_cast<std::uint32_t>(schedule_.perturbations_per_round.size());
+    unit.range.begin = perturbations_total();
+    unit.range.end = unit.range.begin + schedule_.confirmation.perturbations;
+    unit.active = confirmation_active_;
+    unit.confirmation = true;
+    return unit;
+  }
   unit.round = round_;
   unit.range.begin = next_index_;
   unit.range.end = next_index_ - done_in_round_ + schedule_.perturbations_per_round[round_];
-  if (schedule_.convergence.enabled) {
+  if (schedule_.convergence.enabled || schedule_.trace) {
     // Blocks end at fixed multiples of check_every (clipped to the round), whatever the shards.
     const std::uint64_t every = schedule_.convergence.check_every;
     unit.range.end = std::min(unit.range.end, (next_index_ / every + 1) * every);
@@ -128,10 +162,10 @@ WorkUnit AdaptivePlan::Next() const {
 
 void AdaptivePlan::Complete(const ShardCounts& counts) {
   const WorkUnit unit = Next();
-  if (counts.successes.size() != active_.size()) {
+  if (counts.successes.size() != unit.active.size()) {
     throw std::invalid_argument("AdaptivePlan::Complete: counts for " +
                                 std::to_string(counts.successes.size()) + " candidates, " +
-                                std::to_string(active_.size()) + " are active");
+                                std::to_string(unit.active.size()) + " are active");
   }
   if (counts.evaluated > unit.range.size() || counts.rejected > counts.evaluated) {
     throw std::invalid_argument("AdaptivePlan::Complete: " + std::to_string(counts.evaluated) +
@@ -139,12 +173,18 @@ void AdaptivePlan::Complete(const ShardCounts& counts) {
                                 " rejected perturbations for a unit of " +
                                 std::to_string(unit.range.size()));
   }
-  for (std::size_t i = 0; i < active_.size(); ++i) {
+  for (std::size_t i = 0; i < unit.active.size(); ++i) {
     if (counts.successes[i] > counts.evaluated) {
       throw std::invalid_argument("AdaptivePlan::Complete: successes[" + std::to_string(i) +
                                   "] = " + std::to_string(counts.successes[i]) + " exceeds " +
                                   std::to_string(counts.evaluated) + " evaluated");
     }
+  }
+  if (unit.confirmation) {
+    // Held out: never folded into the tallies that rank and select.
+    confirmation_counts_ = counts;
+    confirmation_done_ = true;
+    return;
   }
   for (std::size_t i = 0; i < active_.size(); ++i) {
     CandidateTally& tally = tallies_[active_[i]];
@@ -181,6 +221,30 @@ void AdaptivePlan::Complete(const ShardCounts& counts) {
     ++round_;
     done_in_round_ = 0;
   }
+  if (schedule_.trace) RecordTracePoint();
+  if (selection_done() && Confirms()) {
+    // Fixed here, once: the top candidates by the final selection rank, ascending.
+    const std::vector<std::uint32_t> order = RankOrder(LowerBounds());
+    const std::size_t k = std::min<std::size_t>(schedule_.confirmation.top, order.size());
+    confirmation_active_.assign(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(k));
+    std::sort(confirmation_active_.begin(), confirmation_active_.end());
+  }
+}
+
+void AdaptivePlan::RecordTracePoint() {
+  // g* by the summary's rule: it is a survivor, survivors share their trials, so the first
+  // (smallest) index with the largest exact Q is rank 1.
+  std::uint32_t best = active_.front();
+  for (std::uint32_t i : active_) {
+    if (CompareQuality(tallies_[i].successes, tallies_[i].trials, tallies_[best].successes,
+                       tallies_[best].trials) > 0) {
+      best = i;
+    }
+  }
+  const CandidateTally& t = tallies_[best];
+  trace_.push_back(TracePoint{evaluated_, QualityEstimate(t.successes, t.trials),
+                              ClopperPearsonLower(t.successes, t.trials, schedule_.confidence),
+                              best, static_cast<std::uint32_t>(active_.size())});
 }
 
 void AdaptivePlan::Eliminate() {
@@ -238,20 +302,19 @@ double AdaptivePlan::q_star() const {
   return best;
 }
 
-PlanSummary AdaptivePlan::Summarize() const {
-  PlanSummary summary;
-  const std::size_t n = num_candidates_;
-  summary.tallies = tallies_;
-  summary.q.resize(n);
-  summary.q_lower.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    summary.q[i] = QualityEstimate(tallies_[i].successes, tallies_[i].trials);
-    summary.q_lower[i] =
+std::vector<double> AdaptivePlan::LowerBounds() const {
+  std::vector<double> q_lower(num_candidates_);
+  for (std::size_t i = 0; i < num_candidates_; ++i) {
+    q_lower[i] =
         ClopperPearsonLower(tallies_[i].successes, tallies_[i].trials, schedule_.confidence);
   }
+  return q_lower;
+}
+
+std::vector<std::uint32_t> AdaptivePlan::RankOrder(const std::vector<double>& q_lower) const {
   // Survivors first (eliminated_round -1 sorts as "latest"), later-eliminated before earlier;
   // within a group by Q (exact), then the lower bound, then index.
-  std::vector<std::uint32_t> order(n);
+  std::vector<std::uint32_t> order(num_candidates_);
   std::iota(order.begin(), order.end(), std::uint32_t{0});
   auto group = [&](std::uint32_t i) {
     const int r = tallies_[i].eliminated_round;
@@ -262,14 +325,29 @@ PlanSummary AdaptivePlan::Summarize() const {
     const int q = CompareQuality(tallies_[a].successes, tallies_[a].trials,
                                  tallies_[b].successes, tallies_[b].trials);
     if (q != 0) return q > 0;
-    if (summary.q_lower[a] != summary.q_lower[b]) return summary.q_lower[a] > summary.q_lower[b];
+    if (q_lower[a] != q_lower[b]) return q_lower[a] > q_lower[b];
     return a < b;
   });
+  return order;
+}
+
+PlanSummary AdaptivePlan::Summarize() const {
+  PlanSummary summary;
+  const std::size_t n = num_candidates_;
+  summary.tallies = tallies_;
+  summary.q.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    summary.q[i] = QualityEstimate(tallies_[i].successes, tallies_[i].trials);
+  }
+  summary.q_lower = LowerBounds();
+  const std::vector<std::uint32_t> order = RankOrder(summary.q_lower);
   summary.rank.resize(n);
   for (std::size_t r = 0; r < n; ++r) summary.rank[order[r]] = static_cast<std::uint32_t>(r + 1);
   summary.best = order[0];
-  summary.q_star = summary.q[summary.best];
-  summary.q_star_lower = summary.q_lower[summary.best];
+  summary.q_star_selection = summary.q[summary.best];
+  summary.q_star_selection_lower = summary.q_lower[summary.best];
+  summary.q_star = summary.q_star_selection;
+  summary.q_star_lower = summary.q_star_selection_lower;
   summary.evaluations = evaluations_;
   summary.perturbations_evaluated = evaluated_;
   summary.perturbations_rejected = rejected_;
@@ -277,6 +355,39 @@ PlanSummary AdaptivePlan::Summarize() const {
                     (static_cast<double>(perturbations_total()) * static_cast<double>(n));
   summary.rounds = round_ + (done_in_round_ > 0 ? 1u : 0u);
   summary.converged_early = converged_;
+
+  if (selection_done() && Confirms()) {
+    summary.confirmation_range.begin = perturbations_total();
+    summary.confirmation_range.end = summary.confirmation_range.begin +
+                                     schedule_.confirmation.perturbations;
+  }
+  if (confirmation_done_) {
+    const ShardCounts& c = confirmation_counts_;
+    for (std::size_t r = 0; r < n; ++r) {  // rank order: g* first
+      const auto it = std::lower_bound(confirmation_active_.begin(), confirmation_active_.end(),
+                                       order[r]);
+      if (it == confirmation_active_.end() || *it != order[r]) continue;
+      const std::uint64_t s = c.successes[static_cast<std::size_t>(it - confirmation_active_.begin())];
+      summary.confirmation.push_back(ConfirmationTally{
+          order[r], s, c.evaluated, QualityEstimate(s, c.evaluated),
+          ClopperPearsonLower(s, c.evaluated, schedule_.confidence)});
+    }
+    summary.confirmation_perturbations_evaluated = c.evaluated;
+    summary.confirmation_perturbations_rejected = c.rejected;
+    summary.confirmation_evaluations = c.evaluated * confirmation_active_.size();
+    summary.confirmed = c.evaluated > 0;
+    if (summary.confirmed) {
+      summary.q_star = summary.confirmation.front().q;
+      summary.q_star_lower = summary.confirmation.front().q_lower;
+    }
+  }
+
+  summary.trace = trace_;
+  if (!trace_.empty()) {
+    std::size_t first = trace_.size() - 1;
+    while (first > 0 && trace_[first - 1].best == trace_.back().best) --first;
+    summary.trace_settled_at = trace_[first].perturbations;
+  }
   return summary;
 }
 

@@ -11,6 +11,15 @@
 namespace tolgrasp {
 namespace {
 
+PlanProgress ProgressOf(const AdaptivePlan& plan, const WorkUnit& unit, std::uint64_t done) {
+  if (unit.confirmation) {
+    return PlanProgress{unit.round, done, unit.range.size(), unit.active.size(), plan.q_star(),
+                        true};
+  }
+  return PlanProgress{unit.round, plan.perturbations_done() + done, plan.perturbations_total(),
+                      plan.active_count(), plan.q_star(), false};
+}
+
 // Evaluates one unit. With a progress callback the evaluation runs on a helper thread while
 // the caller's thread relays EvaluateShard's progress (which arrives on worker threads), so
 // the callback always runs on the caller's thread, as planner.h promises.
@@ -48,9 +57,7 @@ Result<ShardCounts> EvaluateUnit(const JobModel& job, const WorkUnit& unit,
       const std::uint64_t done = latest;
       lock.unlock();
       try {
-        options.progress(PlanProgress{unit.round, plan.perturbations_done() + done,
-                                      plan.perturbations_total(), plan.active_count(),
-                                      plan.q_star()});
+        options.progress(ProgressOf(plan, unit, done));
       } catch (...) {
         callback_error = std::current_exception();
       }
@@ -88,8 +95,13 @@ Result<LocalPlanOutput> PlanLocal(const JobModel& job, const ScheduleOptions& sc
     const WorkUnit unit = plan.Next();
     Result<ShardCounts> counts = EvaluateUnit(job, unit, options, plan);
     if (!counts.ok()) return counts.status();
+    const std::uint64_t evaluated = counts->evaluated;
     plan.Complete(*counts);
-    report(unit.round);
+    if (unit.confirmation) {
+      if (options.progress) options.progress(ProgressOf(plan, unit, evaluated));
+    } else {
+      report(unit.round);
+    }
   }
   LocalPlanOutput output;
   output.summary = plan.Summarize();

@@ -12,12 +12,16 @@
 
 namespace tolgrasp {
 
+// During the selection: perturbations of [0, N). During the confirmation unit
+// (confirmation = true): perturbations of that unit, total = its size C, active = its
+// candidates, q_star = the selection's.
 struct PlanProgress {
   std::uint32_t round = 0;
   std::uint64_t perturbations_done = 0;
   std::uint64_t perturbations_total = 0;
   std::size_t active = 0;
   double q_star = 0;
+  bool confirmation = false;
 };
 
 struct LocalPlanOptions {

@@ -41,6 +41,9 @@ constexpr double kPsdRelativeSlack = 1e-12;
 // this only absorbs hand-written files with ~10 significant digits.
 constexpr double kUnitVectorTolerance = 1e-9;
 
+// Tolerance.scale above this is a typo, not a tolerance: at 1000x the paper's sigmas every
+// sample is a self-intersecting scribble.
+constexpr double kMaxToleranceScale = 1000.0;
 constexpr double kMaxAngleRangeDeg = 89.0;  // |phi| < 90 keeps the jaw approaching the edge
 
 std::string Num(double value) {
@@ -308,6 +311,20 @@ Result<ToleranceModel> ResolveTolerance(v1::Tolerance* tol, const Part& part,
     const int outline_index = outline_of_file[o.vertex()];
     if (outline_index >= 0) model.vertex_covariance[static_cast<std::size_t>(outline_index)] = covariance;
   }
+  // The scale multiplies every standard deviation, so covariances by scale^2; the draws z of
+  // a perturbation do not depend on it (common random numbers across scales).
+  if (!tol->has_scale()) tol->set_scale(1.0);
+  if (!std::isfinite(tol->scale()) || tol->scale() < 0 || tol->scale() > kMaxToleranceScale) {
+    return Invalid("part.tolerance.scale",
+                   "must be a finite factor in [0, " + Num(kMaxToleranceScale) +
+                       "] on every standard deviation",
+                   Num(tol->scale()));
+  }
+  if (tol->scale() != 1.0) {
+    const double variance_factor = tol->scale() * tol->scale();
+    for (Mat2& c : model.vertex_covariance) c *= variance_factor;
+    model.com_covariance *= variance_factor;
+  }
   Status status = ValidateTolerance(model, n);
   if (!status.ok()) return status;
   return model;
@@ -505,9 +522,78 @@ Result<ScheduleOptions> ResolveSchedule(v1::JobSpec* spec, const JobLimits& limi
   schedule.convergence.tolerance = conv->tolerance();
   schedule.convergence.check_every = conv->check_every();
 
+  schedule.trace = spec->trace();
+  if (schedule.trace) {
+    const std::uint64_t points =
+        (static_cast<std::uint64_t>(spec->perturbations()) + conv->check_every() - 1) /
+        conv->check_every();
+    if (points > limits.max_trace_points) {
+      return Exhausted("convergence.check_every",
+                       "with trace, N / check_every exceeds the limit of " +
+                           std::to_string(limits.max_trace_points) + " trace points",
+                       Num(conv->check_every()));
+    }
+  }
+
+  v1::Confirmation* confirm = spec->mutable_confirmation();
+  if (!confirm->has_perturbations()) confirm->set_perturbations(kDefaultConfirmationPerturbations);
+  if (!confirm->has_top()) confirm->set_top(kDefaultConfirmationTop);
+  if (confirm->perturbations() > limits.max_perturbations) {
+    return Exhausted("confirmation.perturbations",
+                     "exceeds the limit of " + std::to_string(limits.max_perturbations),
+                     Num(confirm->perturbations()));
+  }
+  if (confirm->top() < 1) {
+    return Invalid("confirmation.top", "must be >= 1 (g* is always confirmed)", Num(confirm->top()));
+  }
+  schedule.confirmation.perturbations = confirm->perturbations();
+  schedule.confirmation.top = confirm->top();
+
   Status status = ValidateSchedule(schedule);
   if (!status.ok()) return status;
   return schedule;
+}
+
+// --------------------------------------------------------------------------- candidates
+
+// G_1: the explicit `grasps` when given (re-indexed from 0, their edge checked against the
+// outline), else the generated candidates.
+Result<std::vector<Grasp>> ResolveCandidates(v1::JobSpec* spec, const Part& part,
+                                             const CandidateParams& params,
+                                             const JobLimits& limits) {
+  if (spec->grasps_size() > 0) {
+    const std::size_t count = static_cast<std::size_t>(spec->grasps_size());
+    if (count > limits.max_candidates) {
+      return Exhausted("grasps", "exceeds the limit of " + std::to_string(limits.max_candidates) +
+                                     " candidates",
+                       std::to_string(count) + " grasps");
+    }
+    std::vector<Grasp> grasps;
+    grasps.reserve(count);
+    for (std::size_t i = 0; i < count; ++i) {
+      const std::string field = Indexed("grasps", i);
+      v1::GraspPose* pose = spec->mutable_grasps(static_cast<int>(i));
+      Result<Grasp> grasp = FromProto(*pose, field);
+      if (!grasp.ok()) return grasp.status();
+      if (static_cast<std::size_t>(grasp->edge) >= part.outline.size()) {
+        return Invalid(field + ".edge",
+                       "must index an outline edge (the outline has " +
+                           std::to_string(part.outline.size()) + " edges)",
+                       Num(pose->edge()));
+      }
+      pose->set_index(static_cast<std::uint32_t>(i));
+      grasps.push_back(*grasp);
+    }
+    return grasps;
+  }
+  CandidateLimits candidate_limits;
+  candidate_limits.max_candidates = limits.max_candidates;
+  Result<std::vector<Grasp>> candidates = GenerateCandidates(part, params, candidate_limits);
+  if (!candidates.ok()) return candidates.status();
+  if (candidates->empty()) {
+    return Invalid("candidates", "no candidate grasps were generated", "0 candidates");
+  }
+  return candidates;
 }
 
 }  // namespace
@@ -581,14 +667,9 @@ Result<ResolvedJob> ResolveJob(const v1::JobSpec& spec_in, const JobLimits& limi
   Result<ScheduleOptions> schedule = ResolveSchedule(&spec, limits);
   if (!schedule.ok()) return schedule.status();
 
-  CandidateLimits candidate_limits;
-  candidate_limits.max_candidates = limits.max_candidates;
   params.value().reachable_width = gripper->width;
-  Result<std::vector<Grasp>> candidates = GenerateCandidates(*part, *params, candidate_limits);
+  Result<std::vector<Grasp>> candidates = ResolveCandidates(&spec, *part, *params, limits);
   if (!candidates.ok()) return candidates.status();
-  if (candidates->empty()) {
-    return Invalid("candidates", "no candidate grasps were generated", "0 candidates");
-  }
 
   JobModel model{std::move(part).value(), std::move(tolerance).value(), *gripper,
                  std::move(candidates).value(), spec.seed()};
@@ -663,9 +744,41 @@ v1::PlanResult MakePlanResult(const ResolvedJob& job, const PlanSummary& summary
     if (i < summary.q_lower.size()) c->set_q_lower(summary.q_lower[i]);
     if (i < summary.rank.size()) c->set_rank(summary.rank[i]);
   }
+  for (const ConfirmationTally& t : summary.confirmation) {
+    if (t.candidate >= n) continue;
+    v1::CandidateResult* c = result.mutable_candidates(static_cast<int>(t.candidate));
+    c->set_confirmed(true);
+    c->set_confirmation_successes(t.successes);
+    c->set_confirmation_trials(t.trials);
+    c->set_confirmation_q(t.q);
+    c->set_confirmation_q_lower(t.q_lower);
+  }
   result.set_best(summary.best);
   result.set_q_star(summary.q_star);
   result.set_q_star_lower(summary.q_star_lower);
+  result.set_q_star_selection(summary.q_star_selection);
+  result.set_q_star_selection_lower(summary.q_star_selection_lower);
+  result.set_confirmed(summary.confirmed);
+  if (summary.confirmation_range.size() > 0 && summary.confirmation_perturbations_evaluated > 0) {
+    // Local and synchronous: the consecutive fresh indices [N, N + evaluated); first-k
+    // replaces this with the ranges it reduced, as for perturbations_used.
+    v1::IndexRange* held_out = result.add_confirmation_used();
+    held_out->set_begin(summary.confirmation_range.begin);
+    held_out->set_end(summary.confirmation_range.begin +
+                      summary.confirmation_perturbations_evaluated);
+  }
+  result.set_confirmation_perturbations_evaluated(summary.confirmation_perturbations_evaluated);
+  result.set_confirmation_perturbations_rejected(summary.confirmation_perturbations_rejected);
+  result.set_confirmation_evaluations(summary.confirmation_evaluations);
+  for (const TracePoint& p : summary.trace) {
+    v1::TracePoint* point = result.add_trace();
+    point->set_perturbations(p.perturbations);
+    point->set_q_star(p.q_star);
+    point->set_q_star_lower(p.q_star_lower);
+    point->set_best(p.best);
+    point->set_active(p.active);
+  }
+  result.set_settled_at(summary.trace_settled_at);
   result.set_evaluations(summary.evaluations);
   result.set_perturbations_evaluated(summary.perturbations_evaluated);
   result.set_perturbations_rejected(summary.perturbations_rejected);

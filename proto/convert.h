@@ -28,6 +28,9 @@ struct JobLimits {
   std::uint64_t max_perturbations = 10'000'000;
   std::size_t max_candidates = 200'000;
   std::size_t max_rounds = 1000;
+  // JobSpec.trace: at most this many points (N / convergence.check_every blocks). Fig. 10
+  // needs a few hundred; a million would make the result file ~100 MB.
+  std::uint64_t max_trace_points = 100'000;
 };
 
 // Defaults, stated once (docs/formats.md repeats them).
@@ -39,6 +42,13 @@ inline constexpr double kDefaultAngleRangeDeg = 15.0;
 inline constexpr double kDefaultKeepFraction = 0.1;
 inline constexpr std::uint64_t kDefaultSeed = 1;
 inline constexpr double kDefaultConfidence = 0.95;
+// The held-out confirmation after an adaptive or early-stopped selection (docs/model.md):
+// 500 fresh perturbations put a 95% one-sided bound within ~0.02-0.04 of Q for the Q ~ 0.9
+// of a good grasp (Clopper-Pearson at 450/500 is 0.874), the accuracy of the paper's own
+// 500-perturbation runs, at 500 * 5 evaluations: well under 1% of an adaptive plan's eta on
+// the example parts. Top 5 shows whether the runners-up hold up too (g* is never re-picked).
+inline constexpr std::uint32_t kDefaultConfirmationPerturbations = 500;
+inline constexpr std::uint32_t kDefaultConfirmationTop = 5;
 
 // Reads a whole file; error names the path.
 Result<std::string> ReadTextFile(const std::string& path);
@@ -68,7 +78,8 @@ v1::GraspPose ToProto(const Grasp& grasp, std::uint32_t index);
 Result<Grasp> FromProto(const v1::GraspPose& pose, std::string_view field);
 
 // The full result file: every candidate (pose, Q, bound, counts, rank, round eliminated), g*,
-// Q*, evaluation and rejection counts, eta_hat, the seed.
+// Q*, evaluation and rejection counts, eta_hat, the seed; the confirmation (q_star is then
+// the confirmed Q, q_star_selection the selection's) and the trace when the summary has them.
 v1::PlanResult MakePlanResult(const ResolvedJob& job, const PlanSummary& summary,
                               double wall_time_seconds, std::string_view collection);
 

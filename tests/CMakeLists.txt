@@ -1,6 +1,7 @@
 # One test program per *_test.cc file (LevelDB's leveldb_test() habit), found by folder:
 #   tests/core/   links tolgrasp_core only (these also run under the sanitizer preset)
 #   tests/proto/  links the proto/conversion library
+#   tests/analysis/  the studies (bound, compare, sweep, tradeoff) run in-process
 #   tests/coordinator/  the coordinator's sharding and SQLite store (links its library)
 #   tests/e2e/    real processes and gRPC servers on loopback (need TOLGRASP_BUILD_SERVICES)
 # Each gtest case becomes its own ctest entry with a timeout, so no test can hang the suite.
@@ -31,6 +32,7 @@ if(TARGET tolgrasp_proto)
   endif()
 endif()
 if(TOLGRASP_BUILD_SERVICES)
+  tolgrasp_test_folder(analysis analysis 300 tolgrasp_analysis tolgrasp_proto tolgrasp_core)
   tolgrasp_test_folder(coordinator coordinator 120 tolgrasp_coordinator_lib)
   tolgrasp_test_folder(e2e e2e 300 tolgrasp_proto tolgrasp_core)
   # e2e tests start the real binaries; build them first.

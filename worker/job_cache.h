@@ -24,7 +24,7 @@ namespace tolgrasp::worker {
 
 struct CachedJob {
   JobModel model;                         // candidates from the request if it had any
-  std::uint64_t perturbations_total = 0;  // N of the resolved schedule
+  std::uint64_t perturbations_total = 0;  // PerturbationIndexEnd: N, + C if it may be confirmed
 };
 
 class JobCache {

@@ -61,10 +61,9 @@ Result<std::shared_ptr<const CachedJob>> WorkerService::Resolve(const v1::ShardR
                  ? Status::ResourceExhausted(PrefixField("job.", s.message()))
                  : Status::InvalidArgument(PrefixField("job.", s.message()));
     }
-    const auto& rounds = resolved.value().schedule.perturbations_per_round;
-    auto job = std::make_shared<CachedJob>(
-        CachedJob{std::move(resolved.value().model),
-                  std::accumulate(rounds.begin(), rounds.end(), std::uint64_t{0})});
+    // N, or N + C when the plan may end with the confirmation unit on [N, N + C).
+    const std::uint64_t index_end = PerturbationIndexEnd(resolved.value().schedule);
+    auto job = std::make_shared<CachedJob>(CachedJob{std::move(resolved.value().model), index_end});
     if (request.candidates_size() > 0) {
       std::vector<Grasp> candidates;
       candidates.reserve(static_cast<std::size_t>(request.candidates_size()));
@@ -101,7 +100,8 @@ grpc::Status WorkerService::EvaluateShard(grpc::ServerContext* context,
   if (r.end() > job.perturbations_total) {
     return {grpc::StatusCode::INVALID_ARGUMENT,
             "range.end: " + std::to_string(r.end()) + " exceeds the job's " +
-                std::to_string(job.perturbations_total) + " perturbations"};
+                std::to_string(job.perturbations_total) +
+                " perturbation indices (N + confirmation)"};
   }
   const std::size_t num_candidates = job.model.candidates.size();
   std::vector<std::uint32_t> active(request->active().begin(), request->active().end());

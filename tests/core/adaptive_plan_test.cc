@@ -316,5 +316,215 @@ TEST(AdaptivePlanTest, SummaryBeforeAnyWork) {
   EXPECT_EQ(s.rounds, 0u);
 }
 
+// ---------------------------------------------------------------- confirmation (held out)
+
+ScheduleOptions Confirmed(std::vector<std::uint64_t> rounds, double keep, std::uint64_t c,
+                          std::uint32_t top) {
+  ScheduleOptions s = Schedule(std::move(rounds), keep);
+  s.confirmation.perturbations = c;
+  s.confirmation.top = top;
+  return s;
+}
+
+TEST(AdaptivePlanTest, ConfirmationValidationNamesTheField) {
+  ScheduleOptions s = Confirmed({5, 5}, 0.5, 10, 0);
+  EXPECT_EQ(ValidateSchedule(s).message(), "confirmation.top: must be >= 1, got 0");
+  s = Confirmed({5, 5}, 0.5, 0, 0);  // disabled: top is not looked at
+  EXPECT_TRUE(ValidateSchedule(s).ok());
+  s = Confirmed({1ULL << 61, 1ULL << 61}, 0.5, 1ULL << 61, 1);
+  EXPECT_THAT(ValidateSchedule(s).message(), HasSubstr("confirmation.perturbations"));
+  s = Schedule({5});
+  s.trace = true;
+  s.convergence.check_every = 0;  // trace cuts blocks of check_every even without convergence
+  EXPECT_EQ(ValidateSchedule(s).message(), "convergence.check_every: must be >= 1, got 0");
+  EXPECT_EQ(PerturbationIndexEnd(Confirmed({4, 6}, 0.5, 25, 1)), 35u);
+  EXPECT_EQ(PerturbationIndexEnd(Confirmed({10}, 0.5, 25, 1)), 10u);  // never confirmed
+  s = Confirmed({10}, 0.5, 25, 1);
+  s.convergence.enabled = true;
+  EXPECT_EQ(PerturbationIndexEnd(s), 35u);  // may stop early
+}
+
+TEST(AdaptivePlanTest, AdaptivePlanEndsWithAHeldOutUnitOnFreshIndices) {
+  // 6 candidates, keep 0.5: 3 survive round 0; top 4 by rank are confirmed on [10, 30).
+  AdaptivePlan plan(6, Confirmed({4, 6}, 0.5, 20, 4));
+  plan.Complete(Counts({4, 1, 3, 0, 2, 3}, 4));  // survivors 0, 2, 5
+  ASSERT_THAT(plan.Next().active, ElementsAre(0, 2, 5));
+  plan.Complete(Counts({5, 2, 6}, 6));  // 0: 9/10, 2: 5/10, 5: 9/10
+  ASSERT_TRUE(plan.selection_done());
+  ASSERT_FALSE(plan.done());
+  const WorkUnit unit = plan.Next();
+  EXPECT_TRUE(unit.confirmation);
+  EXPECT_EQ(unit.round, 2u);
+  // Disjoint from everything the selection used: [N, N + C) with N = 10.
+  EXPECT_EQ(unit.range.begin, 10u);
+  EXPECT_EQ(unit.range.end, 30u);
+  EXPECT_EQ(unit.range.begin, plan.perturbations_total());
+  // Ranks: 0 (9/10, index first), 5 (9/10), 2 (5/10), then eliminated 4 (2/4) -> top 4.
+  EXPECT_THAT(unit.active, ElementsAre(0, 2, 4, 5));
+  const PlanSummary before = plan.Summarize();
+  plan.Complete(Counts({15, 20, 12, 18}, 20, 1));
+  ASSERT_TRUE(plan.done());
+  const PlanSummary s = plan.Summarize();
+  // g* is the selection's; its Q* is the held-out estimate, the selection's is kept apart.
+  EXPECT_EQ(s.best, 0u);
+  EXPECT_EQ(s.best, before.best);
+  EXPECT_EQ(s.q_star_selection, 0.9);
+  EXPECT_DOUBLE_EQ(s.q_star_selection_lower, ClopperPearsonLower(9, 10, 0.95));
+  EXPECT_TRUE(s.confirmed);
+  EXPECT_EQ(s.q_star, 0.75);
+  EXPECT_DOUBLE_EQ(s.q_star_lower, ClopperPearsonLower(15, 20, 0.95));
+  // Not re-picked: candidate 2 confirms higher (20/20) but g* stays 0, and no rank moves.
+  EXPECT_EQ(s.rank, before.rank);
+  EXPECT_EQ(s.q, before.q);
+  for (std::size_t i = 0; i < 6; ++i) EXPECT_EQ(s.tallies[i].trials, before.tallies[i].trials);
+  ASSERT_EQ(s.confirmation.size(), 4u);  // rank order: 0, 5, 2, 4
+  EXPECT_EQ(s.confirmation[0].candidate, 0u);
+  EXPECT_EQ(s.confirmation[1].candidate, 5u);
+  EXPECT_EQ(s.confirmation[1].successes, 18u);
+  EXPECT_EQ(s.confirmation[2].candidate, 2u);
+  EXPECT_EQ(s.confirmation[2].q, 1.0);
+  EXPECT_EQ(s.confirmation[3].candidate, 4u);
+  EXPECT_EQ(s.confirmation[3].trials, 20u);
+  EXPECT_EQ(s.confirmation_range.begin, 10u);
+  EXPECT_EQ(s.confirmation_range.end, 30u);
+  EXPECT_EQ(s.confirmation_perturbations_evaluated, 20u);
+  EXPECT_EQ(s.confirmation_perturbations_rejected, 1u);
+  EXPECT_EQ(s.confirmation_evaluations, 80u);
+  // The selection's own accounting does not include the held-out unit.
+  EXPECT_EQ(s.evaluations, 6u * 4u + 3u * 6u);
+  EXPECT_EQ(s.perturbations_evaluated, 10u);
+  EXPECT_EQ(s.rounds, 2u);
+}
+
+TEST(AdaptivePlanTest, NonAdaptiveFullRunGetsNoConfirmation) {
+  AdaptivePlan plan(3, Confirmed({10}, 0.5, 20, 2));
+  plan.Complete(Counts({7, 10, 3}, 10));
+  EXPECT_TRUE(plan.done());
+  const PlanSummary s = plan.Summarize();
+  EXPECT_FALSE(s.confirmed);
+  EXPECT_TRUE(s.confirmation.empty());
+  EXPECT_EQ(s.confirmation_range.size(), 0u);
+  EXPECT_EQ(s.q_star, 1.0);
+  EXPECT_EQ(s.q_star, s.q_star_selection);
+  EXPECT_EQ(s.q_star_lower, s.q_star_selection_lower);
+}
+
+TEST(AdaptivePlanTest, EarlyStoppedPlanIsConfirmed) {
+  ScheduleOptions s = Confirmed({100}, 0.5, 30, 1);
+  s.convergence.enabled = true;
+  s.convergence.check_every = 10;
+  s.convergence.window = 20;
+  s.convergence.tolerance = 0.01;
+  AdaptivePlan plan(2, s);
+  for (int b = 0; b < 3; ++b) plan.Complete(Counts({10, 5}, 10));  // Q* 1.0 all along
+  ASSERT_TRUE(plan.selection_done());
+  ASSERT_FALSE(plan.done());
+  const WorkUnit unit = plan.Next();
+  EXPECT_TRUE(unit.confirmation);
+  // Fresh: beyond N = 100, not just beyond the 30 the early stop used.
+  EXPECT_EQ(unit.range.begin, 100u);
+  EXPECT_EQ(unit.range.end, 130u);
+  EXPECT_THAT(unit.active, ElementsAre(0));
+  plan.Complete(Counts({27}, 30));
+  const PlanSummary summary = plan.Summarize();
+  EXPECT_TRUE(summary.converged_early);
+  EXPECT_EQ(summary.q_star_selection, 1.0);
+  EXPECT_EQ(summary.q_star, 0.9);
+}
+
+TEST(AdaptivePlanTest, FirstKConfirmationMayCoverFewerPerturbations) {
+  {
+    AdaptivePlan plan(2, Confirmed({4, 4}, 0.5, 20, 2));
+    plan.Complete(Counts({4, 1}, 4));
+    plan.Complete(Counts({3}, 4));
+    plan.Complete(Counts({5, 2}, 7));  // first-k: 7 of the unit's 20 indices
+    const PlanSummary s = plan.Summarize();
+    EXPECT_TRUE(s.confirmed);
+    EXPECT_EQ(s.confirmation_perturbations_evaluated, 7u);
+    EXPECT_EQ(s.confirmation[0].trials, 7u);
+    EXPECT_EQ(s.q_star, 5.0 / 7.0);
+  }
+  {
+    // Nothing came back: nothing is confirmed, Q* stays the selection's.
+    AdaptivePlan plan(2, Confirmed({4, 4}, 0.5, 20, 2));
+    plan.Complete(Counts({4, 1}, 4));
+    plan.Complete(Counts({3}, 4));
+    plan.Complete(Counts({0, 0}, 0));
+    EXPECT_TRUE(plan.done());
+    const PlanSummary s = plan.Summarize();
+    EXPECT_FALSE(s.confirmed);
+    EXPECT_EQ(s.q_star, s.q_star_selection);
+    EXPECT_EQ(s.q_star, 7.0 / 8.0);
+  }
+  AdaptivePlan plan(2, Confirmed({4, 4}, 0.5, 20, 2));
+  plan.Complete(Counts({4, 1}, 4));
+  plan.Complete(Counts({3}, 4));
+  EXPECT_THROW(plan.Complete(Counts({5}, 7)), std::invalid_argument);  // 2 are confirmed
+  EXPECT_THROW(plan.Complete(Counts({5, 2}, 21)), std::invalid_argument);
+}
+
+// ---------------------------------------------------------------- trace (Fig. 10)
+
+TEST(AdaptivePlanTest, TraceRecordsQStarAndBestAfterEveryBlock) {
+  ScheduleOptions s = Schedule({25});
+  s.trace = true;
+  s.convergence.check_every = 10;
+  AdaptivePlan plan(3, s);
+  std::vector<IndexRange> ranges;
+  const std::vector<std::vector<std::uint64_t>> blocks = {{6, 8, 8}, {9, 9, 10}, {4, 5, 3}};
+  for (const auto& b : blocks) {
+    const WorkUnit unit = plan.Next();
+    ranges.push_back(unit.range);
+    plan.Complete(Counts(b, unit.range.size()));
+  }
+  ASSERT_TRUE(plan.done());
+  ASSERT_EQ(ranges.size(), 3u);  // blocks of 10 clipped to the round: [0,10) [10,20) [20,25)
+  EXPECT_EQ(ranges[2].begin, 20u);
+  EXPECT_EQ(ranges[2].end, 25u);
+  const PlanSummary sum = plan.Summarize();
+  ASSERT_EQ(sum.trace.size(), 3u);
+  // After block 1: 1 and 2 tie at 8/10, the smaller index is g*.
+  EXPECT_EQ(sum.trace[0].perturbations, 10u);
+  EXPECT_EQ(sum.trace[0].best, 1u);
+  EXPECT_EQ(sum.trace[0].q_star, 0.8);
+  EXPECT_DOUBLE_EQ(sum.trace[0].q_star_lower, ClopperPearsonLower(8, 10, 0.95));
+  // After block 2: 2 leads with 18/20.
+  EXPECT_EQ(sum.trace[1].best, 2u);
+  EXPECT_EQ(sum.trace[1].q_star, 0.9);
+  // After block 3: 1 (22/25) beats 2 (21/25); the last point is the summary's g* and Q*.
+  EXPECT_EQ(sum.trace[2].perturbations, 25u);
+  EXPECT_EQ(sum.trace[2].best, 1u);
+  EXPECT_EQ(sum.trace[2].best, sum.best);
+  EXPECT_EQ(sum.trace[2].q_star, sum.q_star);
+  EXPECT_EQ(sum.trace[2].q_star_lower, sum.q_star_lower);
+  EXPECT_EQ(sum.trace[2].active, 3u);
+  EXPECT_EQ(sum.trace_settled_at, 25u);  // g* changed at the last block
+}
+
+TEST(AdaptivePlanTest, TraceFollowsTheCutAndSettles) {
+  ScheduleOptions s = Schedule({10, 20}, 0.5);
+  s.trace = true;
+  s.convergence.check_every = 10;
+  AdaptivePlan plan(4, s);
+  plan.Complete(Counts({9, 2, 7, 1}, 10));  // g* 0; cut keeps 0 and 2
+  plan.Complete(Counts({9, 10}, 10));       // 0: 18/20, 2: 17/20
+  plan.Complete(Counts({8, 10}, 10));       // 0: 26/30, 2: 27/30
+  const PlanSummary sum = plan.Summarize();
+  ASSERT_EQ(sum.trace.size(), 3u);
+  EXPECT_EQ(sum.trace[0].active, 2u);  // recorded after the cut
+  EXPECT_EQ(sum.trace[0].best, 0u);
+  EXPECT_EQ(sum.trace[1].best, 0u);
+  EXPECT_EQ(sum.trace[2].best, 2u);
+  EXPECT_EQ(sum.trace_settled_at, 30u);
+  EXPECT_EQ(sum.best, 2u);
+  // Without a trace the same counts give the same plan (blocks only cut the rounds).
+  AdaptivePlan plain(4, Schedule({10, 20}, 0.5));
+  plain.Complete(Counts({9, 2, 7, 1}, 10));
+  plain.Complete(Counts({17, 20}, 20));
+  EXPECT_EQ(plain.Summarize().rank, sum.rank);
+  EXPECT_TRUE(plain.Summarize().trace.empty());
+  EXPECT_EQ(plain.Summarize().trace_settled_at, 0u);
+}
+
 }  // namespace
 }  // namespace tolgrasp

@@ -1,0 +1,68 @@
+// compare's numbers equal separate plans: the robust best is `plan`'s g* and Q*, the nominal
+// best is the zero-tolerance plan's g*, and its Q under tolerance is that candidate's Q in the
+// toleranced plan (same perturbations). The tied set is every grasp that closes nominally.
+#include "analysis/compare.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "tests/analysis/study_test_util.h"
+
+namespace tolgrasp::analysis {
+namespace {
+
+using testing::ExampleJob;
+
+TEST(Compare, NumbersEqualSeparatePlanRuns) {
+  for (const char* part : {"rectangle", "l_bracket", "u_channel", "three_vertex"}) {
+    SCOPED_TRACE(part);
+    const v1::JobSpec base = ExampleJob(part, 300);
+    LocalJobRunner runner(2);
+    Result<CompareOutput> out = RunCompare(base, runner);
+    ASSERT_TRUE(out.ok()) << out.status().message();
+    const v1::CompareResult& r = out->result;
+
+    // Separate plans: the toleranced part, and the nominal part with zero tolerance.
+    Result<v1::PlanResult> robust = PlanJobLocally(base, 2);
+    v1::JobSpec nominal_spec = base;
+    nominal_spec.mutable_part()->mutable_tolerance()->Clear();
+    nominal_spec.mutable_part()->mutable_tolerance()->set_preset(v1::Tolerance::PRESET_NONE);
+    nominal_spec.set_perturbations(7);  // any N: every perturbation is the nominal part
+    Result<v1::PlanResult> nominal = PlanJobLocally(nominal_spec, 2);
+    ASSERT_TRUE(robust.ok() && nominal.ok());
+
+    EXPECT_EQ(r.robust_best().index(), robust->best());
+    EXPECT_EQ(r.robust_best().q(), robust->q_star());
+    EXPECT_EQ(r.nominal_best().index(), nominal->best());
+    EXPECT_EQ(r.nominal_best().q(), robust->candidates(static_cast<int>(nominal->best())).q());
+    EXPECT_EQ(r.nominal_q(), nominal->q_star());
+    EXPECT_DOUBLE_EQ(r.drop(), 1.0 - r.nominal_best().q() / r.robust_best().q());
+
+    std::vector<double> tied_q;
+    for (const v1::CandidateResult& c : nominal->candidates()) {
+      if (c.q() == nominal->q_star()) tied_q.push_back(robust->candidates(static_cast<int>(c.pose().index())).q());
+    }
+    ASSERT_EQ(r.tied(), tied_q.size());
+    EXPECT_EQ(r.tied_worst_q(), *std::min_element(tied_q.begin(), tied_q.end()));
+    EXPECT_LE(r.tied_worst_q(), r.tied_median_q());
+    EXPECT_LE(r.tied_median_q(), r.robust_best().q());
+    EXPECT_GE(r.drop(), 0.0);
+    EXPECT_EQ(r.nominal_best_is_robust_best(), nominal->best() == robust->best());
+  }
+}
+
+TEST(Compare, AZeroTolerancePartHasNoDrop) {
+  v1::JobSpec base = ExampleJob("rectangle", 20);
+  base.mutable_part()->mutable_tolerance()->Clear();
+  base.mutable_part()->mutable_tolerance()->set_preset(v1::Tolerance::PRESET_NONE);
+  LocalJobRunner runner(2);
+  Result<CompareOutput> out = RunCompare(base, runner);
+  ASSERT_TRUE(out.ok()) << out.status().message();
+  EXPECT_EQ(out->result.drop(), 0.0);
+  EXPECT_EQ(out->result.tied_worst_q(), out->result.robust_best().q());
+  EXPECT_EQ(out->result.tied_robust_best_fraction(), 1.0);
+}
+
+}  // namespace
+}  // namespace tolgrasp::analysis

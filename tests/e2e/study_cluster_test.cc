@@ -1,0 +1,121 @@
+// The studies as a user runs them: each of bound, compare, sweep and tradeoff gives the same
+// result file in-process and on a coordinator with two workers (every field but the timing
+// and the runner's name), and bad options exit 2 naming the field.
+#include <google/protobuf/util/json_util.h>
+
+#include "tests/e2e/cluster_harness.h"
+
+namespace tolgrasp::e2e {
+namespace {
+
+// The study result in `path` with the fields that legitimately differ between runners
+// cleared (wall times, the runner's name), as JSON.
+template <typename Message>
+std::string CanonicalStudy(const std::string& path) {
+  Message message;
+  google::protobuf::util::JsonParseOptions options;
+  const auto status =
+      google::protobuf::util::JsonStringToMessage(ReadFile(path), &message, options);
+  if (!status.ok()) throw std::runtime_error(path + ": " + std::string(status.message()));
+  message.clear_wall_time_seconds();
+  message.clear_runner();
+  if constexpr (std::is_same_v<Message, v1::SweepResult>) {
+    for (v1::SweepRow& row : *message.mutable_rows()) row.clear_wall_time_seconds();
+  }
+  return ToJson(message);
+}
+
+class StudyOnCluster : public ::testing::Test {
+ protected:
+  // Runs `args` locally and on the cluster; both must succeed; returns the two result paths.
+  std::pair<std::string, std::string> RunBoth(const std::vector<std::string>& args,
+                                              const std::string& name) {
+    std::vector<std::string> local = args, remote = args;
+    const std::string local_out = dir_.File(name + "-local.json");
+    const std::string remote_out = dir_.File(name + "-cluster.json");
+    local.insert(local.end(), {"--quiet", "--threads", "2", "--out", local_out});
+    remote.insert(remote.end(), {"--quiet", "-c", cluster_.coordinator(), "--out", remote_out,
+                                 "--csv", dir_.File(name + ".csv"), "--svg",
+                                 dir_.File(name + ".svg")});
+    const CliResult a = RunCli(local, dir_, 120s);
+    EXPECT_EQ(a.exit_code, 0) << a.err;
+    const CliResult b = RunCli(remote, dir_, 240s);
+    EXPECT_EQ(b.exit_code, 0) << b.err << cluster_.coordinator_log();
+    EXPECT_TRUE(fs::exists(dir_.File(name + ".csv")));
+    EXPECT_TRUE(fs::exists(dir_.File(name + ".svg")));
+    return {local_out, remote_out};
+  }
+
+  TempDir dir_;
+  Cluster cluster_{dir_, 2, 1};
+};
+
+TEST_F(StudyOnCluster, BoundIsBitIdenticalLocallyAndOnTheCluster) {
+  const auto [local, remote] = RunBoth({"bound", ExamplePart("rectangle"), "--quality", "0.9",
+                                        "--best", "--perturbations", "200", "--grid", "8"},
+                                       "bound");
+  EXPECT_EQ(CanonicalStudy<v1::BoundResult>(local), CanonicalStudy<v1::BoundResult>(remote));
+}
+
+TEST_F(StudyOnCluster, CompareSweepAndTradeoffAreBitIdenticalLocallyAndOnTheCluster) {
+  {
+    const auto [local, remote] =
+        RunBoth({"compare", ExamplePart("l_bracket"), "--perturbations", "300"}, "compare");
+    EXPECT_EQ(CanonicalStudy<v1::CompareResult>(local), CanonicalStudy<v1::CompareResult>(remote));
+  }
+  {
+    const auto [local, remote] =
+        RunBoth({"sweep", ExamplePart("t_bracket"), "--filter", "0,0.09", "--density", "1.5,4",
+                 "--angles", "5", "--sigma-scale", "1,2", "--perturbations", "200"},
+                "sweep");
+    EXPECT_EQ(CanonicalStudy<v1::SweepResult>(local), CanonicalStudy<v1::SweepResult>(remote));
+  }
+  {
+    const auto [local, remote] =
+        RunBoth({"tradeoff", ExamplePart("l_bracket"), "--first-round", "2,20", "--keep-fraction",
+                 "0.01,0.1", "--seeds", "2", "--perturbations", "200"},
+                "tradeoff");
+    EXPECT_EQ(CanonicalStudy<v1::TradeoffResult>(local),
+              CanonicalStudy<v1::TradeoffResult>(remote));
+  }
+}
+
+TEST(StudyCli, BadOptionsExitTwoNamingTheField) {
+  TempDir dir;
+  struct Case {
+    std::vector<std::string> args;
+    std::string field;
+  };
+  const std::vector<Case> cases = {
+      {{"bound", ExamplePart("rectangle"), "--quality", "1.5"}, "quality"},
+      {{"bound", ExamplePart("rectangle"), "--quality", "0.9", "--grasp", "3", "--best"}, "--best"},
+      {{"bound", ExamplePart("rectangle"), "--quality", "0.9", "--grasp", "99999"}, "grasp"},
+      {{"bound", ExamplePart("rectangle"), "--quality", "0.9", "--groups", "near,all"}, "--groups"},
+      {{"bound", ExamplePart("rectangle")}, "--quality"},
+      {{"sweep", ExamplePart("rectangle"), "--angles", "4"}, "angle_count"},
+      {{"sweep", ExamplePart("rectangle"), "--density", "1,1"}, "density"},
+      {{"sweep", ExamplePart("rectangle"), "--sigma-scale", "-2"}, "scale"},
+      {{"tradeoff", ExamplePart("rectangle"), "--first-round", "0"}, "first_round"},
+      {{"tradeoff", ExamplePart("rectangle"), "--keep-fraction", "1.5"}, "keep_fraction"},
+      {{"compare", ExamplePart("rectangle"), "--friction", "-1"}, "gripper.friction"},
+      {{"plan", ExamplePart("rectangle"), "--sigma-scale", "-1"}, "part.tolerance.scale"},
+  };
+  for (const Case& c : cases) {
+    const CliResult r = RunCli(c.args, dir);
+    EXPECT_EQ(r.exit_code, 2) << c.args[0] << " " << c.field << ": " << r.err;
+    EXPECT_NE(r.err.find(c.field), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find("internal error"), std::string::npos) << r.err;
+  }
+}
+
+TEST(StudyCli, AStudyOnAnUnreachableCoordinatorExitsOne) {
+  TempDir dir;
+  const CliResult r = RunCli({"compare", ExamplePart("rectangle"), "-c", "127.0.0.1:1",
+                              "--timeout", "2", "--quiet"},
+                             dir);
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.err.find("cannot reach"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace tolgrasp::e2e
