@@ -90,7 +90,7 @@ void PrintResultTable(std::ostream& out, const v1::PlanResult& result, std::size
   if (result.confirmed()) {
     out << " on " << result.confirmation_perturbations_evaluated()
         << " held-out perturbations; the selection's own estimate was "
-        << Fixed(result.q_star_selection(), 4) << " (biased up by the selection)";
+        << Fixed(result.q_star_selection(), 4) << " (optimistic on average: docs/model.md)";
   }
   out << "\n";
   if (result.trace_size() > 0) {

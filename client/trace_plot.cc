@@ -91,7 +91,7 @@ void Draw(cairo_t* cr, const v1::PlanResult& result, double width, double height
   f.x_max = static_cast<double>(std::max<std::uint64_t>(1, result.trace(n - 1).perturbations()));
   f.left = 4.5 * font;
   f.right = width - 1.5 * font;
-  f.top = 4.6 * font;
+  f.top = 5.3 * font;
   f.bottom = height - 3.4 * font;
 
   // Title and legend lines.
