@@ -63,6 +63,7 @@ v1::JobSpec SingleGraspJob(const ResolvedJob& base, const v1::GraspPose& grasp,
   job.clear_perturbations_per_round();
   job.set_perturbations(base.spec.perturbations());
   job.mutable_convergence()->set_enabled(false);
+  job.set_trace(false);
   return job;
 }
 

@@ -16,6 +16,7 @@ v1::JobSpec NominalJob(const ResolvedJob& base) {
   job.clear_perturbations_per_round();
   job.set_perturbations(1);  // with zero tolerance every perturbation is the nominal part
   job.mutable_convergence()->set_enabled(false);
+  job.set_trace(false);
   return job;
 }
 

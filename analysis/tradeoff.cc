@@ -22,6 +22,7 @@ v1::JobSpec FullRunJob(const ResolvedJob& base, std::uint64_t seed) {
   job.set_perturbations(base.spec.perturbations());
   job.set_seed(seed);
   job.mutable_convergence()->set_enabled(false);
+  job.set_trace(false);
   return job;
 }
 
@@ -33,6 +34,9 @@ v1::JobSpec TradeoffJob(const ResolvedJob& base, std::uint64_t first_round, doub
   job.add_perturbations_per_round(static_cast<std::uint32_t>(first_round));
   job.add_perturbations_per_round(static_cast<std::uint32_t>(n - first_round));
   job.set_keep_fraction(keep_fraction);
+  // What the schedule selects is judged on the full run; a confirmation would only add
+  // evaluations to eta_hat.
+  job.mutable_confirmation()->set_perturbations(0);
   return job;
 }
 
