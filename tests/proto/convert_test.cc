@@ -713,3 +713,87 @@ TEST(MakePlanResult, CarriesEveryCandidateAndTheSummary) {
 
 }  // namespace
 }  // namespace tolgrasp
+
+namespace tolgrasp {
+namespace {
+
+TEST(ToleranceScale, MultipliesEveryStandardDeviation) {
+  v1::JobSpec spec = BaseJob();
+  v1::VertexTolerance* o = spec.mutable_part()->mutable_tolerance()->add_vertex_overrides();
+  o->set_vertex(2);
+  o->set_sigma(1.5);
+  Result<ResolvedJob> one = ResolveJob(spec);
+  ASSERT_TRUE(one.ok()) << one.status().message();
+  EXPECT_EQ(one->spec.part().tolerance().scale(), 1.0);  // the default is filled in
+  spec.mutable_part()->mutable_tolerance()->set_scale(3.0);
+  Result<ResolvedJob> three = ResolveJob(spec);
+  ASSERT_TRUE(three.ok()) << three.status().message();
+  for (std::size_t i = 0; i < 4; ++i) {
+    EXPECT_EQ(three->model.tolerance.vertex_covariance[i],
+              9.0 * one->model.tolerance.vertex_covariance[i]) << i;
+  }
+  EXPECT_EQ(three->model.tolerance.vertex_covariance[2](0, 0), 9.0 * 1.5 * 1.5);
+  EXPECT_EQ(three->model.tolerance.com_covariance, 9.0 * one->model.tolerance.com_covariance);
+  // The paper's preset scales too; scale 0 is the nominal part.
+  v1::JobSpec preset = BaseJob();
+  preset.mutable_part()->clear_tolerance();
+  preset.mutable_part()->mutable_tolerance()->set_scale(0.0);
+  Result<ResolvedJob> zero = ResolveJob(preset);
+  ASSERT_TRUE(zero.ok()) << zero.status().message();
+  EXPECT_TRUE(zero->model.tolerance.IsZero());
+}
+
+TEST(ToleranceScale, OutOfRangeNamesTheField) {
+  for (double bad : {-1.0, std::nan(""), 1e6, std::numeric_limits<double>::infinity()}) {
+    v1::JobSpec spec = BaseJob();
+    spec.mutable_part()->mutable_tolerance()->set_scale(bad);
+    ExpectError(spec, "part.tolerance.scale");
+  }
+}
+
+TEST(ExplicitGrasps, ReplaceTheGeneratedCandidatesInOrder) {
+  Result<ResolvedJob> generated = ResolveJob(BaseJob());
+  ASSERT_TRUE(generated.ok());
+  ASSERT_GE(generated->model.candidates.size(), 5u);
+  v1::JobSpec spec = BaseJob();
+  for (std::uint32_t i : {4u, 0u, 2u}) {
+    *spec.add_grasps() = ToProto(generated->model.candidates[i], i);
+  }
+  Result<ResolvedJob> job = ResolveJob(spec);
+  ASSERT_TRUE(job.ok()) << job.status().message();
+  ASSERT_EQ(job->model.candidates.size(), 3u);
+  const std::uint32_t order[] = {4, 0, 2};
+  for (std::size_t k = 0; k < 3; ++k) {
+    const Grasp& want = generated->model.candidates[order[k]];
+    EXPECT_EQ(job->model.candidates[k].p_P, want.p_P);
+    EXPECT_EQ(job->model.candidates[k].a_P, want.a_P);
+    EXPECT_EQ(job->model.candidates[k].side, want.side);
+    EXPECT_EQ(job->model.candidates[k].edge, want.edge);
+    EXPECT_EQ(job->spec.grasps(static_cast<int>(k)).index(), k);  // re-indexed from 0
+  }
+}
+
+TEST(ExplicitGrasps, BadPosesNameTheField) {
+  Result<ResolvedJob> generated = ResolveJob(BaseJob());
+  ASSERT_TRUE(generated.ok());
+  v1::JobSpec spec = BaseJob();
+  *spec.add_grasps() = ToProto(generated->model.candidates[0], 0);
+  *spec.add_grasps() = ToProto(generated->model.candidates[1], 1);
+  spec.mutable_grasps(1)->set_edge(4);  // the rectangle has edges 0..3
+  ExpectError(spec, "grasps[1].edge");
+  spec.mutable_grasps(1)->set_edge(0);
+  spec.mutable_grasps(1)->mutable_approach()->set_x(3);
+  ExpectError(spec, "grasps[1].approach");
+  spec.mutable_grasps(1)->mutable_approach()->set_x(0);
+  spec.mutable_grasps(1)->mutable_approach()->set_y(1);
+  spec.mutable_grasps(1)->set_side(0);
+  ExpectError(spec, "grasps[1].side");
+  JobLimits limits;
+  limits.max_candidates = 1;
+  spec.mutable_candidates()->set_angle_count(1);  // so only the explicit grasps exceed it
+  spec.mutable_grasps(1)->set_side(1);
+  ExpectError(spec, "grasps", Status::Code::kResourceExhausted, limits);
+}
+
+}  // namespace
+}  // namespace tolgrasp
