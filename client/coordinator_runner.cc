@@ -7,8 +7,9 @@
 
 namespace tolgrasp::cli {
 
-CoordinatorJobRunner::CoordinatorJobRunner(const RemoteFlags& flags, std::string client_name)
-    : client_(flags), client_name_(std::move(client_name)) {}
+CoordinatorJobRunner::CoordinatorJobRunner(const RemoteFlags& flags, std::string client_name,
+                                           const std::atomic<bool>* cancel)
+    : client_(flags), client_name_(std::move(client_name)), cancel_(cancel) {}
 
 Result<std::vector<v1::PlanResult>> CoordinatorJobRunner::Run(
     const std::vector<v1::JobSpec>& jobs, const analysis::BatchProgress& progress) {
@@ -25,6 +26,10 @@ Result<std::vector<v1::PlanResult>> CoordinatorJobRunner::Run(
   };
   try {
     for (const v1::JobSpec& job : jobs) {
+      if (cancel_ != nullptr && cancel_->load()) {
+        cancel_rest();
+        return Status::FailedPrecondition("cancelled");
+      }
       v1::SubmitRequest request;
       *request.mutable_job() = job;
       request.set_mode(v1::COLLECTION_MODE_SYNC);
@@ -33,8 +38,15 @@ Result<std::vector<v1::PlanResult>> CoordinatorJobRunner::Run(
     }
     std::vector<v1::PlanResult> results;
     results.reserve(jobs.size());
+    auto cancelled = [&] { return cancel_ != nullptr && cancel_->load(); };
     for (; collected < ids.size(); ++collected) {
-      client_.Watch(ids[collected], /*quiet=*/true);
+      while (!client_.WaitForEnd(ids[collected], kCancelPoll)) {
+        if (cancelled()) break;
+      }
+      if (cancelled()) {
+        cancel_rest();
+        return Status::FailedPrecondition("cancelled");
+      }
       v1::ResultResponse response = client_.Result(ids[collected]);
       if (response.state() != v1::JOB_STATE_DONE) {
         ++collected;  // this one has ended; cancel the others

@@ -6,6 +6,8 @@
 // rejects, INTERNAL with the reason otherwise.
 #pragma once
 
+#include <atomic>
+#include <chrono>
 #include <string>
 #include <vector>
 
@@ -14,9 +16,16 @@
 
 namespace tolgrasp::cli {
 
+// How often a waiting batch checks its cancel flag.
+inline constexpr std::chrono::milliseconds kCancelPoll{200};
+
 class CoordinatorJobRunner final : public analysis::JobRunner {
  public:
-  CoordinatorJobRunner(const RemoteFlags& flags, std::string client_name);
+  // `cancel`, if given, is polled while waiting for jobs (every kCancelPoll): once set, the
+  // batch's unfinished jobs are cancelled on the coordinator and Run returns
+  // FAILED_PRECONDITION "cancelled".
+  CoordinatorJobRunner(const RemoteFlags& flags, std::string client_name,
+                       const std::atomic<bool>* cancel = nullptr);
 
   Result<std::vector<v1::PlanResult>> Run(const std::vector<v1::JobSpec>& jobs,
                                           const analysis::BatchProgress& progress) override;
@@ -25,6 +34,7 @@ class CoordinatorJobRunner final : public analysis::JobRunner {
  private:
   CoordinatorClient client_;
   std::string client_name_;
+  const std::atomic<bool>* cancel_;
 };
 
 }  // namespace tolgrasp::cli

@@ -178,4 +178,22 @@ v1::ProgressEvent CoordinatorClient::Watch(const std::string& job_id, bool quiet
   return last;
 }
 
+bool CoordinatorClient::WaitForEnd(const std::string& job_id, std::chrono::milliseconds wait) {
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() + wait);
+  v1::JobRef ref;
+  ref.set_job_id(job_id);
+  std::unique_ptr<grpc::ClientReader<v1::ProgressEvent>> reader = stub_->Watch(&context, ref);
+  v1::ProgressEvent event;
+  bool ended = false;
+  while (!ended && reader->Read(&event)) ended = IsTerminal(event.state());
+  if (ended) context.TryCancel();  // the rest of the stream is of no interest
+  const grpc::Status status = reader->Finish();
+  if (ended) return true;
+  if (status.error_code() == grpc::StatusCode::DEADLINE_EXCEEDED) return false;
+  Check(status, "watch");
+  throw RuntimeFailure("watch: the coordinator closed the stream of " + job_id +
+                       " before the job ended");
+}
+
 }  // namespace tolgrasp::cli

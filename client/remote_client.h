@@ -40,6 +40,9 @@ class CoordinatorClient {
   // Streams the job's progress (a bar on stderr unless quiet) until it ends; the stream is
   // re-opened every minute so even watching has a deadline. Returns the last event.
   v1::ProgressEvent Watch(const std::string& job_id, bool quiet);
+  // Waits at most `wait` for the job to end: true once it has ended, false if it is still
+  // running after `wait` (so a caller can poll a cancel flag between calls). Throws as Check.
+  bool WaitForEnd(const std::string& job_id, std::chrono::milliseconds wait);
 
   const std::string& address() const { return address_; }
 

@@ -85,7 +85,7 @@ std::unique_ptr<analysis::JobRunner> MakeRunner(const StudyFlags& flags) {
   RemoteFlags remote;
   remote.coordinator = flags.coordinator;
   remote.timeout_seconds = flags.timeout_seconds;
-  return std::make_unique<CoordinatorJobRunner>(remote, "tolgrasp study");
+  return std::make_unique<CoordinatorJobRunner>(remote, "tolgrasp study", &g_study_cancel);
 }
 
 // A study's Status as the CLI's exit codes: bad input 2, anything else 1.

@@ -119,3 +119,49 @@ TEST(StudyCli, AStudyOnAnUnreachableCoordinatorExitsOne) {
 
 }  // namespace
 }  // namespace tolgrasp::e2e
+
+namespace tolgrasp::e2e {
+namespace {
+
+// Ctrl-C during a study on a coordinator cancels the batch's unfinished jobs there and exits 1
+// saying so; no job of the batch is left running.
+TEST(StudyCli, InterruptOnACoordinatorCancelsTheBatch) {
+  TempDir dir;
+  Cluster cluster(dir, 1, 1);
+  Process sweep({kCliBin, "sweep", ExamplePart("notched_plate"), "--density", "10,15,20",
+                 "--angles", "15", "--perturbations", "200000", "--quiet", "-c",
+                 cluster.coordinator()},
+                dir.File("sweep.log"));
+  auto stub = v1::Coordinator::NewStub(
+      grpc::CreateChannel(cluster.coordinator(), grpc::InsecureChannelCredentials()));
+  auto jobs = [&] {
+    grpc::ClientContext context;
+    context.set_deadline(std::chrono::system_clock::now() + 5s);
+    v1::ListJobsResponse response;
+    EXPECT_TRUE(stub->ListJobs(&context, v1::ListJobsRequest(), &response).ok());
+    return response;
+  };
+  ASSERT_TRUE(WaitUntil([&] { return jobs().jobs_size() == 3; }, 30s));
+  sweep.Signal(SIGINT);
+  ASSERT_TRUE(sweep.Reap(15s)) << ReadFile(sweep.log_path());
+  EXPECT_TRUE(WIFEXITED(sweep.exit_status()));
+  EXPECT_EQ(WEXITSTATUS(sweep.exit_status()), 1);
+  EXPECT_NE(ReadFile(sweep.log_path()).find("cancelled"), std::string::npos)
+      << ReadFile(sweep.log_path());
+  EXPECT_TRUE(WaitUntil(
+      [&] {
+        const v1::ListJobsResponse now = jobs();
+        for (const v1::JobSummary& j : now.jobs()) {
+          if (j.state() != v1::JOB_STATE_CANCELLED && j.state() != v1::JOB_STATE_DONE) return false;
+        }
+        return true;
+      },
+      15s));
+  int cancelled = 0;
+  const v1::ListJobsResponse final_jobs = jobs();
+  for (const v1::JobSummary& j : final_jobs.jobs()) cancelled += j.state() == v1::JOB_STATE_CANCELLED;
+  EXPECT_GE(cancelled, 2);
+}
+
+}  // namespace
+}  // namespace tolgrasp::e2e
