@@ -14,6 +14,11 @@
 namespace tolgrasp::analysis {
 namespace {
 
+// A cap below 1e-6 r_max is below any manufacturing tolerance (and a denormal one would stall
+// the bisection); above 1000 r_max every sample is a scribble and sigma^2 overflows nothing yet.
+constexpr double kMinSigmaCapFraction = 1e-6;
+constexpr double kMaxSigmaCapFraction = 1e3;
+
 // Where a sigma has no natural start (the part's own tolerance of the group is zero), start
 // at this fraction of r_max: about the paper's tolerances on its parts.
 constexpr double kZeroToleranceStartFraction = 0.01;
@@ -89,8 +94,13 @@ Result<v1::BoundResult> RunBound(const v1::JobSpec& base_spec, const BoundOption
   const ResolvedJob& base = *resolved;
   const double r_max = base.model.part.outline.MaxRadius();
   const double cap = options.sigma_cap > 0 ? options.sigma_cap : kDefaultSigmaCapFraction * r_max;
-  if (!std::isfinite(options.sigma_cap) || options.sigma_cap < 0) {
-    return Invalid("sigma_cap", "must be a finite sigma >= 0 (0: half of r_max)",
+  if (!std::isfinite(options.sigma_cap) || options.sigma_cap < 0 ||
+      (options.sigma_cap > 0 && (options.sigma_cap < kMinSigmaCapFraction * r_max ||
+                                 options.sigma_cap > kMaxSigmaCapFraction * r_max))) {
+    return Invalid("sigma_cap",
+                   "must be 0 (half of r_max) or in [" + FormatDouble(kMinSigmaCapFraction * r_max) +
+                       ", " + FormatDouble(kMaxSigmaCapFraction * r_max) +
+                       "] part units (1e-6 to 1000 r_max)",
                    FormatDouble(options.sigma_cap));
   }
   const double confidence = base.spec.confidence();
@@ -198,15 +208,13 @@ Result<v1::BoundResult> RunBound(const v1::JobSpec& base_spec, const BoundOption
       ++jobs;
       std::uint64_t successes = 0, trials = 0;
       if (t.replanned) {
+        // Q* as the plan reports it: g*'s counts, on the held-out confirmation set when the
+        // base plan is adaptive or early-stopped (then q_star is that estimate).
         const v1::CandidateResult& best = r.candidates(static_cast<int>(r.best()));
-        successes = best.successes();
-        trials = best.trials();
+        successes = best.confirmed() ? best.confirmation_successes() : best.successes();
+        trials = best.confirmed() ? best.confirmation_trials() : best.trials();
         t.best_by_sigma[sigma] = r.best();
-        // Q* as the plan reports it (after an adaptive plan: its confirmed estimate).
-        v1::BoundPoint p = MakePoint(sigma, successes, trials, confidence, searched);
-        p.set_q(r.q_star());
-        p.set_q_lower(r.q_star_lower());
-        t.points.emplace(sigma, p);
+        t.points.emplace(sigma, MakePoint(sigma, successes, trials, confidence, searched));
       } else {
         successes = r.candidates(0).successes();
         trials = r.candidates(0).trials();
@@ -244,6 +252,7 @@ Result<v1::BoundResult> RunBound(const v1::JobSpec& base_spec, const BoundOption
     const BoundSearch& s = *t.search;
     double top = s.reached() ? 2 * s.bound() : cap;
     if (top <= 0) top = 2 * s.above();
+    top = std::min(top, cap);  // nothing is evaluated above the cap
     if (top <= 0) continue;
     for (std::uint32_t k = 0; k <= options.grid_points; ++k) {
       grid.emplace_back(&t, top * k / options.grid_points);
@@ -259,9 +268,10 @@ Result<v1::BoundResult> RunBound(const v1::JobSpec& base_spec, const BoundOption
     if (t.replanned) continue;
     v1::GroupBound* g = out.add_groups();
     g->set_group(t.name);
-    for (std::uint32_t v : FileVertices(base, GroupVertices(t.group, base.model.part.outline.size(), edge))) {
-      if (t.group != ToleranceGroup::kCom) g->add_vertices(v);
-    }
+    std::vector<std::uint32_t> vertices =
+        FileVertices(base, GroupVertices(t.group, base.model.part.outline.size(), edge));
+    std::sort(vertices.begin(), vertices.end());
+    for (std::uint32_t v : vertices) g->add_vertices(v);
     g->set_own_sigma(OwnGroupSigma(base, t.group, edge));
     g->set_evaluations(t.evaluations);
     if (!t.search) {

@@ -35,8 +35,11 @@ void BoundSearch::GoUpFrom(double sigma, double q) {
 void BoundSearch::StartBisect() {
   phase_ = Phase::kBisect;
   if (hi_ - lo_ <= options_.relative_precision * hi_) {
-    const double verify = 1.25 * lo_;
-    if (lo_ > 0 && verify <= options_.cap) {
+    // Verify at 1.25x the bound; when that is above the cap, at the cap (unless the cap is the
+    // bracket's failing end already), so a pass there means "not reached" rather than a bound
+    // the search could not check.
+    const double verify = std::min(1.25 * lo_, options_.cap);
+    if (lo_ > 0 && verify > hi_) {
       phase_ = Phase::kVerify;
       next_ = verify;
     } else {

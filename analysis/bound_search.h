@@ -5,8 +5,8 @@
 // The search therefore verifies its answer: after bisecting to [bound, above] with
 // above - bound <= relative_precision * above, it evaluates 1.25 * bound and, if Q is still
 // >= the threshold there, searches upward again from that point. So on return
-//   Q(bound) >= threshold, Q(above) < threshold, above <= (1 + precision) bound (roughly),
-//   and Q(1.25 bound) < threshold whenever 1.25 bound <= cap,
+//   Q(bound) >= threshold, Q(above) < threshold, above - bound <= precision * above,
+//   and Q(min(1.25 bound, cap)) < threshold,
 // unless the threshold is never crossed below the cap (reached() false: bound = cap) or Q is
 // below the threshold even at sigma 0 (attainable() false: bound = 0).
 //

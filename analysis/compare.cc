@@ -11,8 +11,12 @@ namespace tolgrasp::analysis {
 v1::JobSpec NominalJob(const ResolvedJob& base) {
   v1::JobSpec job = base.spec;
   v1::Tolerance* tolerance = job.mutable_part()->mutable_tolerance();
+  // The nominal part has the same centre of mass rule: with com_at_centroid, C is the nominal
+  // outline's centroid, not the file's center_of_mass.
+  const bool com_at_centroid = tolerance->com_at_centroid();
   tolerance->Clear();
   tolerance->set_preset(v1::Tolerance::PRESET_NONE);
+  tolerance->set_com_at_centroid(com_at_centroid);
   job.clear_perturbations_per_round();
   job.set_perturbations(1);  // with zero tolerance every perturbation is the nominal part
   job.mutable_convergence()->set_enabled(false);
@@ -103,6 +107,9 @@ Result<CompareOutput> RunCompare(const v1::JobSpec& base_spec, JobRunner& runner
   r.set_drop_median(drop(median));
   r.set_drop_worst(drop(sorted.front()));
   r.set_nominal_best_is_robust_best(nominal.best() == robust.best());
+  if (nominal.q_star() == 0) {
+    r.set_note("no grasp closes on the nominal part: every candidate is tied at Q 0");
+  }
   r.set_tied_robust_best_fraction(static_cast<double>(also_best) / static_cast<double>(n));
   r.set_evaluations(robust.evaluations() + nominal.evaluations() + te.evaluations());
   r.set_jobs(3);

@@ -20,7 +20,8 @@ struct CompareOutput {
   v1::PlanResult tied_evaluation;  // the tied grasps (+ the robust best) on [0, N)
 };
 
-// The base job with zero tolerance and the nominal centre of mass, one perturbation.
+// The base job with zero tolerance and the nominal centre of mass (the file's, or the
+// outline's centroid with com_at_centroid), one perturbation.
 v1::JobSpec NominalJob(const ResolvedJob& base);
 
 // Errors: the base job's (field-named), or the runner's.

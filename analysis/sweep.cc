@@ -11,7 +11,6 @@ namespace {
 
 template <typename T>
 Status CheckList(const std::string& field, const std::vector<T>& values) {
-  if (values.empty()) return Status::InvalidArgument(field + ": needs at least one value, got none");
   for (std::size_t i = 0; i < values.size(); ++i) {
     for (std::size_t j = 0; j < i; ++j) {
       if (values[i] == values[j]) {
@@ -23,17 +22,27 @@ Status CheckList(const std::string& field, const std::vector<T>& values) {
   return Status::Ok();
 }
 
+// The values of one dimension: the list, or the base's own value (nullopt) when it is empty.
+template <typename T>
+std::vector<std::optional<T>> Values(const std::vector<T>& list) {
+  if (list.empty()) return {std::nullopt};
+  return std::vector<std::optional<T>>(list.begin(), list.end());
+}
+
 }  // namespace
 
-v1::JobSpec SweepJob(const v1::JobSpec& base, double filter, double density,
-                     std::uint32_t angles, double sigma_scale) {
+v1::JobSpec SweepJob(const v1::JobSpec& base, std::optional<double> filter,
+                     std::optional<double> density, std::optional<std::uint32_t> angles,
+                     std::optional<double> sigma_scale) {
   v1::JobSpec job = base;
   v1::CandidateOptions* c = job.mutable_candidates();
-  c->set_filter(filter);
-  c->set_density(density);
-  c->set_angle_count(angles);
-  c->clear_angles();
-  job.mutable_part()->mutable_tolerance()->set_scale(sigma_scale);
+  if (filter) c->set_filter(*filter);
+  if (density) c->set_density(*density);
+  if (angles) {
+    c->set_angle_count(*angles);
+    c->clear_angles();
+  }
+  if (sigma_scale) job.mutable_part()->mutable_tolerance()->set_scale(*sigma_scale);
   return job;
 }
 
@@ -47,26 +56,35 @@ Result<v1::SweepResult> RunSweep(const v1::JobSpec& base, const SweepOptions& op
   Result<ResolvedJob> resolved = ResolveJob(base);
   if (!resolved.ok()) return resolved.status();
 
-  struct Row {
-    double filter, density;
-    std::uint32_t angles;
-    double scale;
+  const auto filters = Values(options.filters);
+  const auto densities = Values(options.densities);
+  const auto angles = Values(options.angles);
+  const auto scales = Values(options.sigma_scales);
+  const std::size_t count = filters.size() * densities.size() * angles.size() * scales.size();
+  if (count > kMaxSweepRows) {
+    return Status::ResourceExhausted("sweep: the lists make " + std::to_string(count) +
+                                     " plans, above the limit of " +
+                                     std::to_string(kMaxSweepRows));
+  }
+  auto text = [](const auto& value) {
+    if (!value) return std::string("the job's");
+    return FormatDouble(static_cast<double>(*value));
   };
-  std::vector<Row> rows;
   std::vector<v1::JobSpec> jobs;
-  for (double f : options.filters) {
-    for (double d : options.densities) {
-      for (std::uint32_t a : options.angles) {
-        for (double s : options.sigma_scales) {
-          rows.push_back({f, d, a, s});
+  std::vector<ResolvedJob> resolved_rows;
+  for (const auto& f : filters) {
+    for (const auto& d : densities) {
+      for (const auto& a : angles) {
+        for (const auto& s : scales) {
           jobs.push_back(SweepJob(base, f, d, a, s));
           // Check every row before running any, so a bad value fails fast and names its row.
           Result<ResolvedJob> check = ResolveJob(jobs.back());
-          if (!check.ok()) {
+          if (check.ok()) {
+            resolved_rows.push_back(std::move(check).value());
+          } else {
             const std::string message =
-                "sweep row (filter " + FormatDouble(f) + ", density " + FormatDouble(d) +
-                              ", angles " + std::to_string(a) + ", sigma_scale " +
-                              FormatDouble(s) + "): " + check.status().message();
+                "sweep row (filter " + text(f) + ", density " + text(d) + ", angles " +
+                text(a) + ", sigma_scale " + text(s) + "): " + check.status().message();
             return check.status().code() == Status::Code::kResourceExhausted
                        ? Status::ResourceExhausted(message)
                        : Status::InvalidArgument(message);
@@ -81,13 +99,16 @@ Result<v1::SweepResult> RunSweep(const v1::JobSpec& base, const SweepOptions& op
   v1::SweepResult out;
   out.set_part_name(resolved->spec.part().name());
   *out.mutable_job() = resolved->spec;
-  for (std::size_t i = 0; i < rows.size(); ++i) {
+  for (std::size_t i = 0; i < jobs.size(); ++i) {
     const v1::PlanResult& r = (*results)[i];
+    // The row's values as the plan resolved them (the base's own where not swept).
+    const v1::CandidateOptions& c = resolved_rows[i].spec.candidates();
     v1::SweepRow* row = out.add_rows();
-    row->set_filter(rows[i].filter);
-    row->set_density(rows[i].density);
-    row->set_angles(rows[i].angles);
-    row->set_sigma_scale(rows[i].scale);
+    row->set_filter(c.filter());
+    row->set_density(c.density());
+    row->set_angles(c.angles_size() > 0 ? static_cast<std::uint32_t>(c.angles_size())
+                                        : c.angle_count());
+    row->set_sigma_scale(resolved_rows[i].spec.part().tolerance().scale());
     row->set_candidates(static_cast<std::uint32_t>(r.candidates_size()));
     row->set_q_star(r.q_star());
     row->set_q_star_lower(r.q_star_lower());

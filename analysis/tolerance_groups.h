@@ -47,7 +47,8 @@ v1::Tolerance GroupTolerance(const ResolvedJob& job, ToleranceGroup group, std::
 // group's covariances (0 for a zero tolerance).
 double OwnGroupSigma(const ResolvedJob& job, ToleranceGroup group, std::size_t edge);
 
-// Part-file vertex indices of outline vertices (as the result files report them).
+// Part-file vertex indices of outline vertices (as the result files report them), in the
+// order given.
 std::vector<std::uint32_t> FileVertices(const ResolvedJob& job,
                                         const std::vector<std::size_t>& outline_vertices);
 

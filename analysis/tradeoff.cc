@@ -13,6 +13,8 @@ namespace {
 
 // Seeds per study: each adds a full run and |M_1| x |R| adaptive runs.
 constexpr std::uint32_t kMaxSeeds = 1000;
+// Plans per study: (|M_1| |R| + 1) seeds.
+constexpr std::size_t kMaxTradeoffJobs = 10000;
 
 }  // namespace
 
@@ -34,8 +36,8 @@ v1::JobSpec TradeoffJob(const ResolvedJob& base, std::uint64_t first_round, doub
   job.add_perturbations_per_round(static_cast<std::uint32_t>(first_round));
   job.add_perturbations_per_round(static_cast<std::uint32_t>(n - first_round));
   job.set_keep_fraction(keep_fraction);
-  // What the schedule selects is judged on the full run; a confirmation would only add
-  // evaluations to eta_hat.
+  // What the schedule selects is judged on the full run: a confirmation would cost
+  // evaluations (outside eta_hat) and change nothing the trade-off reports.
   job.mutable_confirmation()->set_perturbations(0);
   return job;
 }
@@ -57,6 +59,22 @@ Result<v1::TradeoffResult> RunTradeoff(const v1::JobSpec& base_spec, const Trade
                                      std::to_string(m));
     }
   }
+  for (std::size_t i = 0; i < options.first_rounds.size(); ++i) {
+    for (std::size_t j = 0; j < i; ++j) {
+      if (options.first_rounds[i] == options.first_rounds[j]) {
+        return Status::InvalidArgument("first_round: repeats a value, got " +
+                                       std::to_string(options.first_rounds[i]) + " twice");
+      }
+    }
+  }
+  for (std::size_t i = 0; i < options.keep_fractions.size(); ++i) {
+    for (std::size_t j = 0; j < i; ++j) {
+      if (options.keep_fractions[i] == options.keep_fractions[j]) {
+        return Status::InvalidArgument("keep_fraction: repeats a value, got " +
+                                       FormatDouble(options.keep_fractions[i]) + " twice");
+      }
+    }
+  }
   if (options.keep_fractions.empty()) {
     return Status::InvalidArgument("keep_fraction: needs at least one R, got none");
   }
@@ -69,6 +87,13 @@ Result<v1::TradeoffResult> RunTradeoff(const v1::JobSpec& base_spec, const Trade
   if (options.seeds < 1 || options.seeds > kMaxSeeds) {
     return Status::InvalidArgument("seeds: must be in [1, " + std::to_string(kMaxSeeds) +
                                    "], got " + std::to_string(options.seeds));
+  }
+  const std::size_t jobs_total =
+      (options.first_rounds.size() * options.keep_fractions.size() + 1) * options.seeds;
+  if (jobs_total > kMaxTradeoffJobs) {
+    return Status::ResourceExhausted("tradeoff: the lists and seeds make " +
+                                     std::to_string(jobs_total) + " plans, above the limit of " +
+                                     std::to_string(kMaxTradeoffJobs));
   }
   const std::uint64_t first_seed = base.spec.seed();
   if (first_seed > std::numeric_limits<std::uint64_t>::max() - options.seeds) {

@@ -1,6 +1,7 @@
 #include "client/coordinator_runner.h"
 
 #include <exception>
+#include <optional>
 #include <utility>
 
 #include "client/commands.h"
@@ -14,19 +15,23 @@ CoordinatorJobRunner::CoordinatorJobRunner(const RemoteFlags& flags, std::string
 Result<std::vector<v1::PlanResult>> CoordinatorJobRunner::Run(
     const std::vector<v1::JobSpec>& jobs, const analysis::BatchProgress& progress) {
   std::vector<std::string> ids;
-  std::size_t collected = 0;
-  // Cancels what this batch left running; never throws (the error being reported matters more).
+  std::vector<std::optional<v1::PlanResult>> results(jobs.size());
+  std::size_t done = 0;
+  // Cancels every job of the batch that has not delivered its result; never throws (the error
+  // being reported matters more).
   auto cancel_rest = [&] {
-    for (std::size_t i = collected; i < ids.size(); ++i) {
+    for (std::size_t i = 0; i < ids.size(); ++i) {
+      if (results[i]) continue;
       try {
         client_.Cancel(ids[i]);
       } catch (const std::exception&) {
       }
     }
   };
+  auto cancelled = [&] { return cancel_ != nullptr && cancel_->load(); };
   try {
     for (const v1::JobSpec& job : jobs) {
-      if (cancel_ != nullptr && cancel_->load()) {
+      if (cancelled()) {
         cancel_rest();
         return Status::FailedPrecondition("cancelled");
       }
@@ -36,29 +41,41 @@ Result<std::vector<v1::PlanResult>> CoordinatorJobRunner::Run(
       request.set_client(client_name_);
       ids.push_back(client_.Submit(request));
     }
-    std::vector<v1::PlanResult> results;
-    results.reserve(jobs.size());
-    auto cancelled = [&] { return cancel_ != nullptr && cancel_->load(); };
-    for (; collected < ids.size(); ++collected) {
-      while (!client_.WaitForEnd(ids[collected], kCancelPoll)) {
-        if (cancelled()) break;
+    // Every job of the batch is watched, not just the next in order: a job that fails or is
+    // cancelled elsewhere stops the batch at once, whatever its position.
+    while (done < ids.size()) {
+      for (std::size_t i = 0; i < ids.size(); ++i) {
+        if (results[i]) continue;
+        v1::ResultResponse response = client_.Result(ids[i]);
+        if (response.state() == v1::JOB_STATE_DONE) {
+          results[i] = std::move(*response.mutable_result());
+          ++done;
+          if (progress) progress(done, jobs.size());
+        } else if (IsTerminal(response.state())) {
+          results[i] = v1::PlanResult();  // ended: nothing to cancel
+          cancel_rest();
+          return Status::Internal("job " + ids[i] + " of the batch ended " +
+                                  StateName(response.state()) +
+                                  (response.error().empty() ? "" : ": " + response.error()));
+        }
+      }
+      if (done == ids.size()) break;
+      // Sleep until the first unfinished job ends or kCancelPoll passes, then look again.
+      for (std::size_t i = 0; i < ids.size(); ++i) {
+        if (!results[i]) {
+          client_.WaitForEnd(ids[i], kCancelPoll);
+          break;
+        }
       }
       if (cancelled()) {
         cancel_rest();
         return Status::FailedPrecondition("cancelled");
       }
-      v1::ResultResponse response = client_.Result(ids[collected]);
-      if (response.state() != v1::JOB_STATE_DONE) {
-        ++collected;  // this one has ended; cancel the others
-        cancel_rest();
-        return Status::Internal("job " + ids[collected - 1] + " of the batch ended " +
-                                StateName(response.state()) +
-                                (response.error().empty() ? "" : ": " + response.error()));
-      }
-      results.push_back(std::move(*response.mutable_result()));
-      if (progress) progress(collected + 1, jobs.size());
     }
-    return results;
+    std::vector<v1::PlanResult> out;
+    out.reserve(jobs.size());
+    for (std::optional<v1::PlanResult>& r : results) out.push_back(std::move(*r));
+    return out;
   } catch (const UsageError& e) {
     cancel_rest();
     return Status::InvalidArgument(e.what());

@@ -1,9 +1,10 @@
 // The coordinator implementation of analysis::JobRunner: a study's batch is submitted at once
 // (synchronous collection, so every result equals `tolgrasp plan` bit for bit), the cluster
-// runs the jobs concurrently, and the results are collected in order. If one job fails or the
-// client cannot go on, the batch's other unfinished jobs are cancelled (best effort) and the
-// error returned: INVALID_ARGUMENT with the coordinator's field-named message for a job it
-// rejects, INTERNAL with the reason otherwise.
+// runs the jobs concurrently, and the results are collected as they finish (returned in
+// order). Every job of the batch is watched: if any one fails or is cancelled, or the client
+// cannot go on, the batch's other unfinished jobs are cancelled (best effort) and the error is
+// returned within about kCancelPoll: INVALID_ARGUMENT with the coordinator's field-named
+// message for a job it rejects, INTERNAL with the reason otherwise.
 #pragma once
 
 #include <atomic>

@@ -56,7 +56,8 @@ void AddJobFlags(CLI::App* command, JobFlags* flags) {
   command->add_option("--tolerance-preset", flags->tolerance_preset,
                       "paper (the paper's variances 0.2 r_max / 0.7 r_max) or none (zero)");
   command->add_option("--sigma-scale", flags->sigma_scale,
-                      "Multiply every tolerance standard deviation by this factor (default 1)");
+                      "Tolerance scale: every standard deviation times this factor (replaces "
+                      "a job file's scale; default 1)");
   command->add_flag("--com-at-centroid", flags->com_at_centroid,
                     "Centre of mass of each perturbation = its own area centroid");
   command->add_option("--rounds", flags->rounds,

@@ -144,6 +144,10 @@ void PrintBound(const v1::BoundResult& r) {
             << Pad("x own", 8) << Pad("Q at bound [95% CI]", 24) << Pad("above", 11)
             << Pad("Q above", 9) << "evaluations\n";
   for (const v1::GroupBound& g : r.groups()) {
+    if (g.note().rfind("not applicable", 0) == 0) {
+      std::cout << Pad(g.group(), 11) << "n/a: " << g.note() << "\n";
+      continue;
+    }
     const std::string ratio =
         g.own_sigma() > 0 ? Fixed(g.max_sigma() / g.own_sigma(), 2) : std::string("-");
     std::cout << Pad(g.group(), 11) << Pad(Fixed(g.own_sigma(), 4), 11)
@@ -218,6 +222,7 @@ void PrintCompare(const v1::CompareResult& r) {
             << Fixed(r.tied_worst_q(), 3) << " (drop " << Fixed(100 * r.drop_worst(), 1)
             << "%), mean " << Fixed(r.tied_mean_q(), 3) << "; "
             << Fixed(100 * r.tied_robust_best_fraction(), 1) << "% of them are a robust best\n"
+            << (r.note().empty() ? std::string() : "  note: " + r.note() + "\n")
             << r.jobs() << " plans, " << r.evaluations() << " grasp evaluations, "
             << Fixed(r.wall_time_seconds(), 2) << " s (" << r.runner() << ")\n";
 }
@@ -240,8 +245,9 @@ void RunCompareCommand(const StudyFlags& study) {
 
 struct SweepCommand {
   StudyFlags study;
-  std::vector<double> filters{0.0}, densities{1.5}, scales{1.0};
-  std::vector<std::uint32_t> angles{5};
+  // Empty: that dimension keeps the job's own value (sweep.h).
+  std::vector<double> filters, densities, scales;
+  std::vector<std::uint32_t> angles;
 };
 
 void PrintSweep(const v1::SweepResult& r) {
@@ -388,10 +394,15 @@ void AddStudyCommands(CLI::App& app) {
     for (const char* name : {"--filter", "--density", "--angles", "--sigma-scale"}) {
       RemoveJobFlag(sweep, name);
     }
-    sweep->add_option("--filter", command->filters, "d_C values (default 0)")->delimiter(',');
-    sweep->add_option("--density", command->densities, "rho values (default 1.5)")->delimiter(',');
-    sweep->add_option("--angles", command->angles, "|Phi| values, odd (default 5)")->delimiter(',');
-    sweep->add_option("--sigma-scale", command->scales, "Tolerance scale values (default 1)")
+    sweep->add_option("--filter", command->filters, "d_C values (default: the job's own)")
+        ->delimiter(',');
+    sweep->add_option("--density", command->densities, "rho values (default: the job's own)")
+        ->delimiter(',');
+    sweep->add_option("--angles", command->angles, "|Phi| values, odd (default: the job's own)")
+        ->delimiter(',');
+    sweep
+        ->add_option("--sigma-scale", command->scales,
+                     "Tolerance scale values (default: the job's own, 1)")
         ->delimiter(',');
     sweep->callback([command] { RunSweepCommand(*command); });
   }
@@ -410,9 +421,22 @@ void AddStudyCommands(CLI::App& app) {
     AddStudyFlags(tradeoff, &command->study);
     RemoveJobFlag(tradeoff, "--keep-fraction");
     RemoveJobFlag(tradeoff, "--rounds");
-    tradeoff->add_option("--first-round", command->first_rounds, "M_1 values (perturbations)")
-        ->delimiter(',');
-    tradeoff->add_option("--keep-fraction", command->keep_fractions, "R values, in (0, 1]")
+    tradeoff
+        ->add_option("--first-round", command->first_rounds,
+                     "M_1 values, perturbations in the first round (default 1,2,5,10,20)")
+        ->delimiter(',')
+        ->check(CLI::Validator(
+            [](std::string& value) -> std::string {
+              const bool digits = !value.empty() && value.find_first_not_of("0123456789") ==
+                                                        std::string::npos;
+              if (digits && value.find_first_not_of('0') != std::string::npos) return "";
+              return "first_round: each M_1 must be a whole number of perturbations >= 1, got '" +
+                     value + "'";
+            },
+            "M_1 >= 1"));
+    tradeoff
+        ->add_option("--keep-fraction", command->keep_fractions,
+                     "R values, in (0, 1] (default 0.0015,0.01,0.05,0.1,0.2)")
         ->delimiter(',');
     tradeoff->add_option("--seeds", command->seeds,
                          "Seeds per cell: the job's seed and the next ones (default 3)");

@@ -44,6 +44,9 @@ constexpr double kUnitVectorTolerance = 1e-9;
 // Tolerance.scale above this is a typo, not a tolerance: at 1000x the paper's sigmas every
 // sample is a self-intersecting scribble.
 constexpr double kMaxToleranceScale = 1000.0;
+// An explicit grasp's contact lies on its edge within this fraction of the part's diameter: a
+// pose copied from a result file is exact to ~1e-16; a contact off its edge is a wrong edge.
+constexpr double kContactOnEdgeTolerance = 1e-9;
 constexpr double kMaxAngleRangeDeg = 89.0;  // |phi| < 90 keeps the jaw approaching the edge
 
 std::string Num(double value) {
@@ -575,10 +578,35 @@ Result<std::vector<Grasp>> ResolveCandidates(v1::JobSpec* spec, const Part& part
       v1::GraspPose* pose = spec->mutable_grasps(static_cast<int>(i));
       Result<Grasp> grasp = FromProto(*pose, field);
       if (!grasp.ok()) return grasp.status();
-      if (static_cast<std::size_t>(grasp->edge) >= part.outline.size()) {
+      const std::size_t n = part.outline.size();
+      if (static_cast<std::size_t>(grasp->edge) >= n) {
         return Invalid(field + ".edge",
-                       "must index an outline edge (the outline has " +
-                           std::to_string(part.outline.size()) + " edges)",
+                       "must index an outline edge (the outline has " + std::to_string(n) +
+                           " edges)",
+                       Num(pose->edge()));
+      }
+      // The contact must lie on that edge: the studies take the edge's ends as the grasp's
+      // near-edge vertices, so a wrong (or omitted, 0) edge would silently bound the wrong ones.
+      auto distance_to_edge = [&](std::size_t e) {
+        const Vec2 a = part.outline.vertex(e), b = part.outline.vertex(e + 1);
+        const Vec2 ab = b - a;
+        const double t = std::clamp((grasp->p_P - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+        return (grasp->p_P - (a + t * ab)).norm();
+      };
+      const double slack = kContactOnEdgeTolerance * part.outline.Diameter();
+      if (distance_to_edge(static_cast<std::size_t>(grasp->edge)) > slack) {
+        std::string hint = "no outline edge";
+        for (std::size_t e = 0; e < n; ++e) {
+          if (distance_to_edge(e) <= slack) {
+            hint = "outline edge " + std::to_string(e);
+            break;
+          }
+        }
+        return Invalid(field + ".edge",
+                       "must be the outline edge the contact lies on (the contact (" +
+                           Num(grasp->p_P.x()) + ", " + Num(grasp->p_P.y()) + ") is on " + hint +
+                           "; outline edges are numbered after the collinear merge and the "
+                           "counter-clockwise normalisation, as in a result file's poses)",
                        Num(pose->edge()));
       }
       pose->set_index(static_cast<std::uint32_t>(i));

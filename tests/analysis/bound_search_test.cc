@@ -121,3 +121,32 @@ TEST(BoundSearch, RejectsBadOptions) {
 
 }  // namespace
 }  // namespace tolgrasp::analysis
+
+namespace tolgrasp::analysis {
+namespace {
+
+TEST(BoundSearch, WhenOneQuarterAboveIsPastTheCapItChecksTheCap) {
+  // Q >= 0.7 up to 3 and again from 3.3 to the cap 3.5: the bisection finds 3, 1.25 x 3 is
+  // past the cap, so the cap is checked: it passes, so the bound is "not reached".
+  auto q = [](double sigma) { return sigma <= 3.0 || sigma >= 3.3 ? 0.9 : 0.1; };
+  BoundSearchOptions o;
+  o.threshold = 0.7;
+  o.start = 1.0;
+  o.cap = 3.5;
+  BoundSearch s(o);
+  int n = 0;
+  while (!s.done() && ++n < 500) s.Feed(q(s.next()));
+  EXPECT_FALSE(s.reached());
+  EXPECT_EQ(s.bound(), 3.5);
+  // And when the cap fails, the bound stands with Q(cap) < threshold checked.
+  auto falls = [](double sigma) { return sigma <= 3.0 ? 0.9 : 0.1; };
+  BoundSearch t(o);
+  n = 0;
+  while (!t.done() && ++n < 500) t.Feed(falls(t.next()));
+  EXPECT_TRUE(t.reached());
+  EXPECT_NEAR(t.bound(), 3.0, 0.03);
+  EXPECT_EQ(t.visited().back().first, 3.5);
+}
+
+}  // namespace
+}  // namespace tolgrasp::analysis

@@ -66,7 +66,8 @@ TEST(Bound, BracketsTheThresholdOnBothSidesCheckedByIndependentPlans) {
       EXPECT_GE(g.q_at_bound_upper(), g.q_at_bound());
     }
     EXPECT_GE(bounded, 3);
-    // Each curve holds the searched points and the grid k * 2 bound / 8, k = 0..8.
+    // Each curve holds the searched points and the grid k * top / 8, k = 0..8, with top twice
+    // the bound or the cap.
     for (const v1::BoundCurve& c : r->curve()) {
       SCOPED_TRACE(c.group());
       for (int i = 1; i < c.points_size(); ++i) {
@@ -74,8 +75,9 @@ TEST(Bound, BracketsTheThresholdOnBothSidesCheckedByIndependentPlans) {
       }
       const v1::GroupBound& g = Group(*r, c.group());
       if (!g.reached()) continue;
+      const double top = std::min(2 * g.max_sigma(), r->sigma_cap());  // never above the cap
       for (int k = 0; k <= 8; ++k) {
-        const double sigma = 2 * g.max_sigma() * k / 8;
+        const double sigma = top * k / 8;
         bool found = false;
         for (const v1::BoundPoint& p : c.points()) found = found || p.sigma() == sigma;
         EXPECT_TRUE(found) << "grid point " << k << " sigma " << sigma;
@@ -248,6 +250,118 @@ TEST(Bound, ReplannedQStarBoundIsAtLeastTheGraspsOwn) {
         EXPECT_GE(q.q(), p.q()) << p.sigma();
       }
     }
+  }
+}
+
+}  // namespace
+}  // namespace tolgrasp::analysis
+
+namespace tolgrasp::analysis {
+namespace {
+
+TEST(Bound, GroupsNamePartFileVerticesOfAClockwisePartWithAMergedVertex) {
+  // File order is clockwise with a collinear vertex 4 at (30, 0) on the bottom edge: the
+  // outline is re-ordered and vertex 4 merged away. The top edge runs between file vertices 1
+  // (0, 30) and 2 (60, 30); the bottom edge between 3 (60, 0) and 0 (0, 0).
+  v1::JobSpec base;
+  v1::Part* part = base.mutable_part();
+  for (auto [x, y] : {std::pair{0.0, 0.0}, {0.0, 30.0}, {60.0, 30.0}, {60.0, 0.0}, {30.0, 0.0}}) {
+    v1::Point2* p = part->add_vertices();
+    p->set_x(x);
+    p->set_y(y);
+  }
+  part->mutable_tolerance()->set_vertex_sigma(0.5);
+  part->mutable_tolerance()->set_com_sigma(0.5);
+  base.set_perturbations(50);
+  Result<ResolvedJob> resolved = ResolveJob(base);
+  ASSERT_TRUE(resolved.ok()) << resolved.status().message();
+  LocalJobRunner runner(2);
+  int checked = 0;
+  for (std::uint32_t i = 0; i < resolved->model.candidates.size(); ++i) {
+    const double y = resolved->model.candidates[i].p_P.y();
+    if (y != 30.0 && y != 0.0) continue;
+    BoundOptions o = Fast(0.5);
+    o.grasp = i;
+    o.groups = {ToleranceGroup::kNearEdge, ToleranceGroup::kOther};
+    Result<v1::BoundResult> r = RunBound(base, o, runner);
+    ASSERT_TRUE(r.ok()) << r.status().message();
+    const std::vector<std::uint32_t> near = {r->groups(0).vertices().begin(), r->groups(0).vertices().end()};
+    const std::vector<std::uint32_t> other = {r->groups(1).vertices().begin(), r->groups(1).vertices().end()};
+    if (y == 30.0) {
+      EXPECT_EQ(near, (std::vector<std::uint32_t>{1, 2}));
+      EXPECT_EQ(other, (std::vector<std::uint32_t>{0, 3}));
+    } else {
+      EXPECT_EQ(near, (std::vector<std::uint32_t>{0, 3}));
+      EXPECT_EQ(other, (std::vector<std::uint32_t>{1, 2}));
+    }
+    if (++checked >= 4) break;
+  }
+  EXPECT_GE(checked, 2);
+}
+
+TEST(Bound, ExplicitToleranceKeepsCovariancesScaleAndTheCentroidRule) {
+  v1::JobSpec job = ExampleJob("gusseted_bracket", 200);
+  v1::Tolerance* t = job.mutable_part()->mutable_tolerance();
+  t->clear_vertex_sigma();
+  t->mutable_vertex_covariance()->set_xx(0.5);
+  t->mutable_vertex_covariance()->set_xy(0.2);
+  t->mutable_vertex_covariance()->set_yy(0.3);
+  t->clear_com_sigma();
+  t->set_com_at_centroid(true);
+  t->set_scale(1.7);
+  Result<ResolvedJob> resolved = ResolveJob(job);
+  ASSERT_TRUE(resolved.ok()) << resolved.status().message();
+  v1::JobSpec again = resolved->spec;
+  *again.mutable_part()->mutable_tolerance() = ExplicitTolerance(*resolved);
+  Result<ResolvedJob> back = ResolveJob(again);
+  ASSERT_TRUE(back.ok()) << back.status().message();
+  EXPECT_TRUE(back->model.tolerance.com_at_centroid);
+  for (std::size_t i = 0; i < resolved->model.tolerance.vertex_covariance.size(); ++i) {
+    EXPECT_EQ(back->model.tolerance.vertex_covariance[i], resolved->model.tolerance.vertex_covariance[i]) << i;
+  }
+  Result<v1::PlanResult> a = PlanJobLocally(job, 2);
+  Result<v1::PlanResult> b = PlanJobLocally(again, 2);
+  ASSERT_TRUE(a.ok() && b.ok());
+  for (int i = 0; i < a->candidates_size(); ++i) {
+    EXPECT_EQ(a->candidates(i).successes(), b->candidates(i).successes()) << i;
+  }
+}
+
+TEST(Bound, NothingIsEvaluatedAboveTheCapAndABadCapNamesTheField) {
+  const v1::JobSpec base = ExampleJob("rectangle", 200);
+  LocalJobRunner runner(2);
+  BoundOptions o = Fast(0.9);
+  o.groups = {ToleranceGroup::kNearEdge};
+  o.sigma_cap = 3.5;
+  Result<v1::BoundResult> r = RunBound(base, o, runner);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  for (const v1::BoundPoint& p : r->curve(0).points()) EXPECT_LE(p.sigma(), 3.5);
+  for (double bad : {1e200, 1e-300, -1.0}) {
+    o.sigma_cap = bad;
+    Result<v1::BoundResult> e = RunBound(base, o, runner);
+    ASSERT_FALSE(e.ok());
+    EXPECT_NE(e.status().message().find("sigma_cap"), std::string::npos) << e.status().message();
+  }
+}
+
+TEST(Bound, ReplannedPointsOfAnAdaptiveBaseUseTheConfirmedCounts) {
+  v1::JobSpec base = ExampleJob("l_bracket", 500);
+  base.clear_perturbations();
+  base.add_perturbations_per_round(20);
+  base.add_perturbations_per_round(480);
+  base.mutable_confirmation()->set_perturbations(300);
+  LocalJobRunner runner(2);
+  BoundOptions o;
+  o.quality_threshold = 0.9;
+  o.groups = {ToleranceGroup::kAll};
+  Result<v1::BoundResult> r = RunBound(base, o, runner);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  ASSERT_EQ(r->curve_size(), 2);
+  for (const v1::BoundPoint& p : r->curve(1).points()) {
+    EXPECT_DOUBLE_EQ(p.q(), static_cast<double>(p.successes()) / static_cast<double>(p.trials()));
+    EXPECT_EQ(p.trials(), 300u);  // the confirmation set, not the 500 of the selection
+    EXPECT_LE(p.q_lower(), p.q());
+    EXPECT_GE(p.q_upper(), p.q());
   }
 }
 

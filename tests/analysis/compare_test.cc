@@ -66,3 +66,69 @@ TEST(Compare, AZeroTolerancePartHasNoDrop) {
 
 }  // namespace
 }  // namespace tolgrasp::analysis
+
+namespace tolgrasp::analysis {
+namespace {
+
+TEST(Compare, TheNominalPartKeepsTheCentreOfMassRule) {
+  // C of the file is far off the centroid; with com_at_centroid every perturbation (and the
+  // nominal part) has C at its centroid, so the nominal plan must use the centroid too.
+  v1::JobSpec base;
+  v1::Part* part = base.mutable_part();
+  for (auto [x, y] : {std::pair{0.0, 0.0}, {60.0, 0.0}, {60.0, 30.0}, {0.0, 30.0}}) {
+    v1::Point2* p = part->add_vertices();
+    p->set_x(x);
+    p->set_y(y);
+  }
+  part->mutable_center_of_mass()->set_x(50);
+  part->mutable_center_of_mass()->set_y(5);
+  part->mutable_tolerance()->set_vertex_sigma(0.5);
+  part->mutable_tolerance()->set_com_at_centroid(true);
+  base.set_perturbations(100);
+  LocalJobRunner runner(2);
+  Result<CompareOutput> out = RunCompare(base, runner);
+  ASSERT_TRUE(out.ok()) << out.status().message();
+
+  v1::JobSpec nominal = base;  // built by hand: zero tolerance, C at the centroid
+  nominal.mutable_part()->mutable_tolerance()->Clear();
+  nominal.mutable_part()->mutable_tolerance()->set_preset(v1::Tolerance::PRESET_NONE);
+  nominal.mutable_part()->mutable_tolerance()->set_com_at_centroid(true);
+  nominal.set_perturbations(3);
+  Result<v1::PlanResult> plan = PlanJobLocally(nominal, 2);
+  ASSERT_TRUE(plan.ok());
+  std::vector<std::uint32_t> tied;
+  for (const v1::CandidateResult& c : plan->candidates()) {
+    if (c.q() == plan->q_star()) tied.push_back(c.pose().index());
+  }
+  ASSERT_EQ(static_cast<std::size_t>(out->result.tied_indices_size()), tied.size());
+  for (std::size_t i = 0; i < tied.size(); ++i) {
+    EXPECT_EQ(out->result.tied_indices(static_cast<int>(i)), tied[i]);
+  }
+}
+
+TEST(Compare, MedianMeanAndRobustShareFollowTheTiedGrasps) {
+  const v1::JobSpec base = ExampleJob("z_bracket", 300);
+  LocalJobRunner runner(2);
+  Result<CompareOutput> out = RunCompare(base, runner);
+  ASSERT_TRUE(out.ok()) << out.status().message();
+  const v1::CompareResult& r = out->result;
+  ASSERT_GE(r.tied_grasps_size(), 3);
+  std::vector<double> q;
+  int at_least_best = 0;
+  for (const v1::CompareGrasp& g : r.tied_grasps()) {
+    q.push_back(g.q());
+    at_least_best += g.q() >= r.robust_best().q() ? 1 : 0;
+  }
+  std::sort(q.begin(), q.end());
+  const std::size_t n = q.size();
+  const double median = n % 2 ? q[n / 2] : (q[n / 2 - 1] + q[n / 2]) / 2;
+  double mean = 0;
+  for (double x : q) mean += x / static_cast<double>(n);
+  EXPECT_DOUBLE_EQ(r.tied_median_q(), median);
+  EXPECT_NEAR(r.tied_mean_q(), mean, 1e-12);
+  EXPECT_DOUBLE_EQ(r.tied_robust_best_fraction(), static_cast<double>(at_least_best) / static_cast<double>(n));
+  EXPECT_DOUBLE_EQ(r.drop_median(), 1 - median / r.robust_best().q());
+}
+
+}  // namespace
+}  // namespace tolgrasp::analysis

@@ -68,7 +68,7 @@ TEST(Sweep, BadListsNameTheField) {
   const v1::JobSpec base = ExampleJob("rectangle", 10);
   LocalJobRunner runner(1);
   SweepOptions options;
-  options.densities = {};
+  options.densities = {1.5, 3, 1.5};
   Result<v1::SweepResult> r = RunSweep(base, options, runner);
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.status().message().find("density"), std::string::npos);
@@ -139,6 +139,87 @@ TEST(Tradeoff, BadOptionsNameTheField) {
   r = RunTradeoff(base, options, runner);
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.status().message().find("seeds"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace tolgrasp::analysis
+
+namespace tolgrasp::analysis {
+namespace {
+
+TEST(Sweep, UnsweptDimensionsKeepTheJobsOwnValues) {
+  v1::JobSpec base = ExampleJob("l_bracket", 150);
+  base.mutable_candidates()->set_density(3);
+  base.mutable_candidates()->clear_angle_count();
+  for (double a : {-10.0, 0.0, 10.0}) base.mutable_candidates()->add_angles(a);
+  base.mutable_part()->mutable_tolerance()->set_scale(2);
+  LocalJobRunner runner(2);
+  Result<v1::PlanResult> plan = PlanJobLocally(base, 2);
+  ASSERT_TRUE(plan.ok());
+  // No lists at all: one row, equal to the plan of the job.
+  Result<v1::SweepResult> one = RunSweep(base, SweepOptions(), runner);
+  ASSERT_TRUE(one.ok()) << one.status().message();
+  ASSERT_EQ(one->rows_size(), 1);
+  EXPECT_EQ(one->rows(0).q_star(), plan->q_star());
+  EXPECT_EQ(one->rows(0).best(), plan->best());
+  EXPECT_EQ(one->rows(0).candidates(), static_cast<std::uint32_t>(plan->candidates_size()));
+  EXPECT_EQ(one->rows(0).density(), 3.0);
+  EXPECT_EQ(one->rows(0).angles(), 3u);
+  EXPECT_EQ(one->rows(0).sigma_scale(), 2.0);
+  // Sweeping only the filter keeps the explicit angles, the density and the scale.
+  SweepOptions filters;
+  filters.filters = {0.0, 0.09};
+  Result<v1::SweepResult> two = RunSweep(base, filters, runner);
+  ASSERT_TRUE(two.ok()) << two.status().message();
+  ASSERT_EQ(two->rows_size(), 2);
+  EXPECT_EQ(two->rows(0).q_star(), plan->q_star());
+  EXPECT_EQ(two->rows(0).evaluations(), plan->evaluations());
+  EXPECT_EQ(two->rows(1).angles(), 3u);
+}
+
+TEST(Tradeoff, ThePickAfterOnePerturbationIsOneOfItsSuccessesAndQHatIsItsFullRunRatio) {
+  // M_1 = 1, keep one: after perturbation 0 the schedule keeps one of the grasps that
+  // succeeded on it (all tie at Q = 1). Checked against a separate one-perturbation plan and a
+  // separate full run.
+  const v1::JobSpec base = ExampleJob("z_bracket", 200);
+  TradeoffOptions options;
+  options.first_rounds = {1};
+  options.keep_fractions = {1e-6};
+  options.seeds = 2;
+  LocalJobRunner runner(2);
+  Result<v1::TradeoffResult> r = RunTradeoff(base, options, runner);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  const v1::TradeoffCell& cell = r->cells(0);
+  for (int s = 0; s < 2; ++s) {
+    v1::JobSpec first = base;
+    first.set_seed(r->seeds(s));
+    first.set_perturbations(1);
+    Result<v1::PlanResult> one = PlanJobLocally(first, 2);
+    ASSERT_TRUE(one.ok());
+    const std::uint32_t picked = cell.picked(s);
+    EXPECT_EQ(one->candidates(static_cast<int>(picked)).successes(), one->candidates(static_cast<int>(one->best())).successes());
+    v1::JobSpec full = base;
+    full.set_seed(r->seeds(s));
+    Result<v1::PlanResult> f = PlanJobLocally(full, 2);
+    ASSERT_TRUE(f.ok());
+    EXPECT_DOUBLE_EQ(cell.q_hat(s), f->candidates(static_cast<int>(picked)).q() / f->q_star());
+  }
+}
+
+TEST(Tradeoff, RepeatedValuesAndTooManyPlansAreRefused) {
+  const v1::JobSpec base = ExampleJob("rectangle", 50);
+  LocalJobRunner runner(1);
+  TradeoffOptions options;
+  options.first_rounds = {2, 2};
+  Result<v1::TradeoffResult> r = RunTradeoff(base, options, runner);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("first_round"), std::string::npos);
+  options = TradeoffOptions();
+  options.seeds = 1000;
+  options.keep_fractions = {0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0};
+  r = RunTradeoff(base, options, runner);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), Status::Code::kResourceExhausted);
 }
 
 }  // namespace

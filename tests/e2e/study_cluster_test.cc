@@ -165,3 +165,56 @@ TEST(StudyCli, InterruptOnACoordinatorCancelsTheBatch) {
 
 }  // namespace
 }  // namespace tolgrasp::e2e
+
+namespace tolgrasp::e2e {
+namespace {
+
+// A job of the batch that ends badly (here: cancelled by someone else) stops the study at
+// once, whatever its place in the batch, and the batch's other jobs are cancelled.
+TEST(StudyCli, AJobThatFailsLateInTheBatchStopsTheStudyAtOnce) {
+  TempDir dir;
+  Cluster cluster(dir, 1, 1);
+  Process sweep({kCliBin, "sweep", ExamplePart("notched_plate"), "--density", "10,15,20,25",
+                 "--angles", "15", "--perturbations", "200000", "--quiet", "-c",
+                 cluster.coordinator()},
+                dir.File("sweep.log"));
+  auto stub = v1::Coordinator::NewStub(
+      grpc::CreateChannel(cluster.coordinator(), grpc::InsecureChannelCredentials()));
+  auto jobs = [&] {
+    grpc::ClientContext context;
+    context.set_deadline(std::chrono::system_clock::now() + 5s);
+    v1::ListJobsResponse response;
+    EXPECT_TRUE(stub->ListJobs(&context, v1::ListJobsRequest(), &response).ok());
+    return response;
+  };
+  ASSERT_TRUE(WaitUntil([&] { return jobs().jobs_size() == 4; }, 30s));
+  std::string last;
+  const v1::ListJobsResponse listed = jobs();
+  for (const v1::JobSummary& j : listed.jobs()) last = std::max(last, j.job_id());
+  {
+    grpc::ClientContext context;
+    context.set_deadline(std::chrono::system_clock::now() + 5s);
+    v1::JobRef ref;
+    ref.set_job_id(last);
+    v1::CancelResponse response;
+    ASSERT_TRUE(stub->Cancel(&context, ref, &response).ok());
+  }
+  // The first jobs take minutes; the study must not wait for them.
+  ASSERT_TRUE(sweep.Reap(10s)) << ReadFile(sweep.log_path());
+  EXPECT_EQ(WEXITSTATUS(sweep.exit_status()), 1);
+  const std::string log = ReadFile(sweep.log_path());
+  EXPECT_NE(log.find(last), std::string::npos) << log;
+  EXPECT_NE(log.find("CANCELLED"), std::string::npos) << log;
+  EXPECT_TRUE(WaitUntil(
+      [&] {
+        const v1::ListJobsResponse now = jobs();
+        for (const v1::JobSummary& j : now.jobs()) {
+          if (j.state() != v1::JOB_STATE_CANCELLED) return false;
+        }
+        return true;
+      },
+      15s));
+}
+
+}  // namespace
+}  // namespace tolgrasp::e2e

@@ -797,3 +797,24 @@ TEST(ExplicitGrasps, BadPosesNameTheField) {
 
 }  // namespace
 }  // namespace tolgrasp
+
+namespace tolgrasp {
+namespace {
+
+TEST(ExplicitGrasps, AContactOffItsEdgeNamesTheEdgeItIsOn) {
+  Result<ResolvedJob> generated = ResolveJob(BaseJob());
+  ASSERT_TRUE(generated.ok());
+  const Grasp& g = generated->model.candidates[0];
+  v1::JobSpec spec = BaseJob();
+  *spec.add_grasps() = ToProto(g, 0);
+  spec.mutable_grasps(0)->set_edge(static_cast<std::uint32_t>((g.edge + 2) % 4));
+  Result<ResolvedJob> job = ResolveJob(spec);
+  ASSERT_FALSE(job.ok());
+  EXPECT_EQ(job.status().message().rfind("grasps[0].edge: ", 0), 0u) << job.status().message();
+  EXPECT_NE(job.status().message().find("outline edge " + std::to_string(g.edge)),
+            std::string::npos)
+      << job.status().message();
+}
+
+}  // namespace
+}  // namespace tolgrasp
