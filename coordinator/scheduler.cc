@@ -559,8 +559,10 @@ void Scheduler::OnCallDone(Call* call, grpc::Status status) {
         } else if (task.copies.empty()) {
           if (task.failures >= options_.max_attempts) {
             Fail(job,
-                 "shard " + RangeText(task.range) + " of round " +
-                     std::to_string(job.unit.round + 1) + " failed " +
+                 "shard " + RangeText(task.range) + " of " +
+                     (job.unit.confirmation ? std::string("the confirmation unit")
+                                            : "round " + std::to_string(job.unit.round + 1)) +
+                     " failed " +
                      std::to_string(task.failures) + " times (--max-attempts " +
                      std::to_string(options_.max_attempts) + "); last error: " + failure,
                  actions);
@@ -603,11 +605,16 @@ void Scheduler::Finish(Job& job) {
     const std::uint64_t n = job.plan.perturbations_total();
     result.clear_perturbations_used();
     result.clear_confirmation_used();
-    for (IndexRange r : MergeRanges(job.used)) {
-      v1::IndexRange* used =
-          r.begin < n ? result.add_perturbations_used() : result.add_confirmation_used();
-      used->set_begin(r.begin);
-      used->set_end(r.end);
+    const UsedRanges used = SplitUsedRanges(job.used, n);
+    for (const IndexRange& r : used.selection) {
+      v1::IndexRange* out = result.add_perturbations_used();
+      out->set_begin(r.begin);
+      out->set_end(r.end);
+    }
+    for (const IndexRange& r : used.confirmation) {
+      v1::IndexRange* out = result.add_confirmation_used();
+      out->set_begin(r.begin);
+      out->set_end(r.end);
     }
   }
   job.stored.state = v1::JOB_STATE_DONE;

@@ -62,4 +62,12 @@ std::uint64_t AutoShardSize(std::uint64_t unit_size, std::uint64_t slots,
   return std::max<std::uint64_t>(1, (unit_size + shards - 1) / shards);
 }
 
+UsedRanges SplitUsedRanges(const std::vector<IndexRange>& used, std::uint64_t n) {
+  UsedRanges out;
+  for (const IndexRange& r : used) (r.begin < n ? out.selection : out.confirmation).push_back(r);
+  out.selection = MergeRanges(std::move(out.selection));
+  out.confirmation = MergeRanges(std::move(out.confirmation));
+  return out;
+}
+
 }  // namespace tolgrasp::coordinator

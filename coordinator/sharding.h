@@ -23,6 +23,16 @@ std::vector<IndexRange> Uncovered(IndexRange range, std::vector<IndexRange> cove
 // Sorts and merges adjacent or overlapping ranges.
 std::vector<IndexRange> MergeRanges(std::vector<IndexRange> ranges);
 
+// First-k's reduced ranges split at n (the selection's total) into those of the selection,
+// [0, n), and those of the held-out confirmation, [n, ...), each merged on its own. Ranges
+// never straddle n (units do not), but a range ending at n and one starting there touch, and
+// merging them first would straddle it.
+struct UsedRanges {
+  std::vector<IndexRange> selection;
+  std::vector<IndexRange> confirmation;
+};
+UsedRanges SplitUsedRanges(const std::vector<IndexRange>& used, std::uint64_t n);
+
 // Shard size for a synchronous unit of `unit_size` perturbations on `slots` worker slots:
 // about `shards_per_slot` shards per slot, so a slow shard or worker delays the round by a
 // fraction of a shard, not of the round. At least 1; `slots` 0 counts as 1.

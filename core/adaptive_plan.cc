@@ -207,7 +207,10 @@ void AdaptivePlan::Complete(const ShardCounts& counts) {
       const std::uint64_t then_done = evaluated_ - c.window;
       for (std::size_t h = q_star_history_.size(); h-- > 0;) {
         if (q_star_history_done_[h] <= then_done) {
-          if (q_star_history_done_[h] > 0 && std::abs(now - q_star_history_[h]) < c.tolerance) {
+          // A plan whose last block is done ran to N: that is not an early stop (and gets no
+          // confirmation unless it is adaptive).
+          if (q_star_history_done_[h] > 0 && std::abs(now - q_star_history_[h]) < c.tolerance &&
+              next_index_ < perturbations_total()) {
             converged_ = true;
           }
           break;

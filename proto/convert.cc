@@ -511,7 +511,8 @@ Result<ScheduleOptions> ResolveSchedule(v1::JobSpec* spec, const JobLimits& limi
   if (conv->check_every() < 1) {
     return Invalid("convergence.check_every", "must be >= 1 perturbation", Num(conv->check_every()));
   }
-  if (conv->check_every() > conv->window()) {
+  // The window only matters to the convergence stop; a trace alone may use any block size.
+  if (conv->enabled() && conv->check_every() > conv->window()) {
     return Invalid("convergence.check_every",
                    "must be <= convergence.window (" + Num(conv->window()) + ")",
                    Num(conv->check_every()));

@@ -44,7 +44,7 @@ inline constexpr std::uint64_t kDefaultSeed = 1;
 inline constexpr double kDefaultConfidence = 0.95;
 // The held-out confirmation after an adaptive or early-stopped selection (docs/model.md):
 // 500 fresh perturbations put a 95% one-sided bound within ~0.02-0.04 of Q for the Q ~ 0.9
-// of a good grasp (Clopper-Pearson at 450/500 is 0.874), the accuracy of the paper's own
+// of a good grasp (Clopper-Pearson at 450/500 is 0.875), the accuracy of the paper's own
 // 500-perturbation runs, at 500 * 5 evaluations: well under 1% of an adaptive plan's eta on
 // the example parts. Top 5 shows whether the runners-up hold up too (g* is never re-picked).
 inline constexpr std::uint32_t kDefaultConfirmationPerturbations = 500;

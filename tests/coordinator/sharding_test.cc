@@ -82,5 +82,20 @@ TEST(Sharding, AutoShardSizeGivesAboutTheTargetShardCount) {
   EXPECT_EQ(AutoShardSize(1000, 0, 4), 250u);  // no slots known yet: still sane
 }
 
+TEST(Sharding, UsedRangesAreSplitAtNBeforeMerging) {
+  // First-k kept [400, 600) of the selection's last unit and [600, 700) of the confirmation's:
+  // they touch at N = 600 and must not merge across it.
+  const UsedRanges used =
+      SplitUsedRanges({{600, 700}, {0, 200}, {400, 600}, {200, 400}, {800, 900}}, 600);
+  ASSERT_EQ(used.selection.size(), 1u);
+  EXPECT_EQ(used.selection[0].begin, 0u);
+  EXPECT_EQ(used.selection[0].end, 600u);
+  ASSERT_EQ(used.confirmation.size(), 2u);
+  EXPECT_EQ(used.confirmation[0].begin, 600u);
+  EXPECT_EQ(used.confirmation[0].end, 700u);
+  EXPECT_EQ(used.confirmation[1].begin, 800u);
+  EXPECT_EQ(used.confirmation[1].end, 900u);
+}
+
 }  // namespace
 }  // namespace tolgrasp::coordinator

@@ -526,5 +526,31 @@ TEST(AdaptivePlanTest, TraceFollowsTheCutAndSettles) {
   EXPECT_EQ(plain.Summarize().trace_settled_at, 0u);
 }
 
+TEST(AdaptivePlanTest, ConvergingOnTheLastBlockIsNotAnEarlyStop) {
+  // N = 50, window 40, blocks of 10, Q* constant: the first block with a record 40 back is the
+  // last one (at 50, against 10). The plan ran to N, so it did not stop early and, being
+  // non-adaptive, gets no confirmation unit.
+  ScheduleOptions s = Schedule({50});
+  s.convergence.enabled = true;
+  s.convergence.window = 40;
+  s.convergence.tolerance = 0.9;
+  s.convergence.check_every = 10;
+  s.confirmation.perturbations = 100;
+  s.confirmation.top = 2;
+  AdaptivePlan plan(3, s);
+  int units = 0;
+  while (!plan.done()) {
+    const WorkUnit unit = plan.Next();
+    ASSERT_FALSE(unit.confirmation);
+    plan.Complete(Counts({unit.range.size(), 0, 1}, unit.range.size()));
+    ASSERT_LE(++units, 5);
+  }
+  EXPECT_EQ(units, 5);
+  const PlanSummary summary = plan.Summarize();
+  EXPECT_FALSE(summary.converged_early);
+  EXPECT_FALSE(summary.confirmed);
+  EXPECT_EQ(summary.perturbations_evaluated, 50u);
+}
+
 }  // namespace
 }  // namespace tolgrasp

@@ -818,3 +818,21 @@ TEST(ExplicitGrasps, AContactOffItsEdgeNamesTheEdgeItIsOn) {
 
 }  // namespace
 }  // namespace tolgrasp
+
+namespace tolgrasp {
+namespace {
+
+TEST(TraceBlocks, ATraceAloneMayUseBlocksLargerThanTheConvergenceWindow) {
+  v1::JobSpec spec = BaseJob();
+  spec.set_perturbations(400);
+  spec.set_trace(true);
+  spec.mutable_convergence()->set_check_every(100);  // window stays at its default 50
+  Result<ResolvedJob> job = ResolveJob(spec);
+  ASSERT_TRUE(job.ok()) << job.status().message();
+  EXPECT_FALSE(job->schedule.convergence.enabled);
+  spec.mutable_convergence()->set_enabled(true);  // with the stop, the window rule applies
+  ExpectError(spec, "convergence.check_every");
+}
+
+}  // namespace
+}  // namespace tolgrasp
