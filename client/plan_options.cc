@@ -48,6 +48,9 @@ void AddJobFlags(CLI::App* command, JobFlags* flags) {
                       "Jaw width in part units (default 25% of the part diameter)");
   command->add_option("--friction", flags->friction,
                       "Coulomb friction coefficient mu (default 0.7)");
+  command->add_option("--model", flags->model,
+                      "Mechanics model: default (conservative) or paper (the paper's rules as "
+                      "written; docs/model.md)");
   command->add_option("--vertex-sigma", flags->vertex_sigma,
                       "Isotropic vertex standard deviation, part units (replaces the part's "
                       "vertex tolerance and any preset)");
@@ -132,6 +135,12 @@ v1::JobSpec BuildJobSpec(const JobFlags& flags) {
 
   if (flags.gripper_width) spec.mutable_gripper()->set_width(*flags.gripper_width);
   if (flags.friction) spec.mutable_gripper()->set_friction(*flags.friction);
+  if (!flags.model.empty()) {
+    if (flags.model != "default" && flags.model != "paper") {
+      throw UsageError("--model: must be default or paper, got " + flags.model);
+    }
+    spec.set_model(flags.model);
+  }
 
   v1::Tolerance* tolerance = spec.mutable_part()->mutable_tolerance();
   if (!flags.tolerance_preset.empty()) {

@@ -28,6 +28,7 @@ struct JobFlags {
   std::optional<double> filter;                // --filter d_C (fraction of r_max)
   std::optional<double> gripper_width;         // --gripper-width (part units)
   std::optional<double> friction;              // --friction mu
+  std::string model;                           // --model default|paper (JobSpec.model)
   std::optional<double> vertex_sigma;          // --vertex-sigma (part units)
   std::optional<double> com_sigma;             // --com-sigma (part units)
   std::string tolerance_preset;                // --tolerance-preset paper|none

@@ -103,6 +103,11 @@ void PrintResultTable(std::ostream& out, const v1::PlanResult& result, std::size
       << result.perturbations_rejected() << "), rounds " << result.rounds()
       << (result.converged_early() ? " (converged early)" : "") << ", seed " << result.seed()
       << "\n";
+  if (result.boundary_candidates() > 0) {
+    out << "boundary " << result.boundary_candidates()
+        << " candidates sit on a closure or push boundary of the untoleranced part (within "
+           "1e-9 w) and are counted as failures (docs/model.md)\n";
+  }
   out << "evaluations " << result.evaluations() << ", eta_hat " << Fixed(result.eta_hat(), 4)
       << "\n";
   out << "wall time " << Fixed(result.wall_time_seconds(), 3) << " s, "

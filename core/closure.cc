@@ -28,6 +28,7 @@ const char* ToString(ClosureFailure failure) {
     case ClosureFailure::kSlipBlocked: return "slip_blocked";
     case ClosureFailure::kSlipEndFails: return "slip_end_fails";
     case ClosureFailure::kSteepTie: return "steep_tie";
+    case ClosureFailure::kSlipTips: return "slip_tips";
   }
   return "unknown";
 }
@@ -49,10 +50,13 @@ void ClosureGeometry::Reset(std::span<const Vec2> v_P, const AlignedJaw& jaw,
   o_P_ = jaw.o_P;
   u_P_ = jaw.u_P;
   n_P_ = LeftPerp(jaw.u_P);
-  contact_lo_ = jaw.contact_lo;
-  contact_hi_ = jaw.contact_hi;
   width_ = gripper.width;
+  contact_lo_ = jaw.contact_lo - kSectionTol * width_;
+  contact_hi_ = jaw.contact_hi + kSectionTol * width_;
   mu_ = gripper.mu;
+  max_slip_angle_ = gripper.model == MechanicsModel::kDefault
+                        ? 2 * std::atan(gripper.mu)
+                        : std::numeric_limits<double>::infinity();
   s_.resize(n);
   h_.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
@@ -60,15 +64,18 @@ void ClosureGeometry::Reset(std::span<const Vec2> v_P, const AlignedJaw& jaw,
     s_[i] = d.dot(u_P_);
     h_[i] = d.dot(n_P_);
   }
-  // Only features that can lie in the band for a placement in the domain are kept.
-  const double near_lo = domain_lo(), near_hi = domain_hi() + width_;
+  // Only features that can lie in the band for a placement in the domain are kept (the right
+  // end compared as s - w <= t, as in ScanAt).
+  const double near_lo = domain_lo(), near_hi = domain_hi();
   near_vertices_.clear();
   edges_.clear();
   for (std::size_t i = 0; i < n; ++i) {
-    if (s_[i] >= near_lo && s_[i] <= near_hi) near_vertices_.push_back(static_cast<int>(i));
+    if (s_[i] >= near_lo && s_[i] - width_ <= near_hi) {
+      near_vertices_.push_back(static_cast<int>(i));
+    }
     const std::size_t j = next(i);
     const double lo = std::min(s_[i], s_[j]), hi = std::max(s_[i], s_[j]);
-    if (lo < hi && hi >= near_lo && lo <= near_hi) {
+    if (lo < hi && hi >= near_lo && lo - width_ <= near_hi) {
       edges_.push_back({lo, hi, s_[i], h_[i], (h_[j] - h_[i]) / (s_[j] - s_[i]),
                         static_cast<int>(i)});
     }
@@ -111,7 +118,8 @@ void ClosureGeometry::ScanAt(double t, Scan* scan) const {
   for (const int vi : near_vertices_) {
     const std::size_t i = static_cast<std::size_t>(vi);
     const double si = s_[i];
-    if (si < t || si > t_end) continue;
+    // The band [t, t + w], its right end compared as the breakpoint s_i - w is computed.
+    if (si < t || si - width_ > t) continue;
     const double hi = h_[i];
     offer({JawTwoContactKind::kVertex, vi, 0, si, hi});
     if (top[2] < 0 || hi > top_h[2]) {
@@ -131,7 +139,10 @@ void ClosureGeometry::ScanAt(double t, Scan* scan) const {
     const EdgeLine& e = edges_[k];
     for (int end = 0; end < 2; ++end) {
       const double x = end == 0 ? t : t_end;
-      if (x > e.lo && x < e.hi) {
+      // Strictly inside the edge, the right end compared as the breakpoints lo - w, hi - w.
+      const bool inside = end == 0 ? (t > e.lo && t < e.hi)
+                                   : (t > e.lo - width_ && t < e.hi - width_);
+      if (inside) {
         const double h = e.h0 + e.slope * (x - e.s0);
         offer({JawTwoContactKind::kCornerOnEdge, e.index, end == 0 ? -1 : +1, x, h});
         const std::size_t ue = static_cast<std::size_t>(end);
@@ -149,9 +160,15 @@ bool ClosureGeometry::FlushOverlaps(int edge, double t) const {
   const std::size_t i = static_cast<std::size_t>(edge);
   const double a = std::min(s_[i], s_[next(i)]);
   const double b = std::max(s_[i], s_[next(i)]);
-  const double lo = std::max({a, contact_lo_, t});
-  const double hi = std::min({b, contact_hi_, t + width_});
-  return lo <= hi;
+  // [a, b], C = [contact_lo, contact_hi] and the band [t, t + w] share a point iff every lower
+  // end is <= every upper end; the band's right end is compared as x - w <= t (breakpoints).
+  return a <= contact_hi_ && contact_lo_ <= b && a - width_ <= t && t <= b &&
+         contact_lo_ - width_ <= t && t <= contact_hi_;
+}
+
+bool ClosureGeometry::BandEndOnSection(int band_end, double t) const {
+  if (band_end < 0) return t >= contact_lo_ && t <= contact_hi_;
+  return t >= contact_lo_ - width_ && t <= contact_hi_ - width_;
 }
 
 ClosureOutcome ClosureGeometry::Judge(const Candidate& c, double t) const {
@@ -189,6 +206,34 @@ ClosureOutcome ClosureGeometry::Judge(const Candidate& c, double t) const {
       return o;
     }
     if (!StrictlyConvex(f)) {
+      // At a band end: jaw 2's corner rests against the adjacent edge running into the band
+      // (rule 3's end at a reflex vertex): rule 1 on that edge.
+      const int end = c.s == t ? -1 : (c.s - width_ == t ? +1 : 0);
+      if (end != 0) {
+        const std::size_t other_before = prev(f), other_after = next(f);
+        const auto into_band = [&](std::size_t other) {
+          return end < 0 ? s_[other] > c.s : s_[other] < c.s;
+        };
+        std::size_t adjacent = e_before;
+        bool found = false;
+        if (into_band(other_after)) {
+          adjacent = e_after;
+          found = true;
+        } else if (into_band(other_before)) {
+          found = true;
+        }
+        if (found && ClassOf(adjacent) == EdgeClass::kFriction) {
+          o.contact.kind = JawTwoContactKind::kCornerOnEdge;
+          o.contact.feature = static_cast<int>(adjacent);
+          o.contact.band_end = end;
+          if (BandEndOnSection(end, t)) {
+            o.mode = ClosureMode::kFriction;
+          } else {
+            o.failure = ClosureFailure::kFrictionLineMissesSupport;
+          }
+          return o;
+        }
+      }
       o.failure = ClosureFailure::kVertexNotConvex;
       return o;
     }
@@ -210,13 +255,19 @@ ClosureOutcome ClosureGeometry::Judge(const Candidate& c, double t) const {
       }
       return o;
     case EdgeClass::kFriction:
-      if (c.s >= contact_lo_ && c.s <= contact_hi_) {
+      if (BandEndOnSection(c.band_end, t)) {
         o.mode = ClosureMode::kFriction;
       } else {
         o.failure = ClosureFailure::kFrictionLineMissesSupport;
       }
       return o;
-    case EdgeClass::kSteep:
+    case EdgeClass::kSteep: {
+      // Default model: the slide tips the part unless alpha <= 2 atan(mu) (file comment).
+      const std::size_t j = next(f);
+      const double alpha = std::atan2(std::abs(h_[j] - h_[f]), std::abs(s_[j] - s_[f]));
+      if (alpha > max_slip_angle_) o.failure = ClosureFailure::kSlipTips;
+      return o;  // else a slip candidate: mode kNone, failure kNone
+    }
     case EdgeClass::kVertical:
       return o;  // slip candidate: mode kNone, failure kNone
   }

@@ -48,6 +48,20 @@
 //          above at placement t'. No chains of slides (conservative).
 //    Sliding does not re-check that jaw 1 still covers the centre of mass: closure is a force
 //    question, and jaw 1's contact section C(t') is recomputed at the new placement.
+//  Rule 3 end at a non-convex vertex (MECHANICS.md section 5 item 3). A contact at a reflex (or
+//    collinear) vertex v exactly at a band end is jaw 2's corner resting against the adjacent
+//    edge E' of v that runs into the band (the slid edge runs out of it): judged by rule 1 on
+//    E' (|dh| <= mu |ds| along E' and v's foot in C(t)). A steep E' would restart the slide
+//    (no chains): failure. Both models (the paper: the corner may "come into contact with an
+//    adjacent edge, and this configuration produces valid force closure" -- a condition on
+//    that configuration, which is rule 1 on E').
+//  Rule 3 force balance (MechanicsModel::kDefault only; MECHANICS.md section 5 item 3). While
+//    jaw 2's corner slides its force lies on its friction cone's edge about the slid edge's
+//    normal, so its line misses C(t) and the part tips about jaw 1's contact end instead of
+//    translating; tipping can close only when the slid edge makes alpha <= 2 atan(mu) with the
+//    jaws. The default fails a steep corner with alpha > 2 atan(mu) at once (slip_tips), for a
+//    flush jaw 1 as MECHANICS.md states and for a two-point jaw 1 too (the same force balance;
+//    the pose after tipping about a point support is unknown). kPaper: translation, no limit.
 //
 // Closure is piecewise constant in t between breakpoints (ClosureGeometry::Breakpoints):
 //  band ends crossing vertex projections (t = s_i, t = s_i - w), band ends crossing the contact
@@ -58,9 +72,15 @@
 //  not computed again -- a rounding-shifted copy would create a spurious sliver piece).
 //  Points are evaluated as such, so endpoint status (closed/open) is exact: a placement on a
 //  breakpoint gets the outcome at the breakpoint, not that of either neighbouring piece.
-// Numerics: heights are compared exactly (no tie tolerance, so the outcome is constant on each
-//  open piece up to rounding within ~1e-16 relative of a computed breakpoint); the only
-//  tolerance is kFlushSlope below.
+// Numerics (ties, docs/model.md "Ties"): heights are compared exactly (the outcome is constant
+//  on each open piece up to rounding within ~1e-16 relative of a computed breakpoint). Band
+//  membership is decided against t with the very expressions that define the breakpoints
+//  (s_i >= t at the left end, s_i - w <= t at the right end, an edge's crossing at the right
+//  end by lo - w < t < hi - w), so a placement computed as a breakpoint (a slide's target
+//  t' = s(v_end) - w) sees the vertex in the band whatever the rounding of t' + w. Jaw 1's
+//  contact section is widened by kSectionTol * w at both ends: its ends come from geometry
+//  (a far-end support lies exactly w from the corner) and a closed end must not be lost to the
+//  last bit. The other tolerances are kFlushSlope and kMinSqueezeHeight below.
 #pragma once
 
 #include <array>
@@ -88,6 +108,17 @@ inline constexpr double kFlushSlope = 1e-9;
 // the push's coverage margin (kCoverageTol): far above rounding, far below any real part.
 inline constexpr double kMinSqueezeHeight = 1e-9;
 
+// Jaw 1's contact section [contact_lo, contact_hi] is widened by this times w at both ends
+// before closure is judged. Its ends are computed from geometry, and structural ties with them
+// are common: a jaw resting on a corner and its far end has contact_hi exactly w from the
+// corner, so jaw 2's corner at the band's far end lies exactly on the section's end (the
+// review's tee: 21.0005 stored as 21.000499999999995 failed friction_line_misses_support and
+// broke scale invariance, 691 vs 681 successes of 2,000). The model's section is closed, so
+// such a tie closes. 1e-9 w: far above the rounding of the projections (~1e-16 relative, at
+// coordinates up to 1e6 w), far below any manufacturing tolerance; a non-structural
+// configuration falls inside the margin with probability ~1e-9 w / sigma.
+inline constexpr double kSectionTol = 1e-9;
+
 enum class ClosureMode : std::uint8_t { kNone, kFriction, kConvexVertex, kSlip };
 const char* ToString(ClosureMode mode);
 
@@ -103,6 +134,8 @@ enum class ClosureFailure : std::uint8_t {
   kSteepTie,                   // a steep corner tied with another contact: no rule applies
   kSqueezedOut,                // jaw 2's contact lies on jaw 1's line (height <= kMinSqueezeHeight
                                // * w): nothing of the part is between the jaws, it slips out
+  kSlipTips,                   // default model: steep corner with alpha > 2 atan(mu); the part
+                               // tips about jaw 1's contact end instead of sliding into closure
 };
 const char* ToString(ClosureFailure failure);
 
@@ -216,6 +249,8 @@ class ClosureGeometry {
   bool StrictlyConvex(std::size_t vertex) const;             // cross of its edges > 0
   EdgeClass ClassOf(std::size_t edge) const;                 // against this line and mu
   bool FlushOverlaps(int edge, double t) const;
+  // The squeeze line at band end `band_end` (-1: s = t, +1: s = t + w) meets C(t).
+  bool BandEndOnSection(int band_end, double t) const;
   Vec2 PointAt(double s, double h) const { return o_P_ + s * u_P_ + h * n_P_; }
   std::size_t next(std::size_t i) const { return i + 1 == s_.size() ? 0 : i + 1; }
   std::size_t prev(std::size_t i) const { return i == 0 ? s_.size() - 1 : i - 1; }
@@ -227,7 +262,9 @@ class ClosureGeometry {
   std::vector<int> near_vertices_;
   std::vector<EdgeLine> edges_;         // non-vertical near edges
   Vec2 o_P_ = Vec2::Zero(), u_P_ = Vec2::UnitX(), n_P_ = Vec2::UnitY();
+  // contact_lo_/hi_: jaw 1's section widened by kSectionTol * w at both ends.
   double contact_lo_ = 0, contact_hi_ = 0, width_ = 0, mu_ = 0;
+  double max_slip_angle_ = 0;  // kDefault: 2 atan(mu), radians; kPaper: +inf (no limit)
   // Working storage of ClosureAt's slide check, kept so steady-state use does not allocate.
   // This makes concurrent const calls on one object unsafe: one ClosureGeometry per thread.
   mutable std::vector<double> slide_points_, slide_scratch_;

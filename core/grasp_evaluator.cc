@@ -1,6 +1,7 @@
 #include "core/grasp_evaluator.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include "core/format.h"
 
@@ -66,6 +67,37 @@ GraspTrace ExplainGrasp(const PerturbedPart& part, const Grasp& grasp, const Gri
 bool GraspSucceedsReference(const PerturbedPart& part, const Grasp& grasp,
                             const Gripper& gripper) {
   return ExplainGrasp(part, grasp, gripper).success;
+}
+
+bool OnBoundary(const PerturbedPart& part, const Grasp& grasp, const Gripper& gripper) {
+  const bool verdict = GraspSucceedsReference(part, grasp, gripper);
+  const double delta = kBoundaryShift * gripper.width;
+  for (const double sign : {+1.0, -1.0}) {
+    Grasp shifted = grasp;
+    shifted.p_P = grasp.p_P + sign * delta * grasp.jaw_dir_P();
+    if (GraspSucceedsReference(part, shifted, gripper) != verdict) return true;
+    Grasp turned = grasp;
+    const double angle = sign * kBoundaryShift;  // delta / w radians
+    const double c = std::cos(angle), s = std::sin(angle);
+    turned.a_P = Vec2(c * grasp.a_P.x() - s * grasp.a_P.y(), s * grasp.a_P.x() + c * grasp.a_P.y());
+    if (GraspSucceedsReference(part, turned, gripper) != verdict) return true;
+  }
+  // Directions 2 pi frac(i phi + variant sqrt(2)): spread over the circle, fixed.
+  constexpr double kGolden = 0.6180339887498949, kSilver = 0.41421356237309515;
+  constexpr double kTwoPi = 6.283185307179586;
+  PerturbedPart moved;
+  for (int variant = 1; variant <= 4; ++variant) {
+    const auto offset = [&](std::size_t i) {
+      const double x = static_cast<double>(i + 1) * kGolden + variant * kSilver;
+      const double theta = kTwoPi * (x - std::floor(x));
+      return Vec2(delta * std::cos(theta), delta * std::sin(theta));
+    };
+    moved.v_P.resize(part.v_P.size());
+    for (std::size_t i = 0; i < part.v_P.size(); ++i) moved.v_P[i] = part.v_P[i] + offset(i);
+    moved.p_PC = part.p_PC + offset(part.v_P.size());
+    if (GraspSucceedsReference(moved, grasp, gripper) != verdict) return true;
+  }
+  return false;
 }
 
 GraspEvaluator::GraspEvaluator(const Gripper& gripper)

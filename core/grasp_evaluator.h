@@ -53,6 +53,19 @@ const char* ToString(GraspTrace::Stage stage);
 // The reference by construction: GraspSucceedsReference(...) == ExplainGrasp(...).success.
 GraspTrace ExplainGrasp(const PerturbedPart& part, const Grasp& grasp, const Gripper& gripper);
 
+// Boundary grasps (docs/model.md "Boundary grasps"; 2f). On a part without tolerance every
+// perturbation is the nominal part and a grasp sitting exactly on a closure or push boundary
+// (a band end level with an edge, a jaw-2 corner on a section end, C's foot on a support end)
+// gets its verdict from ties. A grasp is on a boundary iff f_gamma (the reference) differs
+// between `part` and at least one of these perturbations of size delta = kBoundaryShift * w:
+//   - the jaw pose shifted by +delta and by -delta along the jaw face (d_P);
+//   - the approach direction turned by +delta / w and by -delta / w rad about the corner p_P;
+//   - four fixed offsets of the part: every vertex and C moved by delta in directions given by
+//     a fixed low-discrepancy sequence (the same for every job, so the flag is deterministic).
+// The planner counts a boundary grasp as a failure on a zero-tolerance job (conservative).
+inline constexpr double kBoundaryShift = 1e-9;
+bool OnBoundary(const PerturbedPart& part, const Grasp& grasp, const Gripper& gripper);
+
 // Not thread-safe: one evaluator per thread. Reset() per perturbation (O(1): the per-edge
 // closure caches are invalidated by a generation counter and keep their storage, so steady
 // state allocates nothing), then ask for any number of grasps. REQUIRES: the part passed to

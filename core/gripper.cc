@@ -6,6 +6,14 @@
 
 namespace tolgrasp {
 
+const char* ToString(MechanicsModel model) {
+  switch (model) {
+    case MechanicsModel::kDefault: return "default";
+    case MechanicsModel::kPaper: return "paper";
+  }
+  return "unknown";
+}
+
 Status ValidateGripper(const Gripper& gripper) {
   if (!std::isfinite(gripper.width) || !(gripper.width > 0)) {
     return Status::InvalidArgument("gripper.width: must be finite and > 0, got " +

@@ -1,13 +1,26 @@
 // Parallel-jaw gripper: two thin parallel jaws of equal width.
 #pragma once
 
+#include <cstdint>
+
 #include "core/status.h"
 
 namespace tolgrasp {
 
+// Which reading of the mechanics f_gamma applies where the conservative model and the paper's
+// rules as written differ (docs/model.md, "The two models"). Both share every other rule.
+//   kDefault: the conservative model (Q a lower bound wherever the paper's rule can be
+//     optimistic): slip closure fails when jaw 2's slid edge makes alpha > 2 atan(mu) with the
+//     jaws (MECHANICS.md section 5 item 3, force balance while sliding).
+//   kPaper: the paper's Section IV-A3 as written: slip closure by translation along the jaws,
+//     with no limit on the slid edge's angle.
+enum class MechanicsModel : std::uint8_t { kDefault, kPaper };
+const char* ToString(MechanicsModel model);  // "default" / "paper"
+
 struct Gripper {
   double width = 0;  // jaw width w, part units, > 0
   double mu = 0.7;   // Coulomb friction coefficient at both jaws, >= 0; cone half-angle atan(mu)
+  MechanicsModel model = MechanicsModel::kDefault;  // rules f_gamma applies (see above)
 };
 
 // Default jaw width: 25% of the part's maximum vertex-to-vertex diameter (Section V).

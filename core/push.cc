@@ -289,9 +289,12 @@ void SlipOnEdge(const PerturbedPart& part, PushOutcome& out, std::size_t e,
   // offset from the foot at entry > r tan(theta).
   const double d_entry = std::min(sig_f, mu * r);
   if (!(d_entry * cos_t > r * sin_t)) return Fail(out, PushFailure::kSlipNotGuaranteed);
-  // The corner slides on e from 0 to sig_hi: e must reach that far (its end towards s).
+  // The corner slides on e from 0 to sig_hi: e must reach that far (its end towards s), by the
+  // coverage margin (a corner reaching the end within 1e-9 w may leave it: conservative).
   const double end_a = (va - o).dot(s), end_b = (vb - o).dot(s);
-  if (sig_hi > std::max(end_a, end_b)) return Fail(out, PushFailure::kSlipLeavesEdge);
+  if (sig_hi > std::max(end_a, end_b) - kCoverageTol * w) {
+    return Fail(out, PushFailure::kSlipLeavesEdge);
+  }
   if (Obstructed(part.v_P, o, s, -n_in, 0.0, sig_hi + w, sin_t, cos_t, w)) {
     return Fail(out, PushFailure::kSlipObstructed);
   }

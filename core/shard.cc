@@ -34,6 +34,18 @@ void ShardCounts::Add(const ShardCounts& other) {
   rejected += other.rejected;
 }
 
+std::vector<bool> BoundaryCandidates(const JobModel& job) {
+  std::vector<bool> boundary(job.candidates.size(), false);
+  if (!job.tolerance.IsZero()) return boundary;
+  const PerturbationSampler sampler(job.part, job.tolerance, job.seed);
+  PerturbedPart part;
+  if (sampler.Sample(0, &part) != PerturbationStatus::kValid) return boundary;
+  for (std::size_t i = 0; i < job.candidates.size(); ++i) {
+    boundary[i] = OnBoundary(part, job.candidates[i], job.gripper);
+  }
+  return boundary;
+}
+
 Result<ShardCounts> EvaluateShard(const JobModel& job, IndexRange range,
                                   std::span<const std::uint32_t> active, int threads,
                                   const std::atomic<bool>* cancel,
@@ -60,6 +72,16 @@ Result<ShardCounts> EvaluateShard(const JobModel& job, IndexRange range,
   std::vector<Grasp> grasps;
   grasps.reserve(active.size());
   for (std::uint32_t i : active) grasps.push_back(job.candidates[i]);
+  // Zero tolerance: boundary grasps never count as successes (every sample is the nominal part).
+  std::vector<bool> boundary(grasps.size(), false);
+  if (job.tolerance.IsZero() && range.size() > 0) {
+    PerturbedPart nominal;
+    if (sampler.Sample(0, &nominal) == PerturbationStatus::kValid) {
+      for (std::size_t g = 0; g < grasps.size(); ++g) {
+        boundary[g] = OnBoundary(nominal, grasps[g], job.gripper);
+      }
+    }
+  }
 
   const std::uint64_t total = range.size();
   const std::uint64_t blocks = (total + kBlockSize - 1) / kBlockSize;
@@ -100,7 +122,7 @@ Result<ShardCounts> EvaluateShard(const JobModel& job, IndexRange range,
           }
           evaluator.Reset(part);
           for (std::size_t g = 0; g < grasps.size(); ++g) {
-            if (evaluator.Succeeds(grasps[g])) ++counts.successes[g];
+            if (!boundary[g] && evaluator.Succeeds(grasps[g])) ++counts.successes[g];
           }
         }
         if (progress) {

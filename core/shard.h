@@ -27,6 +27,11 @@ struct JobModel {
   std::uint64_t seed = 1;
 };
 
+// Zero-tolerance jobs: for every candidate, whether it sits on a closure or push boundary of
+// the (unperturbed) part, OnBoundary on perturbation 0. All false for a toleranced job (its
+// perturbed parts meet a boundary with probability zero) or if perturbation 0 is rejected.
+std::vector<bool> BoundaryCandidates(const JobModel& job);
+
 struct IndexRange {
   std::uint64_t begin = 0;
   std::uint64_t end = 0;
@@ -53,6 +58,8 @@ struct ShardCounts {
 // counter, each with its own GraspEvaluator and counts, summed at the end. Rejected
 // perturbations (PerturbationStatus != kValid) count in `evaluated` and `rejected` and are a
 // failure for every active grasp. Cancellation is honoured within one perturbation per thread.
+// Zero tolerance (job.tolerance.IsZero()): a grasp on a closure or push boundary of the
+// nominal part (OnBoundary, core/grasp_evaluator.h) counts as a failure on every perturbation.
 Result<ShardCounts> EvaluateShard(const JobModel& job, IndexRange range,
                                   std::span<const std::uint32_t> active, int threads,
                                   const std::atomic<bool>* cancel = nullptr,

@@ -658,8 +658,18 @@ Result<ResolvedJob> ResolveJob(const v1::JobSpec& spec_in, const JobLimits& limi
       ResolveTolerance(spec.mutable_part()->mutable_tolerance(), *part, file_vertices);
   if (!tolerance.ok()) return tolerance.status();
 
-  Result<Gripper> gripper = ResolveGripper(spec.mutable_gripper(), *part);
-  if (!gripper.ok()) return gripper.status();
+  Result<Gripper> resolved_gripper = ResolveGripper(spec.mutable_gripper(), *part);
+  if (!resolved_gripper.ok()) return resolved_gripper.status();
+  Gripper gripper_value = *resolved_gripper;
+  const Gripper* gripper = &gripper_value;
+  if (spec.model().empty() || spec.model() == "default") {
+    gripper_value.model = MechanicsModel::kDefault;
+  } else if (spec.model() == "paper") {
+    gripper_value.model = MechanicsModel::kPaper;
+  } else {
+    return Invalid("model", "must be default or paper", "\"" + spec.model() + "\"");
+  }
+  spec.set_model(ToString(gripper->model));
 
   Result<CandidateParams> params = ResolveCandidateParams(spec.mutable_candidates(), limits);
   if (!params.ok()) return params.status();
@@ -732,9 +742,13 @@ v1::PlanResult MakePlanResult(const ResolvedJob& job, const PlanSummary& summary
   result.set_part_name(job.spec.part().name());
   *result.mutable_job() = job.spec;
   const std::size_t n = job.model.candidates.size();
+  const std::vector<bool> boundary = BoundaryCandidates(job.model);
+  std::uint32_t boundary_count = 0;
   for (std::size_t i = 0; i < n; ++i) {
     v1::CandidateResult* c = result.add_candidates();
     *c->mutable_pose() = ToProto(job.model.candidates[i], static_cast<std::uint32_t>(i));
+    c->set_boundary(boundary[i]);
+    boundary_count += boundary[i] ? 1u : 0u;
     if (i < summary.tallies.size()) {
       c->set_successes(summary.tallies[i].successes);
       c->set_trials(summary.tallies[i].trials);
@@ -744,6 +758,7 @@ v1::PlanResult MakePlanResult(const ResolvedJob& job, const PlanSummary& summary
     if (i < summary.q_lower.size()) c->set_q_lower(summary.q_lower[i]);
     if (i < summary.rank.size()) c->set_rank(summary.rank[i]);
   }
+  result.set_boundary_candidates(boundary_count);
   for (const ConfirmationTally& t : summary.confirmation) {
     if (t.candidate >= n) continue;
     v1::CandidateResult* c = result.mutable_candidates(static_cast<int>(t.candidate));

@@ -30,10 +30,10 @@ AlignedJaw JawOnEdge(const std::vector<Vec2>& v, int e) {
 }
 
 ClosureOutcome At(const std::vector<Vec2>& v, const AlignedJaw& jaw, double t, double w,
-                  double mu) {
+                  double mu, MechanicsModel model = MechanicsModel::kDefault) {
   PerturbedPart part;
   part.v_P = v;
-  return EvaluateClosureAt(part, jaw, t, Gripper{w, mu});
+  return EvaluateClosureAt(part, jaw, t, Gripper{w, mu, model});
 }
 
 // Rectangle 4 x 2, jaw 1 on the bottom edge (s along x, h = y), w = 1, t = 1: band [1, 2].
@@ -85,14 +85,129 @@ TEST(ClosureTest, SteepFarEdgeFrictionOrSlip) {
   EXPECT_DOUBLE_EQ(friction.contact.s, 2.0);
   EXPECT_DOUBLE_EQ(friction.contact.h, 2.0);
 
-  const ClosureOutcome slip = At(v, jaw, 1.0, 1.0, 0.3);
-  EXPECT_EQ(slip.mode, ClosureMode::kSlip);
-  EXPECT_DOUBLE_EQ(slip.slip_end_t, -1.0);
-  EXPECT_EQ(slip.slip_end_mode, ClosureMode::kConvexVertex);
-  EXPECT_EQ(slip.slip_end_contact.kind, JawTwoContactKind::kVertex);
-  EXPECT_EQ(slip.slip_end_contact.feature, 3);
-  // mu = 0: the same slide, still slip closure (the end is a convex vertex, no friction used).
-  EXPECT_EQ(At(v, jaw, 1.0, 1.0, 0.0).mode, ClosureMode::kSlip);
+  // Edge 2 makes alpha = atan(0.5) = 26.57 deg with the jaws, below 2 atan(0.3) = 33.40 deg:
+  // slip closure in both models.
+  for (const MechanicsModel model : {MechanicsModel::kDefault, MechanicsModel::kPaper}) {
+    const ClosureOutcome slip = At(v, jaw, 1.0, 1.0, 0.3, model);
+    EXPECT_EQ(slip.mode, ClosureMode::kSlip);
+    EXPECT_DOUBLE_EQ(slip.slip_end_t, -1.0);
+    EXPECT_EQ(slip.slip_end_mode, ClosureMode::kConvexVertex);
+    EXPECT_EQ(slip.slip_end_contact.kind, JawTwoContactKind::kVertex);
+    EXPECT_EQ(slip.slip_end_contact.feature, 3);
+  }
+  // mu = 0: the paper's translation still slides into convex-vertex closure (no friction
+  // used); the default model fails it (2 atan(0) = 0 < 26.57 deg: the part tips).
+  EXPECT_EQ(At(v, jaw, 1.0, 1.0, 0.0, MechanicsModel::kPaper).mode, ClosureMode::kSlip);
+  EXPECT_EQ(At(v, jaw, 1.0, 1.0, 0.0).failure, ClosureFailure::kSlipTips);
+}
+
+// Rule 3 force balance (default model only). The trapezoid above, mu = 0.2: cone 11.31 deg,
+// 2 atan(0.2) = 22.62 deg < alpha = 26.57 deg: sliding is not an equilibrium and tipping about
+// jaw 1's end cannot close -> slip_tips. mu = 0.25: 2 atan(0.25) = 28.07 deg >= 26.57: slip.
+// The paper model slides into closure at both. And the review's case, mu = 0.15 (2 atan =
+// 17.06 deg) on a 20.2 degree edge: (0,0) (4,0) (4, 1 + 4 tan 20.2deg) (0,1).
+TEST(ClosureTest, SlipClosureForceBalanceLimit) {
+  const std::vector<Vec2> v = {{0, 0}, {4, 0}, {4, 3}, {0, 1}};
+  const AlignedJaw jaw = JawOnEdge(v, 0);
+  const ClosureOutcome tips = At(v, jaw, 1.0, 1.0, 0.2);
+  EXPECT_EQ(tips.mode, ClosureMode::kNone);
+  EXPECT_EQ(tips.failure, ClosureFailure::kSlipTips);
+  EXPECT_EQ(tips.contact.kind, JawTwoContactKind::kCornerOnEdge);
+  EXPECT_EQ(tips.contact.feature, 2);
+  EXPECT_EQ(At(v, jaw, 1.0, 1.0, 0.2, MechanicsModel::kPaper).mode, ClosureMode::kSlip);
+  EXPECT_EQ(At(v, jaw, 1.0, 1.0, 0.25).mode, ClosureMode::kSlip);
+  const double rise = 4 * std::tan(20.2 * std::numbers::pi / 180);
+  const std::vector<Vec2> review = {{0, 0}, {4, 0}, {4, 1 + rise}, {0, 1}};
+  EXPECT_EQ(At(review, JawOnEdge(review, 0), 1.0, 1.0, 0.15).failure, ClosureFailure::kSlipTips);
+  EXPECT_EQ(At(review, JawOnEdge(review, 0), 1.0, 1.0, 0.15, MechanicsModel::kPaper).mode,
+            ClosureMode::kSlip);
+  // The fast path agrees: no placement of the slide closes in the default model.
+  ClosureGeometry geometry;
+  geometry.Reset(v, jaw, Gripper{1.0, 0.2});
+  ClosureIntervals intervals;
+  intervals.Prepare(geometry);
+  EXPECT_FALSE(intervals.Contains(1.0, 1.0));
+  geometry.Reset(v, jaw, Gripper{1.0, 0.2, MechanicsModel::kPaper});
+  intervals.Prepare(geometry);
+  EXPECT_TRUE(intervals.Contains(1.0, 1.0));
+}
+
+// Rule 3 end at a reflex vertex (both models). (0,0) (6,0) (6,1) (1,2) (0,3), jaw 1 on the
+// bottom (section [0, 6]), w = 2, mu = 0.5 (cone 26.57 deg, 2 atan = 53.13 deg). At t = 0.5
+// (band [0.5, 2.5]) the highest point is the left corner on edge 3 ((1,2)->(0,3), slope 1, 45
+// deg: steep, below 53.13 deg) at h = 2.5. It slides down to v3 = (1, 2), t' = 1. v3 is reflex
+// (cross of (-5,1), (-1,1) = -4 < 0): the corner comes to rest against edge 2 ((6,1)->(1,2),
+// slope 0.2 <= 0.5) at s = 1, inside [0, 6]: rule 1 on edge 2, slip closure ending in friction
+// closure. Before the change: slip_end_fails (vertex_not_convex).
+// mu = 0.15 in the paper model (the default tips: 45 > 17.06 deg): edge 2 (11.3 deg) is steep
+// too, the slide would continue along it (no chains): slip_end_fails.
+TEST(ClosureTest, SlipEndAtReflexVertexRestsOnAdjacentEdge) {
+  const std::vector<Vec2> v = {{0, 0}, {6, 0}, {6, 1}, {1, 2}, {0, 3}};
+  const AlignedJaw jaw = JawOnEdge(v, 0);
+  for (const MechanicsModel model : {MechanicsModel::kDefault, MechanicsModel::kPaper}) {
+    const ClosureOutcome o = At(v, jaw, 0.5, 2.0, 0.5, model);
+    EXPECT_EQ(o.mode, ClosureMode::kSlip) << ToString(o.failure) << " / "
+                                          << ToString(o.slip_end_failure);
+    EXPECT_DOUBLE_EQ(o.slip_end_t, 1.0);
+    EXPECT_EQ(o.slip_end_mode, ClosureMode::kFriction);
+    EXPECT_EQ(o.slip_end_contact.kind, JawTwoContactKind::kCornerOnEdge);
+    EXPECT_EQ(o.slip_end_contact.feature, 2);
+    EXPECT_EQ(o.slip_end_contact.band_end, -1);
+    // Static at t' itself: the same rule.
+    EXPECT_EQ(At(v, jaw, 1.0, 2.0, 0.5, model).mode, ClosureMode::kFriction);
+    ClosureGeometry geometry;
+    geometry.Reset(v, jaw, Gripper{2.0, 0.5, model});
+    ClosureIntervals intervals;
+    intervals.Prepare(geometry);
+    EXPECT_TRUE(intervals.Contains(0.5, 1.0));
+  }
+  const ClosureOutcome chain = At(v, jaw, 0.5, 2.0, 0.15, MechanicsModel::kPaper);
+  EXPECT_EQ(chain.failure, ClosureFailure::kSlipEndFails);
+  EXPECT_EQ(chain.slip_end_failure, ClosureFailure::kVertexNotConvex);
+  EXPECT_EQ(At(v, jaw, 0.5, 2.0, 0.15).failure, ClosureFailure::kSlipTips);
+}
+
+// Ties at a section end (2e). Jaw 1's support ends at contact_hi = 21.0005 as geometry
+// computes it (one ulp low, 21.000499999999995, as the review's far-end support on a tee), jaw
+// 2's right corner at s = t + w = 21.0005 on a friction edge: the squeeze line passes through
+// the section's closed end, which the model counts as closure. Part (0,0) (30,0) (30,6) (0,5):
+// edge 2 slope 1/30, highest at the band's right end. Before the change:
+// friction_line_misses_support.
+TEST(ClosureTest, SectionEndTieCloses) {
+  const std::vector<Vec2> v = {{0, 0}, {30, 0}, {30, 6}, {0, 5}};
+  AlignedJaw jaw = JawOnEdge(v, 0);
+  const double w = 7.0;
+  jaw.contact_hi = std::nextafter(21.0005, 0.0);
+  const double t = 21.0005 - w;
+  ASSERT_GT(t + w, jaw.contact_hi);  // the tie as rounding left it
+  const ClosureOutcome o = At(v, jaw, t, w, 0.5);
+  EXPECT_EQ(o.mode, ClosureMode::kFriction) << ToString(o.failure);
+  EXPECT_EQ(o.contact.band_end, +1);
+  // A corner clearly past the end (by 1e-6 w) still fails.
+  EXPECT_EQ(At(v, jaw, t + 1e-6 * w, w, 0.5).failure, ClosureFailure::kFrictionLineMissesSupport);
+}
+
+// Ties at a band end (2e): a slide of the RIGHT corner ends at t' = s(v_end) - w, and t' + w
+// need not round back to s(v_end). (0,0) (4,0) (4,3) (0.1,1) (0,0.5), jaw 1 on the bottom,
+// w = 0.7, mu = 0.3: at t = 1 the right corner on edge 2 ((4,3)->(0.1,1), 27.15 deg, steep,
+// below 2 atan(0.3) = 33.40 deg) slides to v3 = (0.1, 1), t' = 0.1 - 0.7 = -0.6, where
+// (0.1 - 0.7) + 0.7 = 0.09999999999999998 < 0.1. v3 (convex, cross 1.75) must be in the band
+// [t', t' + w] at its right end: convex-vertex closure. Before the change v3 fell out of the
+// band by one ulp, jaw 2 met edge 3 (slope 5, steep): slip_end_fails.
+TEST(ClosureTest, SlideTargetAtRightBandEndKeepsItsVertex) {
+  const std::vector<Vec2> v = {{0, 0}, {4, 0}, {4, 3}, {0.1, 1}, {0, 0.5}};
+  ASSERT_LT((0.1 - 0.7) + 0.7, 0.1);
+  const AlignedJaw jaw = JawOnEdge(v, 0);
+  const ClosureOutcome o = At(v, jaw, 1.0, 0.7, 0.3);
+  EXPECT_EQ(o.mode, ClosureMode::kSlip) << ToString(o.failure) << " / "
+                                        << ToString(o.slip_end_failure);
+  EXPECT_EQ(o.slip_end_mode, ClosureMode::kConvexVertex);
+  EXPECT_EQ(o.slip_end_contact.feature, 3);
+  ClosureGeometry geometry;
+  geometry.Reset(v, jaw, Gripper{0.7, 0.3});
+  ClosureIntervals intervals;
+  intervals.Prepare(geometry);
+  EXPECT_TRUE(intervals.Contains(1.0, 1.0));
 }
 
 // The same tilted far edge but extended beyond jaw 1's section: (0,0) (4,0) (4,3) (-1,0.5).
@@ -160,18 +275,20 @@ TEST(ClosureTest, FrictionCornerMissingSectionFails) {
   const AlignedJaw jaw = JawOnEdge(v, 0);
   EXPECT_EQ(At(v, jaw, 0.5, 1.0, 0.5).failure, ClosureFailure::kFrictionLineMissesSupport);
   EXPECT_EQ(At(v, jaw, 0.0, 1.0, 0.5).mode, ClosureMode::kFriction);
-  // The fast path gives the same closed end: intervals = [-1, 0] exactly.
+  // The fast path gives the same closed end: intervals = [-1, 0] up to the section's tie
+  // margin kSectionTol * w = 1e-9 at its upper end.
   ClosureGeometry geometry;
   geometry.Reset(v, jaw, Gripper{1.0, 0.5});
   ClosureIntervals intervals;
   intervals.Prepare(geometry);
   ASSERT_EQ(intervals.intervals().size(), 1u) << intervals.intervals().size();
-  EXPECT_DOUBLE_EQ(intervals.intervals()[0].lo, -1.0);
-  EXPECT_DOUBLE_EQ(intervals.intervals()[0].hi, 0.0);
+  EXPECT_DOUBLE_EQ(intervals.intervals()[0].lo, -1.0);  // no part in the band below -1
+  EXPECT_NEAR(intervals.intervals()[0].hi, 1e-9, 1e-15);
   EXPECT_TRUE(intervals.intervals()[0].lo_closed);
   EXPECT_TRUE(intervals.intervals()[0].hi_closed);
   EXPECT_TRUE(intervals.Contains(-1.0, 0.0));
-  EXPECT_FALSE(intervals.Contains(-1.0, std::nextafter(0.0, 1.0)));
+  EXPECT_TRUE(intervals.Contains(-1.0, std::nextafter(0.0, 1.0)));
+  EXPECT_FALSE(intervals.Contains(-1.0, 2e-9));
 }
 
 // U-channel (0,0) (5,0) (5,3) (3.5,3) (3.5,1) (1.5,1) (1.5,3) (0,3), jaw 1 on the bottom
@@ -207,17 +324,20 @@ TEST(ClosureTest, NonConvexNotch) {
 // Tilted roof (0,0) (4,0) (4,2.2) (2,2.4) (0,2.2), jaw on the bottom, w = 1, t = 0.25:
 // band [0.25, 1.25]; highest point the right corner on edge 3 ((2,2.4)->(0,2.2), slope 0.1).
 //  - mu = 0.2: friction closure (foot 1.25 in [0, 4]).
-//  - mu = 0: steep; it slides down to v4 = (0, 2.2) at t' = -1; at t' the band [-1, 0] holds
-//    v4 (convex, foot 0 in C(-1) = [0, 0]): slip closure.
+//  - mu = 0: steep; in the paper model it slides down to v4 = (0, 2.2) at t' = -1; at t' the
+//    band [-1, 0] holds v4 (convex, foot 0 in C(-1) = [0, 0]): slip closure. The default model
+//    fails it: slip_tips (alpha = 5.7 deg > 2 atan(0) = 0).
 //  - mu = 0, t = 1.5: band [1.5, 2.5] holds the apex v3 = (2, 2.4), convex, foot 2: convex-vertex.
 TEST(ClosureTest, ZeroFrictionRules) {
   const std::vector<Vec2> v = {{0, 0}, {4, 0}, {4, 2.2}, {2, 2.4}, {0, 2.2}};
   const AlignedJaw jaw = JawOnEdge(v, 0);
   EXPECT_EQ(At(v, jaw, 0.25, 1.0, 0.2).mode, ClosureMode::kFriction);
-  const ClosureOutcome slip = At(v, jaw, 0.25, 1.0, 0.0);
+  const ClosureOutcome slip = At(v, jaw, 0.25, 1.0, 0.0, MechanicsModel::kPaper);
   EXPECT_EQ(slip.mode, ClosureMode::kSlip);
   EXPECT_DOUBLE_EQ(slip.slip_end_t, -1.0);
   EXPECT_EQ(slip.slip_end_mode, ClosureMode::kConvexVertex);
+  // The default model: with mu = 0 every tilted edge makes alpha > 2 atan(0) = 0: tips.
+  EXPECT_EQ(At(v, jaw, 0.25, 1.0, 0.0).failure, ClosureFailure::kSlipTips);
   EXPECT_EQ(At(v, jaw, 1.5, 1.0, 0.0).mode, ClosureMode::kConvexVertex);
 }
 
@@ -285,7 +405,9 @@ TEST(ClosureTest, IntervalsMatchDirectEvaluation) {
   for (int trial = 0; trial < 400; ++trial) {
     const std::vector<Vec2> v = RandomPolygon(rng);
     if (!Simple(v)) continue;
-    const Gripper gripper{0.2 + 1.3 * unit(rng), unit(rng) < 0.15 ? 0.0 : 1.2 * unit(rng)};
+    Gripper gripper{0.2 + 1.3 * unit(rng), unit(rng) < 0.15 ? 0.0 : 1.2 * unit(rng)};
+    // Both models: the paper's has more slip closures, the default's more slip_tips.
+    gripper.model = trial % 2 == 0 ? MechanicsModel::kDefault : MechanicsModel::kPaper;
     for (std::size_t e = 0; e < v.size(); ++e) {
       const AlignedJaw jaw = JawOnEdge(v, static_cast<int>(e));
       geometry.Reset(v, jaw, gripper);

@@ -134,8 +134,11 @@ TEST(GraspEvaluatorTest, FastPathMatchesReferenceOnRandomTriples) {
     const ToleranceModel tolerance =
         ToleranceModel::Isotropic(part->outline.size(), sigma, sigma * (1 + 2 * unit(rng)));
     const PerturbationSampler sampler(*part, tolerance, rng());
+    // Both mechanics models, alternating by part.
     const Gripper gripper{part->outline.Diameter() * (0.1 + 0.4 * unit(rng)),
-                          unit(rng) < 0.1 ? 0.0 : 0.1 + 0.9 * unit(rng)};
+                          unit(rng) < 0.1 ? 0.0 : 0.1 + 0.9 * unit(rng),
+                          part_index % 2 == 0 ? MechanicsModel::kDefault
+                                              : MechanicsModel::kPaper};
 
     std::vector<Grasp> grasps;
     CandidateParams params;
@@ -230,7 +233,9 @@ TEST(GraspEvaluatorTest, ResetInvalidatesCache) {
   params.angles = EvenAngles(3, 10.0 * std::numbers::pi / 180.0);
   Result<std::vector<Grasp>> grasps = GenerateCandidates(*part, params);
   ASSERT_TRUE(grasps.ok());
-  const Gripper gripper{10, 0.3};
+  // The paper model: the wedge's 45 degree top closes only by slip closure, which the default
+  // model fails (45 > 2 atan(0.3) = 33.4 degrees), and the parts must disagree somewhere.
+  const Gripper gripper{10, 0.3, MechanicsModel::kPaper};
   PerturbedPart a, b;
   a.v_P = box;
   a.p_PC = Vec2(20, 10);

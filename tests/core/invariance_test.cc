@@ -7,8 +7,11 @@
 //   - With tolerance (isotropic sigmas scaled with the part): the sampled perturbations differ
 //     draw by draw, but come from the transformed distribution, so Q* must agree within its
 //     statistical spread.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <numeric>
 #include <numbers>
 #include <random>
 #include <string>
@@ -21,6 +24,7 @@
 #include "core/part.h"
 #include "core/perturbation.h"
 #include "core/planner.h"
+#include "core/shard.h"
 #include "core/tolerance.h"
 
 namespace tolgrasp {
@@ -227,6 +231,130 @@ TEST(InvarianceTest, TolerancedQStarAgreesWithinConfidence) {
     const double spread = std::sqrt(2.0 * std::max(p * (1 - p), 0.01) / kPerturbations);
     EXPECT_NEAR(q0, q1, 4.0 * spread) << shape.name;
   }
+}
+
+// ---- Exact maps of the toleranced problem (docs/model.md "Ties") ------------------------------
+//
+// Translating a part and scaling it by 3 with its sigmas and the jaw width 3x maps
+// perturbation k onto the image of perturbation k (the same normal draws), and mirroring a
+// sampled part in x is exact in floating point. So every candidate must succeed on exactly the
+// same perturbations: any difference is a tie decided by rounding (the review found 691 vs 681
+// successes of 2,000 on a tee's candidate, from a far-end support tie at 21.0005).
+
+std::vector<TestShape> ExactMapShapes() {
+  std::vector<TestShape> shapes = Shapes();
+  shapes.push_back({"tee",
+                    {{20, 0}, {34, 0}, {34, 30}, {54, 30}, {54, 42}, {0, 42}, {0, 30}, {20, 30}},
+                    {27, 30}});
+  shapes.push_back({"chamfered_angle",
+                    {{0, 0}, {50, 0}, {50, 10}, {16, 10}, {10, 16}, {10, 40}, {0, 40}},
+                    {15, 12}});
+  return shapes;
+}
+
+constexpr std::uint64_t kExactMapPerturbations = 2000;
+
+std::vector<std::uint64_t> SuccessCounts(const JobModel& job) {
+  std::vector<std::uint32_t> active(job.candidates.size());
+  std::iota(active.begin(), active.end(), 0u);
+  Result<ShardCounts> counts =
+      EvaluateShard(job, {0, kExactMapPerturbations}, active, 2, nullptr, {});
+  EXPECT_TRUE(counts.ok()) << counts.status().message();
+  return counts.ok() ? counts->successes : std::vector<std::uint64_t>{};
+}
+
+TEST(InvarianceTest, ScaledTranslatedCopyGivesIdenticalCountsPerCandidate) {
+  const Transform transform{0.0, 3.0, Vec2(123.25, -77.5)};
+  for (const MechanicsModel model : {MechanicsModel::kDefault, MechanicsModel::kPaper}) {
+    for (const double mu : {0.7, 0.3}) {
+      for (const TestShape& shape : ExactMapShapes()) {
+        SCOPED_TRACE(shape.name + " mu=" + std::to_string(mu) + " model=" + ToString(model));
+        const Part nominal = MakeTestPart(shape, nullptr);
+        const Part scaled = MakeTestPart(shape, &transform);
+        const double sigma = 0.01 * nominal.outline.Diameter();
+        const double width = DefaultGripperWidth(nominal.outline.Diameter());
+        const JobModel job{nominal, ToleranceModel::Isotropic(nominal.outline.size(), sigma, 2 * sigma),
+                           Gripper{width, mu, model},
+                           GenerateCandidates(nominal, DenseParams()).value(), 5};
+        const JobModel copy{scaled,
+                            ToleranceModel::Isotropic(scaled.outline.size(), 3 * sigma, 6 * sigma),
+                            Gripper{3 * width, mu, model},
+                            GenerateCandidates(scaled, DenseParams()).value(), 5};
+        ASSERT_EQ(job.candidates.size(), copy.candidates.size());
+        const std::vector<std::uint64_t> a = SuccessCounts(job), b = SuccessCounts(copy);
+        ASSERT_EQ(a.size(), b.size());
+        std::uint64_t total = 0;
+        for (std::size_t i = 0; i < a.size(); ++i) {
+          EXPECT_EQ(a[i], b[i]) << "candidate " << i;
+          total += a[i];
+        }
+        EXPECT_GT(total, 0u);
+      }
+    }
+  }
+}
+
+// Mirror image in x of a part (vertex order reversed to stay CCW) and of a grasp (side flipped:
+// the jaw extends to the mirrored side; phi changes sign).
+std::vector<Vec2> MirrorOutline(const std::vector<Vec2>& v) {
+  std::vector<Vec2> m;
+  for (auto it = v.rbegin(); it != v.rend(); ++it) m.emplace_back(-it->x(), it->y());
+  return m;
+}
+Grasp MirrorGrasp(const Grasp& g) {
+  Grasp m = g;
+  m.p_P = Vec2(-g.p_P.x(), g.p_P.y());
+  m.a_P = Vec2(-g.a_P.x(), g.a_P.y());
+  m.side = -g.side;
+  m.phi = -g.phi;
+  return m;
+}
+
+TEST(InvarianceTest, MirroredPerturbationsGiveIdenticalOutcomes) {
+  std::uint64_t evaluated = 0, successes = 0, differ = 0;
+  for (const MechanicsModel model : {MechanicsModel::kDefault, MechanicsModel::kPaper}) {
+    for (const double mu : {0.7, 0.3}) {
+      for (const TestShape& shape : ExactMapShapes()) {
+        SCOPED_TRACE(shape.name + " mu=" + std::to_string(mu) + " model=" + ToString(model));
+        const Part nominal = MakeTestPart(shape, nullptr);
+        const double sigma = 0.01 * nominal.outline.Diameter();
+        const Gripper gripper{DefaultGripperWidth(nominal.outline.Diameter()), mu, model};
+        CandidateParams params = DenseParams();
+        params.both_sides_at_zero = true;
+        const std::vector<Grasp> grasps = GenerateCandidates(nominal, params).value();
+        std::vector<Grasp> mirrored;
+        for (const Grasp& g : grasps) mirrored.push_back(MirrorGrasp(g));
+        const PerturbationSampler sampler(
+            nominal, ToleranceModel::Isotropic(nominal.outline.size(), sigma, 2 * sigma), 9);
+        GraspEvaluator evaluator(gripper), mirror_evaluator(gripper);
+        PerturbedPart part, image;
+        for (std::uint64_t k = 0; k < kExactMapPerturbations / 4; ++k) {
+          if (sampler.Sample(k, &part) != PerturbationStatus::kValid) continue;
+          image.v_P = MirrorOutline(part.v_P);
+          image.p_PC = Vec2(-part.p_PC.x(), part.p_PC.y());
+          evaluator.Reset(part);
+          mirror_evaluator.Reset(image);
+          for (std::size_t i = 0; i < grasps.size(); ++i) {
+            const bool a = evaluator.Succeeds(grasps[i]);
+            const bool b = mirror_evaluator.Succeeds(mirrored[i]);
+            ++evaluated;
+            successes += a ? 1 : 0;
+            if (a != b) {
+              ++differ;
+              ADD_FAILURE() << "k " << k << " candidate " << i << ": " << a << " vs " << b
+                            << " / " << ExplainGrasp(part, grasps[i], gripper).verdict << " / "
+                            << ExplainGrasp(image, mirrored[i], gripper).verdict;
+              if (differ > 20) return;
+            }
+          }
+        }
+      }
+    }
+  }
+  std::printf("mirror: %llu evaluations, %llu successes, %llu differ\n",
+              static_cast<unsigned long long>(evaluated),
+              static_cast<unsigned long long>(successes), static_cast<unsigned long long>(differ));
+  EXPECT_GT(successes, evaluated / 20);
 }
 
 }  // namespace
