@@ -62,8 +62,10 @@ GraspTrace ExplainGrasp(const PerturbedPart& part, const Grasp& grasp, const Gri
 //   - the approach direction turned by +delta / w and by -delta / w rad about the corner p_P;
 //   - four fixed offsets of the part: every vertex and C moved by delta in directions given by
 //     a fixed low-discrepancy sequence (the same for every job, so the flag is deterministic).
-// The planner counts a boundary grasp as a failure on a zero-tolerance job (conservative).
-inline constexpr double kBoundaryShift = 1e-9;
+// delta = 2e-9 w: twice the model's tie margins (kCoverageTol, kSectionTol, kObstructionTol,
+// 1e-9 w), so a quantity exactly on its threshold is carried past the margin either way. The
+// planner counts a boundary grasp as a failure on a zero-tolerance job (conservative).
+inline constexpr double kBoundaryShift = 2e-9;
 bool OnBoundary(const PerturbedPart& part, const Grasp& grasp, const Gripper& gripper);
 
 // Not thread-safe: one evaluator per thread. Reset() per perturbation (O(1): the per-edge

@@ -17,6 +17,7 @@
 #include "core/candidates.h"
 #include "core/part.h"
 #include "core/perturbation.h"
+#include "core/shard.h"
 #include "core/tolerance.h"
 
 #if defined(__SANITIZE_ADDRESS__)
@@ -255,6 +256,60 @@ TEST(GraspEvaluatorTest, ResetInvalidatesCache) {
     }
   }
   EXPECT_GT(differ, 0);  // the two parts really disagree on some grasps
+}
+
+// Boundary grasps (zero tolerance). Rectangle 40 x 20, C = (20, 10), w = 10, mu = 0.7. A flush
+// grasp from below at p = (10, 0) with the jaw over x in [10, 20] has C's foot exactly on the
+// support's end: com-not-covered; shifted by +2e-9 w it covers C by 1e-9 w more than the margin
+// and closes on the flush top: a boundary grasp. At p = (12, 0) the foot is 2 = 0.2 w inside:
+// not a boundary, success.
+TEST(GraspEvaluatorTest, BoundaryGraspsAreFlaggedAndCountedAsFailures) {
+  PerturbedPart box;
+  box.v_P = {{0, 0}, {40, 0}, {40, 20}, {0, 20}};
+  box.p_PC = Vec2(20, 10);
+  const Gripper gripper{10, 0.7};
+  Grasp tie;
+  tie.p_P = Vec2(10, 0);
+  tie.a_P = Vec2(0, 1);
+  tie.side = -1;  // jaw along -LeftPerp(a) = +x
+  EXPECT_FALSE(GraspSucceedsReference(box, tie, gripper));
+  EXPECT_TRUE(OnBoundary(box, tie, gripper));
+  Grasp clear = tie;
+  clear.p_P = Vec2(12, 0);
+  EXPECT_TRUE(GraspSucceedsReference(box, clear, gripper));
+  EXPECT_FALSE(OnBoundary(box, clear, gripper));
+  // A zero-tolerance plan of the L-bracket: flagged grasps get no success, the others their
+  // nominal verdict on every perturbation; some flagged grasps succeed nominally.
+  const std::vector<Vec2> l = {{0, 0}, {60, 0}, {60, 12}, {12, 12}, {12, 45}, {0, 45}};
+  Result<Part> part = MakePart("l", l, std::nullopt);
+  ASSERT_TRUE(part.ok());
+  CandidateParams params;
+  params.density = 6;
+  params.angles = EvenAngles(5, 15.0 * std::numbers::pi / 180.0);
+  JobModel job{*part, ToleranceModel::Isotropic(l.size(), 0.0, 0.0),
+               Gripper{DefaultGripperWidth(part->outline.Diameter()), 0.7},
+               GenerateCandidates(*part, params).value(), 1};
+  const std::vector<bool> flagged = BoundaryCandidates(job);
+  std::vector<std::uint32_t> active(job.candidates.size());
+  for (std::size_t i = 0; i < active.size(); ++i) active[i] = static_cast<std::uint32_t>(i);
+  Result<ShardCounts> counts = EvaluateShard(job, {0, 3}, active, 1, nullptr, {});
+  ASSERT_TRUE(counts.ok());
+  const PerturbedPart nominal{part->outline.vertices(), part->p_PC};
+  int flagged_successes = 0;
+  for (std::size_t i = 0; i < active.size(); ++i) {
+    const bool nominal_ok = GraspSucceedsReference(nominal, job.candidates[i], job.gripper);
+    if (flagged[i]) {
+      EXPECT_EQ(counts->successes[i], 0u) << "candidate " << i;
+      flagged_successes += nominal_ok ? 1 : 0;
+    } else {
+      EXPECT_EQ(counts->successes[i], nominal_ok ? 3u : 0u) << "candidate " << i;
+    }
+  }
+  EXPECT_GT(flagged_successes, 0);
+  // A toleranced job flags nothing.
+  job.tolerance = ToleranceModel::Isotropic(l.size(), 0.1, 0.1);
+  const std::vector<bool> none = BoundaryCandidates(job);
+  EXPECT_EQ(std::count(none.begin(), none.end(), true), 0);
 }
 
 // Explain: a box grasped square on its long side succeeds by friction closure at a single
