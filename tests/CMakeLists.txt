@@ -4,7 +4,16 @@
 #   tests/analysis/  the studies (bound, compare, sweep, tradeoff) run in-process
 #   tests/coordinator/  the coordinator's sharding and SQLite store (links its library)
 #   tests/e2e/    real processes and gRPC servers on loopback (need TOLGRASP_BUILD_SERVICES)
+#   tests/import/ DXF import: pure geometry, and drawings written by ezdxf at test time
 # Each gtest case becomes its own ctest entry with a timeout, so no test can hang the suite.
+
+# Debian's interpreter, where python3-ezdxf (scripts/setup) is installed: the DXF fixtures are
+# written at test time by tests/import/make_dxf_fixtures.py (not by a python on PATH, which may
+# be a virtualenv without Debian's packages).
+find_program(TOLGRASP_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT TOLGRASP_PYTHON)
+  set(TOLGRASP_PYTHON /usr/bin/python3)
+endif()
 
 function(tolgrasp_test_folder folder label timeout)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*_test.cc)
@@ -15,7 +24,8 @@ function(tolgrasp_test_folder folder label timeout)
     target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
     target_compile_definitions(${name} PRIVATE
       TOLGRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-      TOLGRASP_BINARY_DIR="${PROJECT_BINARY_DIR}")
+      TOLGRASP_BINARY_DIR="${PROJECT_BINARY_DIR}"
+      TOLGRASP_PYTHON="${TOLGRASP_PYTHON}")
     tolgrasp_warnings(${name})
     gtest_discover_tests(${name}
       PROPERTIES LABELS ${label} TIMEOUT ${timeout}
@@ -30,6 +40,9 @@ if(TARGET tolgrasp_proto)
   if(TARGET tolgrasp AND TARGET cli_test)
     add_dependencies(cli_test tolgrasp)
   endif()
+endif()
+if(TARGET tolgrasp_dxf)
+  tolgrasp_test_folder(import import 300 tolgrasp_dxf tolgrasp_import tolgrasp_core)
 endif()
 if(TOLGRASP_BUILD_SERVICES)
   tolgrasp_test_folder(analysis analysis 300 tolgrasp_analysis tolgrasp_proto tolgrasp_core)
