@@ -26,5 +26,7 @@ void AddLocalCommands(CLI::App& app);
 void AddRemoteCommands(CLI::App& app);
 // bound, compare, sweep, tradeoff: the paper's analyses (client/study_commands.cc, analysis/).
 void AddStudyCommands(CLI::App& app);
+// import: a DXF drawing -> a part file (client/import_command.cc, import/).
+void AddImportCommand(CLI::App& app);
 
 }  // namespace tolgrasp::cli

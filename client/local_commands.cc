@@ -1,6 +1,7 @@
 // The commands that run in this process: plan (the whole Monte Carlo on local cores),
 // explain (what happened to one grasp on one perturbation) and render (whisker diagrams).
 #include <atomic>
+#include <cctype>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -60,8 +61,17 @@ std::string DescribeTolerance(const ResolvedJob& job) {
       text = "none (every perturbation is the nominal part)";
       break;
     default:
-      text = t.has_vertex_covariance() ? std::string("vertex covariance")
-                                       : "vertex sigma " + Fixed(t.vertex_sigma(), 4);
+      text = t.iso2768() != v1::Tolerance::ISO2768_UNSPECIFIED
+                 ? "ISO 2768-" +
+                       std::string(1, static_cast<char>(std::tolower(static_cast<unsigned char>(
+                                          v1::Tolerance::Iso2768_Name(t.iso2768()).back())))) +
+                       " (vertex sigma " +
+                       Fixed(std::sqrt(job.model.tolerance.vertex_covariance[0](0, 0)), 4) + ")"
+             : t.has_profile_tolerance()
+                 ? "profile tolerance " + Fixed(t.profile_tolerance(), 4) +
+                       " (sigma " + Fixed(t.profile_tolerance() / 6, 4) + " along vertex normals)"
+             : t.has_vertex_covariance() ? std::string("vertex covariance")
+                                         : "vertex sigma " + Fixed(t.vertex_sigma(), 4);
       text += t.has_com_covariance() ? std::string(", C covariance")
                                      : ", C sigma " + Fixed(t.com_sigma(), 4);
       if (t.vertex_overrides_size() > 0) {

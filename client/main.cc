@@ -37,6 +37,7 @@ int main(int argc, char** argv) {
     tolgrasp::cli::AddLocalCommands(app);
     tolgrasp::cli::AddRemoteCommands(app);
     tolgrasp::cli::AddStudyCommands(app);
+    tolgrasp::cli::AddImportCommand(app);
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);

@@ -2,15 +2,31 @@
 #include "client/plan_options.h"
 
 #include <algorithm>
+#include <iostream>
 #include <limits>
 #include <thread>
 
 #include "client/commands.h"
+#include "core/format.h"
 
 namespace tolgrasp::cli {
 namespace {
 
-v1::Part ReadPart(const std::string& path) {
+v1::Part ReadPart(const std::string& path, const DxfFlags& dxf, bool verbose) {
+  if (IsDxfPath(path)) {
+    DxfPart imported = ImportDxfPart(path, dxf);
+    if (verbose) {
+      for (const std::string& note : imported.notes) std::cerr << "tolgrasp: note: " << note << "\n";
+    }
+    return imported.part;
+  }
+  if (dxf.any()) {
+    const char* flag = !dxf.layer.empty()      ? "--layer"
+                       : dxf.chord_tolerance   ? "--chord-tolerance"
+                       : dxf.join_tolerance    ? "--join-tolerance"
+                                               : "--unit";
+    throw UsageError(std::string(flag) + ": applies to a .dxf PART only, got " + path);
+  }
   Result<std::string> text = ReadTextFile(path);
   if (!text.ok()) throw UsageError(text.status().message());
   Result<v1::Part> part = ParsePartJson(*text, path);
@@ -30,7 +46,9 @@ v1::JobSpec ReadJob(const std::string& path) {
 
 void AddJobFlags(CLI::App* command, JobFlags* flags) {
   command->add_option("part", flags->part_path,
-                      "Part file (JSON, docs/formats.md); may be omitted if --job has a part");
+                      "Part file (JSON, docs/formats.md) or a DXF drawing (.dxf, imported as "
+                      "`tolgrasp import` does); may be omitted if --job has a part");
+  AddDxfFlags(command, &flags->dxf);
   command->add_option("--job", flags->job_path,
                       "Job file (JSON JobSpec); flags override its fields, PART its part");
   command->add_option("--perturbations,-n", flags->perturbations,
@@ -57,6 +75,12 @@ void AddJobFlags(CLI::App* command, JobFlags* flags) {
                       "paper (the paper's variances 0.2 r_max / 0.7 r_max) or none (zero)");
   command->add_option("--sigma-scale", flags->sigma_scale,
                       "Multiply every tolerance standard deviation by this factor (default 1)");
+  command->add_option("--iso2768", flags->iso2768,
+                      "ISO 2768-1 general tolerance class f, m, c or v: every vertex gets sigma "
+                      "= (Table 1 deviation for the part's diameter) / 3; needs the part's unit");
+  command->add_option("--profile-tolerance", flags->profile_tolerance,
+                      "Profile tolerance zone width T (part units): every vertex moves along its "
+                      "normal with sigma T/6");
   command->add_flag("--com-at-centroid", flags->com_at_centroid,
                     "Centre of mass of each perturbation = its own area centroid");
   command->add_option("--rounds", flags->rounds,
@@ -81,13 +105,16 @@ void AddJobFlags(CLI::App* command, JobFlags* flags) {
                       "500; 0 disables)");
   command->add_option("--confirm-top", flags->confirm_top,
                       "K: candidates confirmed, by selection rank, g* first (default 5)");
+  command->add_flag("--verbose", flags->verbose,
+                    "Notes on stderr about what was done to the inputs (closing duplicate "
+                    "dropped, collinear vertices merged, DXF holes ignored)");
 }
 
 v1::JobSpec BuildJobSpec(const JobFlags& flags) {
   v1::JobSpec spec;
   if (!flags.job_path.empty()) spec = ReadJob(flags.job_path);
   if (!flags.part_path.empty()) {
-    *spec.mutable_part() = ReadPart(flags.part_path);
+    *spec.mutable_part() = ReadPart(flags.part_path, flags.dxf, flags.verbose);
   } else if (spec.part().vertices_size() == 0) {
     throw UsageError(flags.job_path.empty()
                          ? "PART: a part file is required, got none"
@@ -144,6 +171,8 @@ v1::JobSpec BuildJobSpec(const JobFlags& flags) {
       throw UsageError("--tolerance-preset: must be paper or none, got " + flags.tolerance_preset);
     }
     tolerance->set_preset(preset);
+    tolerance->clear_iso2768();
+    tolerance->clear_profile_tolerance();
     tolerance->clear_vertex_sigma();
     tolerance->clear_vertex_covariance();
     tolerance->clear_com_sigma();
@@ -157,7 +186,43 @@ v1::JobSpec BuildJobSpec(const JobFlags& flags) {
     }
     tolerance->set_preset(v1::Tolerance::PRESET_UNSPECIFIED);
   }
+  if (!flags.iso2768.empty() || flags.profile_tolerance) {
+    const char* flag = !flags.iso2768.empty() ? "--iso2768" : "--profile-tolerance";
+    const std::string value =
+        !flags.iso2768.empty() ? flags.iso2768 : FormatDouble(*flags.profile_tolerance);
+    if (!flags.iso2768.empty() && flags.profile_tolerance) {
+      throw UsageError("--profile-tolerance: cannot be combined with --iso2768, got " +
+                       FormatDouble(*flags.profile_tolerance));
+    }
+    if (!flags.tolerance_preset.empty() || flags.vertex_sigma) {
+      throw UsageError(std::string(flag) + ": cannot be combined with " +
+                       (flags.vertex_sigma ? "--vertex-sigma" : "--tolerance-preset") +
+                       ", got " + value);
+    }
+    // The flag replaces the part file's vertex tolerance, as --vertex-sigma does.
+    tolerance->set_preset(v1::Tolerance::PRESET_UNSPECIFIED);
+    tolerance->clear_vertex_sigma();
+    tolerance->clear_vertex_covariance();
+    tolerance->clear_iso2768();
+    tolerance->clear_profile_tolerance();
+    if (flags.profile_tolerance) {
+      tolerance->set_profile_tolerance(*flags.profile_tolerance);
+    } else if (flags.iso2768 == "f") {
+      tolerance->set_iso2768(v1::Tolerance::ISO2768_F);
+    } else if (flags.iso2768 == "m") {
+      tolerance->set_iso2768(v1::Tolerance::ISO2768_M);
+    } else if (flags.iso2768 == "c") {
+      tolerance->set_iso2768(v1::Tolerance::ISO2768_C);
+    } else if (flags.iso2768 == "v") {
+      tolerance->set_iso2768(v1::Tolerance::ISO2768_V);
+    } else {
+      throw UsageError("--iso2768: must be f, m, c or v (ISO 2768-1 class), got " +
+                       flags.iso2768);
+    }
+  }
   if (flags.vertex_sigma) {
+    tolerance->clear_iso2768();
+    tolerance->clear_profile_tolerance();
     tolerance->set_vertex_sigma(*flags.vertex_sigma);
     tolerance->clear_vertex_covariance();
   }
@@ -175,7 +240,9 @@ v1::JobSpec BuildJobSpec(const JobFlags& flags) {
   if ((flags.vertex_sigma || flags.com_sigma) &&
       tolerance->preset() == v1::Tolerance::PRESET_UNSPECIFIED && tolerance->vertex_sigma() == 0 &&
       !tolerance->has_vertex_covariance() && tolerance->com_sigma() == 0 &&
-      !tolerance->has_com_covariance() && tolerance->vertex_overrides_size() == 0) {
+      !tolerance->has_com_covariance() && tolerance->vertex_overrides_size() == 0 &&
+      tolerance->iso2768() == v1::Tolerance::ISO2768_UNSPECIFIED &&
+      !tolerance->has_profile_tolerance()) {
     tolerance->set_preset(v1::Tolerance::PRESET_NONE);
   }
 
@@ -211,6 +278,11 @@ v1::JobSpec BuildJobSpec(const JobFlags& flags) {
         *flags.confirm_top, "confirmation.top", 1, "must be >= 1 candidate (--confirm-top)"));
   }
   if (flags.trace) spec.set_trace(true);
+  if (flags.verbose) {
+    for (const std::string& note : PartNotes(spec.part())) {
+      std::cerr << "tolgrasp: note: " << note << "\n";
+    }
+  }
   return spec;
 }
 

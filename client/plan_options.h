@@ -12,12 +12,14 @@
 
 #include <CLI/CLI.hpp>
 
+#include "client/dxf_part.h"
 #include "proto/convert.h"
 
 namespace tolgrasp::cli {
 
 struct JobFlags {
-  std::string part_path;  // PART.json (positional); empty: the job file must contain a part
+  std::string part_path;  // PART.json or PART.dxf (positional); empty: the job file's part
+  DxfFlags dxf;           // --layer, --chord-tolerance, --join-tolerance, --unit (.dxf PART)
   std::string job_path;   // --job JOB.json
 
   std::optional<std::uint64_t> perturbations;  // --perturbations N (clears the job's schedule)
@@ -32,6 +34,8 @@ struct JobFlags {
   std::optional<double> com_sigma;             // --com-sigma (part units)
   std::string tolerance_preset;                // --tolerance-preset paper|none
   std::optional<double> sigma_scale;           // --sigma-scale (Tolerance.scale)
+  std::string iso2768;                         // --iso2768 f|m|c|v (Tolerance.iso2768)
+  std::optional<double> profile_tolerance;     // --profile-tolerance T (part units)
   bool com_at_centroid = false;                // --com-at-centroid
   std::vector<std::uint64_t> rounds;           // --rounds 20,480 (perturbations_per_round)
   std::optional<double> keep_fraction;         // --keep-fraction
@@ -44,6 +48,9 @@ struct JobFlags {
   std::optional<std::int64_t> confirm;         // --confirm C (confirmation.perturbations)
   std::optional<std::int64_t> confirm_top;     // --confirm-top K (confirmation.top)
   bool trace = false;  // set by commands whose --trace FILE asks for JobSpec.trace
+  // --verbose: BuildJobSpec prints what it did to the inputs (a closing duplicate dropped,
+  // collinear vertices merged, a DXF's holes ignored) as "tolgrasp: note: ..." on stderr.
+  bool verbose = false;
 };
 
 // Registers PART (positional, optional) and every job flag above on `command`.
@@ -52,7 +59,8 @@ void AddJobFlags(CLI::App* command, JobFlags* flags);
 
 // Reads the files named in `flags` and applies the flags. Throws UsageError (exit 2) with
 // "<path or field>: <problem>, got <value>" for an unreadable file, bad JSON, a missing part,
-// or an unknown --tolerance-preset. Does not validate values (ResolveJob does).
+// or an unknown --tolerance-preset. Does not validate values (ResolveJob does). With
+// `flags.verbose`, prints PartNotes (proto/convert.h) to stderr.
 v1::JobSpec BuildJobSpec(const JobFlags& flags);
 
 // ResolveJob, throwing UsageError with its message on any error.

@@ -10,6 +10,8 @@ namespace tolgrasp {
 Result<Part> MakePart(std::string name, std::vector<Vec2> vertices, std::optional<Vec2> com,
                       const PolygonLimits& limits) {
   std::vector<int> kept;
+  const bool closing = vertices.size() > 3 && ClosesOnItself(vertices);
+  if (closing) vertices.pop_back();
   Result<Polygon> outline = Polygon::Make(std::move(vertices), "part.vertices", limits, &kept);
   if (!outline.ok()) return outline.status();
   Vec2 p_PC = outline->Centroid();
@@ -31,7 +33,7 @@ Result<Part> MakePart(std::string name, std::vector<Vec2> vertices, std::optiona
                                      " lies outside the convex hull of part.vertices");
     }
   }
-  return Part{std::move(name), std::move(outline).value(), p_PC, std::move(kept)};
+  return Part{std::move(name), std::move(outline).value(), p_PC, std::move(kept), closing};
 }
 
 }  // namespace tolgrasp

@@ -317,6 +317,17 @@ bool InsideConvexHull(std::span<const Vec2> points, const Vec2& p) {
   return false;
 }
 
+bool ClosesOnItself(std::span<const Vec2> v) {
+  if (v.size() < 2) return false;
+  Vec2 lo = v[0], hi = v[0];
+  for (const Vec2& p : v) {
+    if (!std::isfinite(p.x()) || !std::isfinite(p.y())) return false;
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  return (v.back() - v.front()).norm() <= kClosingDuplicateTolerance * (hi - lo).norm();
+}
+
 double Polygon::Area() const { return SignedArea(v_P_); }
 Vec2 Polygon::Centroid() const { return AreaCentroid(v_P_); }
 

@@ -99,4 +99,14 @@ bool InsideConvexHull(std::span<const Vec2> points, const Vec2& p);
 // always merge, and far below any real feature (0.1 nm on a 100 mm part).
 inline constexpr double kCollinearMergeTolerance = 1e-9;
 
+// Relative size of the closing-duplicate test: an outline whose last vertex lies within this
+// times its bounding-box diagonal of its first "closes on itself" (GeoJSON, shapely, DXF and
+// SVG repeat the first point at the end). The same 1e-9 as the collinear merge, for the same
+// reason: far above the rounding of printed coordinates, far below any real edge.
+inline constexpr double kClosingDuplicateTolerance = 1e-9;
+
+// True when v has at least 2 vertices, all finite, and the last lies within
+// kClosingDuplicateTolerance * bounding-box diagonal of the first (exactly equal included).
+bool ClosesOnItself(std::span<const Vec2> v);
+
 }  // namespace tolgrasp

@@ -20,7 +20,10 @@
 #include <system_error>
 #include <utility>
 
+#include "core/drafting_tolerance.h"
+#include "core/format.h"
 #include "core/gripper.h"
+#include "core/length_unit.h"
 #include "core/part.h"
 #include "core/tolerance.h"
 
@@ -204,14 +207,92 @@ Result<Part> ResolvePart(v1::Part* part, const JobLimits& limits) {
 
 // --------------------------------------------------------------------------- the tolerance
 
+const char* Iso2768Name(v1::Tolerance::Iso2768 c) {
+  switch (c) {
+    case v1::Tolerance::ISO2768_F: return "ISO2768_F";
+    case v1::Tolerance::ISO2768_M: return "ISO2768_M";
+    case v1::Tolerance::ISO2768_C: return "ISO2768_C";
+    case v1::Tolerance::ISO2768_V: return "ISO2768_V";
+    default: return "ISO2768_UNSPECIFIED";
+  }
+}
+
+// Tolerance.iso2768 / profile_tolerance -> one covariance per outline vertex (core's
+// drafting_tolerance.h does the geometry; this names the fields and reads the unit).
+Result<std::vector<Mat2>> DraftedCovariances(const v1::Tolerance& tol, const Part& part,
+                                             std::string_view unit) {
+  const std::size_t n = part.outline.size();
+  if (tol.has_profile_tolerance()) {
+    const double zone = tol.profile_tolerance();
+    if (!std::isfinite(zone) || zone < 0 || !std::isfinite(zone * zone)) {
+      return Invalid("part.tolerance.profile_tolerance",
+                     "must be a finite zone width >= 0 (part units)", Num(zone));
+    }
+    return ProfileCovariances(part.outline, zone);
+  }
+  const std::optional<double> mm_per_unit = MillimetresPerUnit(unit);
+  if (!mm_per_unit) {
+    return Invalid("part.tolerance.iso2768",
+                   "ISO 2768-1 is in mm: needs part.unit to be one of " + KnownLengthUnits() +
+                       " (tolgrasp import --unit, or the part file's \"unit\")",
+                   std::string(Iso2768Name(tol.iso2768())) + " with unit \"" +
+                       std::string(unit) + "\"");
+  }
+  const double size_mm = part.outline.Diameter() * *mm_per_unit;
+  const Iso2768Class c = tol.iso2768() == v1::Tolerance::ISO2768_F   ? Iso2768Class::kFine
+                         : tol.iso2768() == v1::Tolerance::ISO2768_M ? Iso2768Class::kMedium
+                         : tol.iso2768() == v1::Tolerance::ISO2768_C ? Iso2768Class::kCoarse
+                                                                      : Iso2768Class::kVeryCoarse;
+  const std::optional<double> deviation_mm = Iso2768Deviation(c, size_mm);
+  if (!deviation_mm) {
+    return Invalid("part.tolerance.iso2768",
+                   "ISO 2768-1 Table 1 gives no deviation for this class at the part's diameter "
+                   "of " + Num(size_mm) + " mm (f: 0.5 to 2000 mm, m and c: 0.5 to 4000 mm, "
+                   "v: over 3 to 4000 mm)",
+                   Iso2768Name(tol.iso2768()));
+  }
+  const double sigma = *deviation_mm / kSigmasPerLimit / *mm_per_unit;
+  return std::vector<Mat2>(n, sigma * sigma * Mat2::Identity());
+}
+
 Result<ToleranceModel> ResolveTolerance(v1::Tolerance* tol, const Part& part,
-                                        std::size_t file_vertices) {
+                                        std::size_t file_vertices, std::string_view unit) {
   const std::size_t n = part.outline.size();
   if (!v1::Tolerance::Preset_IsValid(tol->preset())) {
     return Invalid("part.tolerance.preset", "unknown preset (PRESET_PAPER or PRESET_NONE)",
                    Num(static_cast<std::int32_t>(tol->preset())));
   }
-  const bool vertex_spread = tol->vertex_sigma() != 0 || tol->has_vertex_covariance();
+  if (!v1::Tolerance::Iso2768_IsValid(tol->iso2768())) {
+    return Invalid("part.tolerance.iso2768",
+                   "unknown class (ISO2768_F, ISO2768_M, ISO2768_C or ISO2768_V)",
+                   Num(static_cast<std::int32_t>(tol->iso2768())));
+  }
+  const bool iso = tol->iso2768() != v1::Tolerance::ISO2768_UNSPECIFIED;
+  const bool drafted = iso || tol->has_profile_tolerance();
+  if (iso && tol->has_profile_tolerance()) {
+    return Invalid("part.tolerance.profile_tolerance",
+                   std::string("cannot be combined with iso2768 ") + Iso2768Name(tol->iso2768()) +
+                       " (give one of the two)",
+                   Num(tol->profile_tolerance()));
+  }
+  const char* drafted_field = iso ? "part.tolerance.iso2768" : "part.tolerance.profile_tolerance";
+  const std::string drafted_value =
+      iso ? std::string(Iso2768Name(tol->iso2768())) : Num(tol->profile_tolerance());
+  if (drafted && tol->preset() != v1::Tolerance::PRESET_UNSPECIFIED) {
+    return Invalid(drafted_field,
+                   std::string("cannot be combined with preset ") + PresetName(tol->preset()) +
+                       " (give a preset or a drafted tolerance, not both)",
+                   drafted_value);
+  }
+  if (drafted && (tol->vertex_sigma() != 0 || tol->has_vertex_covariance())) {
+    return Invalid(drafted_field,
+                   std::string("cannot be combined with ") +
+                       (tol->vertex_sigma() != 0 ? "vertex_sigma" : "vertex_covariance") +
+                       " (both set every vertex's tolerance; give one)",
+                   drafted_value);
+  }
+  const bool vertex_spread =
+      tol->vertex_sigma() != 0 || tol->has_vertex_covariance() || drafted;
   const bool com_spread = tol->com_sigma() != 0 || tol->has_com_covariance();
   if (tol->preset() != v1::Tolerance::PRESET_UNSPECIFIED && (vertex_spread || com_spread)) {
     const char* field = tol->vertex_sigma() != 0          ? "part.tolerance.vertex_sigma"
@@ -258,6 +339,11 @@ Result<ToleranceModel> ResolveTolerance(v1::Tolerance* tol, const Part& part,
         if (!c.ok()) return c.status();
         std::fill(model.vertex_covariance.begin(), model.vertex_covariance.end(), *c);
       }
+      if (drafted) {
+        Result<std::vector<Mat2>> covariances = DraftedCovariances(*tol, part, unit);
+        if (!covariances.ok()) return covariances.status();
+        model.vertex_covariance = std::move(covariances).value();
+      }
       if (tol->has_com_covariance()) {
         Result<Mat2> c = CheckCovariance("part.tolerance.com_covariance", tol->com_covariance());
         if (!c.ok()) return c.status();
@@ -289,6 +375,12 @@ Result<ToleranceModel> ResolveTolerance(v1::Tolerance* tol, const Part& part,
     if (auto [it, inserted] = seen.emplace(o.vertex(), static_cast<std::size_t>(j)); !inserted) {
       return Invalid(field + ".vertex",
                      "repeats the vertex of vertex_overrides[" + std::to_string(it->second) + "]",
+                     Num(o.vertex()));
+    }
+    if (part.closing_duplicate_dropped && o.vertex() + 1 == file_vertices) {
+      return Invalid(field + ".vertex",
+                     "is the closing duplicate of vertex 0 (dropped); put the override on "
+                     "vertex 0",
                      Num(o.vertex()));
     }
     Mat2 covariance;
@@ -655,7 +747,8 @@ Result<ResolvedJob> ResolveJob(const v1::JobSpec& spec_in, const JobLimits& limi
   const std::size_t file_vertices = static_cast<std::size_t>(spec.part().vertices_size());
 
   Result<ToleranceModel> tolerance =
-      ResolveTolerance(spec.mutable_part()->mutable_tolerance(), *part, file_vertices);
+      ResolveTolerance(spec.mutable_part()->mutable_tolerance(), *part, file_vertices,
+                       spec.part().unit());
   if (!tolerance.ok()) return tolerance.status();
 
   Result<Gripper> gripper = ResolveGripper(spec.mutable_gripper(), *part);
@@ -676,6 +769,35 @@ Result<ResolvedJob> ResolveJob(const v1::JobSpec& spec_in, const JobLimits& limi
   ResolvedJob out{std::move(spec), std::move(model), std::move(schedule).value(),
                   std::move(params).value()};
   return out;
+}
+
+std::vector<std::string> PartNotes(const v1::Part& part) {
+  std::vector<std::string> notes;
+  std::vector<Vec2> vertices;
+  vertices.reserve(static_cast<std::size_t>(part.vertices_size()));
+  for (const v1::Point2& p : part.vertices()) vertices.emplace_back(p.x(), p.y());
+  const std::size_t n = vertices.size();
+  Result<Part> made = MakePart(part.name(), vertices, std::nullopt);
+  if (!made.ok()) return notes;
+  if (made->closing_duplicate_dropped) {
+    notes.push_back(Indexed("part.vertices", n - 1) + ": " + FormatPoint(vertices.back()) +
+                    " closes the outline on vertex 0 " + FormatPoint(vertices.front()) +
+                    "; dropped as its closing duplicate (" + std::to_string(n - 1) +
+                    " vertices remain)");
+  }
+  const std::size_t kept_from_file = n - (made->closing_duplicate_dropped ? 1 : 0);
+  if (made->outline.size() < kept_from_file) {
+    std::vector<bool> kept(n, false);
+    for (int i : made->input_index) kept[static_cast<std::size_t>(i)] = true;
+    std::string merged;
+    for (std::size_t i = 0; i < kept_from_file; ++i) {
+      if (kept[i]) continue;
+      merged += (merged.empty() ? "" : ", ") + std::to_string(i);
+    }
+    notes.push_back("part.vertices: " + std::to_string(kept_from_file - made->outline.size()) +
+                    " collinear vertices merged away (" + merged + ")");
+  }
+  return notes;
 }
 
 v1::GraspPose ToProto(const Grasp& grasp, std::uint32_t index) {

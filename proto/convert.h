@@ -74,6 +74,12 @@ struct ResolvedJob {
 // value, or RESOURCE_EXHAUSTED naming the limit.
 Result<ResolvedJob> ResolveJob(const v1::JobSpec& spec, const JobLimits& limits = {});
 
+// What validation will quietly do to a part file's outline, one line each, for `--verbose`
+// (the CLI prints them as "tolgrasp: note: ..."): a closing duplicate dropped, collinear
+// vertices merged. Empty when there is nothing to say or the part is invalid (ResolveJob then
+// reports the error).
+std::vector<std::string> PartNotes(const v1::Part& part);
+
 v1::GraspPose ToProto(const Grasp& grasp, std::uint32_t index);
 Result<Grasp> FromProto(const v1::GraspPose& pose, std::string_view field);
 

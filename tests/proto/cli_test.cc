@@ -137,7 +137,7 @@ TEST_F(CliTest, UnwritableOutput) {
 }
 
 TEST_F(CliTest, EveryCommandHasHelp) {
-  for (const char* command : {"", "plan", "explain", "render"}) {
+  for (const char* command : {"", "plan", "explain", "render", "import"}) {
     const RunOutput run = Tolgrasp(std::string(command) + " --help");
     EXPECT_EQ(run.exit_code, 0) << command;
     EXPECT_NE(run.out.find("Usage"), std::string::npos) << command << ": " << run.out;
@@ -215,6 +215,155 @@ TEST_F(CliTest, ExplainPrintsAGraspExplanation) {
   ASSERT_EQ(nominal.exit_code, 0) << nominal.err;
   ExpectUsageError("explain " + part + " --grasp 100000", "--grasp: out of range");
   ExpectUsageError("explain " + part, "");  // --grasp is required
+}
+
+// ---------------------------------------------------------------- real part inputs
+
+TEST_F(CliTest, ClosedOutlinePlansAndVerboseSaysSo) {
+  const std::string ring = Write(
+      "ring.json",
+      R"({"unit": "mm", "vertices": [{"x": 0, "y": 0}, {"x": 60, "y": 0}, {"x": 60, "y": 30},
+          {"x": 0, "y": 30}, {"x": 0, "y": 0}], "tolerance": {"vertex_sigma": 0.3}})");
+  const RunOutput quiet = Tolgrasp("plan " + ring + " -n 20 --quiet");
+  ASSERT_EQ(quiet.exit_code, 0) << quiet.err;
+  EXPECT_EQ(quiet.err.find("note:"), std::string::npos) << quiet.err;
+  const RunOutput verbose = Tolgrasp("plan " + ring + " -n 20 --quiet --verbose");
+  ASSERT_EQ(verbose.exit_code, 0) << verbose.err;
+  EXPECT_NE(verbose.err.find("tolgrasp: note: part.vertices[4]: (0, 0) closes the outline on "
+                             "vertex 0 (0, 0); dropped as its closing duplicate (4 vertices "
+                             "remain)\n"),
+            std::string::npos)
+      << verbose.err;
+  const RunOutput explain = Tolgrasp("explain " + ring + " --grasp 0 --perturbation 1 --verbose");
+  ASSERT_EQ(explain.exit_code, 0) << explain.err;
+  EXPECT_NE(explain.err.find("closing duplicate"), std::string::npos) << explain.err;
+  // Any other repeat is still the field-named error.
+  const std::string repeat = Write(
+      "repeat.json",
+      R"({"vertices": [{"x": 0, "y": 0}, {"x": 60, "y": 0}, {"x": 60, "y": 30}, {"x": 60, "y": 0},
+          {"x": 0, "y": 30}, {"x": 0, "y": 0}]})");
+  ExpectUsageError("plan " + repeat, "part.vertices[3]: repeats vertex 1 at (60, 0)");
+}
+
+TEST_F(CliTest, DraftedToleranceFlags) {
+  const std::string rect = kParts + "rectangle.json";
+  ExpectUsageError("plan " + rect + " --iso2768 q", "--iso2768: must be f, m, c or v");
+  ExpectUsageError("plan " + rect + " --iso2768 m --vertex-sigma 1", "--iso2768: cannot be combined");
+  ExpectUsageError("plan " + rect + " --iso2768 m --profile-tolerance 1",
+                   "--profile-tolerance: cannot be combined with --iso2768, got 1");
+  ExpectUsageError("plan " + rect + " --profile-tolerance -1", "part.tolerance.profile_tolerance: ");
+  const RunOutput iso = Tolgrasp("plan " + rect + " -n 20 --iso2768 m --out " + Path("r.json"));
+  ASSERT_EQ(iso.exit_code, 0) << iso.err;
+  EXPECT_NE(iso.err.find("tolerance: ISO 2768-m"), std::string::npos) << iso.err;
+  Result<v1::PlanResult> result = ParseResultJson(*ReadTextFile(Path("r.json")), "r.json");
+  ASSERT_TRUE(result.ok());
+  EXPECT_EQ(result->job().part().tolerance().iso2768(), v1::Tolerance::ISO2768_M);
+  const RunOutput profile = Tolgrasp("plan " + rect + " -n 20 --quiet --profile-tolerance 0.5");
+  ASSERT_EQ(profile.exit_code, 0) << profile.err;
+}
+
+class CliDxfTest : public CliTest {
+ protected:
+  void SetUp() override {
+    CliTest::SetUp();
+    const std::string command = std::string(TOLGRASP_PYTHON) + " " + TOLGRASP_SOURCE_DIR +
+                                "/tests/import/make_dxf_fixtures.py " + Path("dxf");
+    ASSERT_EQ(std::system(command.c_str()), 0) << "needs python3-ezdxf (scripts/setup)";
+  }
+  std::string Dxf(const std::string& name) const { return Path("dxf/" + name); }
+  v1::Part ReadPartFile(const std::string& path) const {
+    Result<v1::Part> part = ParsePartJson(*ReadTextFile(path), path);
+    EXPECT_TRUE(part.ok()) << part.status().message();
+    return part.ok() ? *part : v1::Part{};
+  }
+};
+
+TEST_F(CliDxfTest, ImportWritesAPartFile) {
+  const RunOutput run = Tolgrasp("import " + Dxf("rectangle.dxf") + " --out " + Path("r.json"));
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_NE(run.out.find("outer boundary: the loop of LWPOLYLINE #1"), std::string::npos) << run.out;
+  const v1::Part part = ReadPartFile(Path("r.json"));
+  EXPECT_EQ(part.name(), "rectangle");
+  EXPECT_EQ(part.unit(), "mm");
+  ASSERT_EQ(part.vertices_size(), 4);
+  EXPECT_EQ(part.vertices(2).x(), 100);
+  EXPECT_EQ(part.vertices(2).y(), 40);
+  EXPECT_FALSE(part.has_tolerance());
+  // The written part plans.
+  const RunOutput plan = Tolgrasp("plan " + Path("r.json") + " -n 20 --quiet");
+  EXPECT_EQ(plan.exit_code, 0) << plan.err;
+}
+
+TEST_F(CliDxfTest, ImportReportsHolesAndUnitsAndTolerances) {
+  const RunOutput run = Tolgrasp("import " + Dxf("plate_with_holes.dxf") +
+                                 " --layer CUT --chord-tolerance 0.01 --name plate --iso2768 m"
+                                 " --out " + Path("p.json"));
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  std::size_t holes = 0;
+  for (std::size_t at = run.out.find("hole ignored"); at != std::string::npos;
+       at = run.out.find("hole ignored", at + 1)) {
+    ++holes;
+  }
+  EXPECT_EQ(holes, 2u) << run.out;
+  const v1::Part part = ReadPartFile(Path("p.json"));
+  EXPECT_EQ(part.name(), "plate");
+  EXPECT_EQ(part.vertices_size(), 4);
+  EXPECT_EQ(part.tolerance().iso2768(), v1::Tolerance::ISO2768_M);
+  EXPECT_NE(part.description().find("2 holes ignored"), std::string::npos) << part.description();
+
+  const RunOutput inches = Tolgrasp("import " + Dxf("inches.dxf") + " --unit mm --out " +
+                                    Path("i.json"));
+  ASSERT_EQ(inches.exit_code, 0) << inches.err;
+  const v1::Part mm = ReadPartFile(Path("i.json"));
+  EXPECT_EQ(mm.unit(), "mm");
+  EXPECT_DOUBLE_EQ(mm.vertices(2).x(), 101.6);
+  EXPECT_DOUBLE_EQ(mm.vertices(2).y(), 50.8);
+}
+
+TEST_F(CliDxfTest, PlanAndStudiesTakeADxfPartDirectly) {
+  const RunOutput plan = Tolgrasp("plan " + Dxf("rounded_plate.dxf") +
+                                  " -n 20 --chord-tolerance 0.5 --verbose --out " + Path("r.json"));
+  ASSERT_EQ(plan.exit_code, 0) << plan.err;
+  EXPECT_NE(plan.err.find("tolgrasp: note: " + Dxf("rounded_plate.dxf") + ": outer boundary"),
+            std::string::npos)
+      << plan.err;
+  Result<v1::PlanResult> result = ParseResultJson(*ReadTextFile(Path("r.json")), "r.json");
+  ASSERT_TRUE(result.ok());
+  // 90 degrees at T = 0.5, r = 10: 4 asin(sqrt(0.025)) = 36.4 deg per chord -> 3 chords.
+  EXPECT_EQ(result->job().part().vertices_size(), 7);
+  EXPECT_EQ(result->job().part().name(), "rounded_plate");
+  const RunOutput hole = Tolgrasp("plan " + Dxf("plate_with_holes.dxf") +
+                                  " --layer CUT -n 20 --quiet --iso2768 f");
+  EXPECT_EQ(hole.exit_code, 0) << hole.err;
+  const RunOutput compare =
+      Tolgrasp("compare " + Dxf("rectangle.dxf") + " -n 20 --quiet --vertex-sigma 0.5");
+  EXPECT_EQ(compare.exit_code, 0) << compare.err;
+  // Unitless drawing: ISO 2768 needs --unit.
+  ExpectUsageError("plan " + Dxf("unitless.dxf") + " -n 20 --iso2768 m",
+                   "part.tolerance.iso2768: ISO 2768-1 is in mm");
+  const RunOutput unit = Tolgrasp("plan " + Dxf("unitless.dxf") + " -n 20 --quiet --unit mm --iso2768 m");
+  EXPECT_EQ(unit.exit_code, 0) << unit.err;
+}
+
+TEST_F(CliDxfTest, BadDrawingsExitTwoWithOneLine) {
+  ExpectUsageError("import " + Dxf("open_chain.dxf") + " --out " + Path("x.json"),
+                   Dxf("open_chain.dxf") + ": open outline: LINE #1");
+  ExpectUsageError("import " + Dxf("two_loops.dxf") + " --out " + Path("x.json"),
+                   Dxf("two_loops.dxf") + ": several outer loops: ");
+  ExpectUsageError("import " + Dxf("bowtie.dxf") + " --out " + Path("x.json"),
+                   Dxf("bowtie.dxf") + ": self-intersecting loop");
+  ExpectUsageError("import " + Dxf("plate_with_holes.dxf") + " --layer NOPE --out " + Path("x.json"),
+                   Dxf("plate_with_holes.dxf") + ": --layer: no such layer");
+  ExpectUsageError("import " + Dxf("nope.dxf") + " --out " + Path("x.json"),
+                   Dxf("nope.dxf") + ": cannot read, got no such file");
+  ExpectUsageError("import " + Dxf("rectangle.dxf") + " --unit px --out " + Path("x.json"),
+                   "--unit: must be one of mm, cm, dm, m, um, in, ft, mil, got px");
+  ExpectUsageError("import " + Dxf("rectangle.dxf") + " --chord-tolerance 0 --out " + Path("x.json"),
+                   Dxf("rectangle.dxf") + ": --chord-tolerance: must be finite and > 0");
+  ExpectUsageError("plan " + Dxf("open_chain.dxf"), Dxf("open_chain.dxf") + ": open outline");
+  ExpectUsageError("plan " + kParts + "rectangle.json --layer CUT",
+                   "--layer: applies to a .dxf PART only, got ");
+  EXPECT_FALSE(std::filesystem::exists(Path("x.json")));
 }
 
 }  // namespace

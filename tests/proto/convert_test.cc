@@ -289,6 +289,39 @@ TEST(ResolveJobErrors, PartVertexRepeated) {
   EXPECT_EQ(job.status().message().rfind("part.vertices", 0), 0u) << job.status().message();
 }
 
+TEST(ResolveJobDefaults, ClosingDuplicateIsDroppedAndNoted) {
+  v1::JobSpec spec = BaseJob();
+  AddVertex(spec.mutable_part(), 0, 0);  // closes the rectangle on vertex 0
+  EXPECT_EQ(PartNotes(spec.part()).size(), 1u);
+  EXPECT_EQ(PartNotes(spec.part()).at(0),
+            "part.vertices[4]: (0, 0) closes the outline on vertex 0 (0, 0); dropped as its "
+            "closing duplicate (4 vertices remain)");
+  const ResolvedJob job = ResolveOk(spec);
+  EXPECT_EQ(job.model.part.outline.size(), 4u);
+  EXPECT_TRUE(job.model.part.closing_duplicate_dropped);
+  // The resolved spec keeps the vertices as written (overrides index them) and resolves again.
+  EXPECT_EQ(job.spec.part().vertices_size(), 5);
+  EXPECT_TRUE(ResolveJob(job.spec).ok());
+  // Same candidates as the open ring.
+  const ResolvedJob open = ResolveOk(BaseJob());
+  ASSERT_EQ(job.model.candidates.size(), open.model.candidates.size());
+  for (std::size_t i = 0; i < open.model.candidates.size(); ++i) {
+    EXPECT_EQ(job.model.candidates[i].p_P, open.model.candidates[i].p_P);
+  }
+  EXPECT_TRUE(PartNotes(BaseJob().part()).empty());
+}
+
+TEST(ResolveJobErrors, OverrideOnTheClosingDuplicate) {
+  v1::JobSpec spec = BaseJob();
+  AddVertex(spec.mutable_part(), 0, 0);
+  v1::VertexTolerance* o = spec.mutable_part()->mutable_tolerance()->add_vertex_overrides();
+  o->set_vertex(4);
+  o->set_sigma(1);
+  ExpectError(spec, "part.tolerance.vertex_overrides[0].vertex");
+  o->set_vertex(0);
+  EXPECT_TRUE(ResolveJob(spec).ok());
+}
+
 TEST(ResolveJobErrors, PartSelfIntersecting) {
   v1::JobSpec spec;
   AddVertex(spec.mutable_part(), 0, 0);
@@ -793,6 +826,147 @@ TEST(ExplicitGrasps, BadPosesNameTheField) {
   spec.mutable_candidates()->set_angle_count(1);  // so only the explicit grasps exceed it
   spec.mutable_grasps(1)->set_side(1);
   ExpectError(spec, "grasps", Status::Code::kResourceExhausted, limits);
+}
+
+}  // namespace
+}  // namespace tolgrasp
+
+namespace tolgrasp {
+namespace {
+
+// ---------------------------------------------------------------- drafted tolerances
+
+// A 100 x 20 mm rectangle rotated by `degrees` about the origin.
+v1::JobSpec DraftedJob(double degrees, const std::string& unit = "mm") {
+  v1::JobSpec spec;
+  v1::Part* part = spec.mutable_part();
+  part->set_unit(unit);
+  const double a = degrees * std::numbers::pi / 180;
+  for (const auto& [x, y] : {std::pair{0.0, 0.0}, {100.0, 0.0}, {100.0, 20.0}, {0.0, 20.0}}) {
+    AddVertex(part, x * std::cos(a) - y * std::sin(a), x * std::sin(a) + y * std::cos(a));
+  }
+  return spec;
+}
+
+TEST(DraftedTolerance, Iso2768MediumOnARectangleAndARotatedOne) {
+  // Diameter sqrt(100^2 + 20^2) = 101.98 mm: range 30-120, class m +-0.3 mm = 3 sigma.
+  for (double degrees : {0.0, 30.0}) {
+    v1::JobSpec spec = DraftedJob(degrees);
+    spec.mutable_part()->mutable_tolerance()->set_iso2768(v1::Tolerance::ISO2768_M);
+    const ResolvedJob job = ResolveOk(spec);
+    ASSERT_EQ(job.model.tolerance.vertex_covariance.size(), 4u);
+    for (const Mat2& c : job.model.tolerance.vertex_covariance) {
+      EXPECT_NEAR(c(0, 0), 0.01, 1e-15);
+      EXPECT_NEAR(c(1, 1), 0.01, 1e-15);
+      EXPECT_EQ(c(0, 1), 0);
+    }
+    EXPECT_TRUE(job.model.tolerance.com_covariance.isZero(0));
+    // Recorded as given: the result's job resolves to the same tolerance.
+    EXPECT_EQ(job.spec.part().tolerance().iso2768(), v1::Tolerance::ISO2768_M);
+    EXPECT_EQ(job.spec.part().tolerance().preset(), v1::Tolerance::PRESET_UNSPECIFIED);
+    EXPECT_TRUE(ResolveJob(job.spec).ok());
+  }
+  // The same part in cm: diameter 10.198 cm = 101.98 mm, sigma 0.1 mm = 0.01 cm.
+  v1::JobSpec cm = DraftedJob(0, "cm");
+  for (v1::Point2& p : *cm.mutable_part()->mutable_vertices()) {
+    p.set_x(p.x() / 10);
+    p.set_y(p.y() / 10);
+  }
+  cm.mutable_part()->mutable_tolerance()->set_iso2768(v1::Tolerance::ISO2768_F);
+  const ResolvedJob fine = ResolveOk(cm);
+  // class f, 30-120 mm: +-0.15 mm -> sigma 0.05 mm = 0.005 cm.
+  EXPECT_NEAR(fine.model.tolerance.vertex_covariance[0](0, 0), 0.005 * 0.005, 1e-18);
+}
+
+TEST(DraftedTolerance, ProfileOnARectangleAndARotatedOne) {
+  for (double degrees : {0.0, 30.0}) {
+    v1::JobSpec spec = DraftedJob(degrees, "");  // a profile zone needs no unit
+    spec.mutable_part()->mutable_tolerance()->set_profile_tolerance(0.6);
+    spec.mutable_part()->mutable_tolerance()->set_com_sigma(0.2);
+    const ResolvedJob job = ResolveOk(spec);
+    const double a = degrees * std::numbers::pi / 180;
+    // Corner i's normal: the rotated diagonal direction (sx, sy) / sqrt 2; sigma 0.1.
+    const double s[4][2] = {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}};
+    for (std::size_t i = 0; i < 4; ++i) {
+      const Vec2 d = Vec2(s[i][0], s[i][1]) / std::sqrt(2.0);
+      const Vec2 n(d.x() * std::cos(a) - d.y() * std::sin(a), d.x() * std::sin(a) + d.y() * std::cos(a));
+      const Mat2& c = job.model.tolerance.vertex_covariance[i];
+      EXPECT_NEAR(c(0, 0), 0.01 * n.x() * n.x(), 1e-16) << degrees << " " << i;
+      EXPECT_NEAR(c(0, 1), 0.01 * n.x() * n.y(), 1e-16) << degrees << " " << i;
+      EXPECT_NEAR(c(1, 1), 0.01 * n.y() * n.y(), 1e-16) << degrees << " " << i;
+    }
+    EXPECT_NEAR(job.model.tolerance.com_covariance(0, 0), 0.04, 1e-16);
+  }
+}
+
+TEST(DraftedTolerance, OverridesAndScaleStillApply) {
+  v1::JobSpec spec = DraftedJob(0);
+  v1::Tolerance* t = spec.mutable_part()->mutable_tolerance();
+  t->set_iso2768(v1::Tolerance::ISO2768_C);  // 30-120 mm: +-0.8 -> sigma 0.8 / 3
+  t->set_scale(2);
+  v1::VertexTolerance* o = t->add_vertex_overrides();
+  o->set_vertex(2);
+  o->set_sigma(1);
+  const ResolvedJob job = ResolveOk(spec);
+  EXPECT_NEAR(job.model.tolerance.vertex_covariance[0](0, 0), 4 * (0.8 / 3) * (0.8 / 3), 1e-15);
+  EXPECT_NEAR(job.model.tolerance.vertex_covariance[2](0, 0), 4.0, 1e-15);
+}
+
+TEST(DraftedTolerance, ErrorsNameTheField) {
+  v1::JobSpec spec = DraftedJob(0, "px");
+  spec.mutable_part()->mutable_tolerance()->set_iso2768(v1::Tolerance::ISO2768_M);
+  ExpectError(spec, "part.tolerance.iso2768");
+  // f has no value above 2000 mm: the part scaled to 3 m.
+  v1::JobSpec large = DraftedJob(0, "m");
+  for (v1::Point2& p : *large.mutable_part()->mutable_vertices()) {
+    p.set_x(p.x() * 0.03);
+    p.set_y(p.y() * 0.03);
+  }
+  large.mutable_part()->mutable_tolerance()->set_iso2768(v1::Tolerance::ISO2768_F);
+  Result<ResolvedJob> job = ResolveJob(large);
+  ASSERT_FALSE(job.ok());
+  const std::string& message = job.status().message();
+  EXPECT_EQ(message.rfind("part.tolerance.iso2768: ISO 2768-1 Table 1 gives no deviation for "
+                          "this class at the part's diameter of 3059.4",
+                          0),
+            0u)
+      << message;
+  EXPECT_NE(message.find("(f: 0.5 to 2000 mm, m and c: 0.5 to 4000 mm, v: over 3 to 4000 mm), "
+                         "got ISO2768_F"),
+            std::string::npos)
+      << message;
+  v1::JobSpec both = DraftedJob(0);
+  both.mutable_part()->mutable_tolerance()->set_iso2768(v1::Tolerance::ISO2768_M);
+  both.mutable_part()->mutable_tolerance()->set_profile_tolerance(0.5);
+  ExpectError(both, "part.tolerance.profile_tolerance");
+  v1::JobSpec preset = DraftedJob(0);
+  preset.mutable_part()->mutable_tolerance()->set_preset(v1::Tolerance::PRESET_PAPER);
+  preset.mutable_part()->mutable_tolerance()->set_profile_tolerance(0.5);
+  ExpectError(preset, "part.tolerance.profile_tolerance");
+  v1::JobSpec sigma = DraftedJob(0);
+  sigma.mutable_part()->mutable_tolerance()->set_vertex_sigma(0.1);
+  sigma.mutable_part()->mutable_tolerance()->set_iso2768(v1::Tolerance::ISO2768_V);
+  ExpectError(sigma, "part.tolerance.iso2768");
+  v1::JobSpec negative = DraftedJob(0);
+  negative.mutable_part()->mutable_tolerance()->set_profile_tolerance(-1);
+  ExpectError(negative, "part.tolerance.profile_tolerance");
+  v1::JobSpec unknown = DraftedJob(0);
+  unknown.mutable_part()->mutable_tolerance()->set_iso2768(static_cast<v1::Tolerance::Iso2768>(9));
+  ExpectError(unknown, "part.tolerance.iso2768");
+}
+
+TEST(DraftedTolerance, JsonNames) {
+  Result<v1::Part> part = ParsePartJson(
+      R"({"unit": "mm", "vertices": [{"x": 0, "y": 0}, {"x": 10, "y": 0}, {"x": 0, "y": 10}],
+          "tolerance": {"iso2768": "ISO2768_M", "com_at_centroid": true}})",
+      "part");
+  ASSERT_TRUE(part.ok()) << part.status().message();
+  EXPECT_EQ(part->tolerance().iso2768(), v1::Tolerance::ISO2768_M);
+  v1::JobSpec spec;
+  *spec.mutable_part() = *part;
+  // Diameter 14.14 mm: 6-30 mm, m: +-0.2 -> sigma 0.0667.
+  const ResolvedJob job = ResolveOk(spec);
+  EXPECT_NEAR(job.model.tolerance.vertex_covariance[1](1, 1), (0.2 / 3) * (0.2 / 3), 1e-16);
 }
 
 }  // namespace
