@@ -115,6 +115,9 @@ v1::JobSpec BuildJobSpec(const JobFlags& flags) {
   if (!flags.job_path.empty()) spec = ReadJob(flags.job_path);
   if (!flags.part_path.empty()) {
     *spec.mutable_part() = ReadPart(flags.part_path, flags.dxf, flags.verbose);
+  } else if (flags.dxf.any()) {
+    throw UsageError(std::string(!flags.dxf.layer.empty() ? "--layer" : "--chord-tolerance") +
+                     ": applies to a .dxf PART only, got no PART");
   } else if (spec.part().vertices_size() == 0) {
     throw UsageError(flags.job_path.empty()
                          ? "PART: a part file is required, got none"

@@ -201,7 +201,8 @@ Result<ImportedOutline> ImportOutline(const Drawing& drawing, const OutlineImpor
           Prefixed(file, "self-intersecting loop (the loop of " + source + "), got " + what));
     }
     ImportedLoop loop;
-    loop.source = source;
+    // The entity, without a polyline's " segment j".
+    loop.source = source.substr(0, source.find(" segment "));
     loop.segments = (*loops)[l].size();
     for (const LoopEdge& e : (*loops)[l]) loop.arcs += segments[e.segment].arc ? 1u : 0u;
     loop.area = SignedArea(polygon.points);

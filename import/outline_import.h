@@ -39,7 +39,8 @@ struct OutlineImportOptions {
 struct ImportedLoop {
   std::vector<Vec2> vertices;  // counter-clockwise, part units, no closing duplicate
   double area = 0;             // > 0, squared part units (of the chord polygon)
-  std::string source;          // its first segment's entity ("LWPOLYLINE #2 (handle 31)")
+  std::string source;          // its first segment's entity ("LWPOLYLINE #2 (handle 31)"),
+                               // without a polyline's " segment j"
   std::size_t segments = 0;    // drawing segments it was made of
   std::size_t arcs = 0;        // of which arcs
 };

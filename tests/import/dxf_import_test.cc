@@ -89,6 +89,14 @@ TEST_F(DxfImportTest, RectangleFromLwpolyline) {
   EXPECT_NE(o.outer.source.find("LWPOLYLINE #1"), std::string::npos) << o.outer.source;
 }
 
+TEST_F(DxfImportTest, PolylinesRepeatingTheirFirstPoint) {
+  for (const char* name : {"closed_twice.dxf", "closed_by_point.dxf"}) {
+    const ImportedOutline o = Import(name);
+    ExpectSameVertices(o.outer.vertices, {{0, 0}, {30, 0}, {30, 10}, {0, 10}}, 0);
+    EXPECT_DOUBLE_EQ(o.outer.area, 300) << name;
+  }
+}
+
 TEST_F(DxfImportTest, LBracketFromShuffledLineChain) {
   const ImportedOutline o = Import("l_bracket_lines.dxf");
   ExpectSameVertices(o.outer.vertices, {{0, 0}, {80, 0}, {80, 12}, {12, 12}, {12, 60}, {0, 60}},

@@ -107,6 +107,15 @@ def main(out):
     msp.add_lwpolyline([(0, 0), (20, 20), (20, 0), (0, 20)], close=True)
     save(doc, out, "bowtie.dxf")
 
+    # Polylines that repeat their first point at the end: flagged closed as well (a zero-length
+    # closing segment), and not flagged closed (closed only by the repeated point).
+    doc, msp = new()
+    msp.add_lwpolyline([(0, 0), (30, 0), (30, 10), (0, 10), (0, 0)], close=True)
+    save(doc, out, "closed_twice.dxf")
+    doc, msp = new()
+    msp.add_lwpolyline([(0, 0), (30, 0), (30, 10), (0, 10), (0, 0)], close=False)
+    save(doc, out, "closed_by_point.dxf")
+
     # Unitless drawing (the rectangle again, $INSUNITS 0) and one in inches (4 x 2 in).
     doc, msp = new(units=0)
     msp.add_lwpolyline([(0, 0), (100, 0), (100, 40), (0, 40)], close=True)
