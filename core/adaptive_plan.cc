@@ -192,6 +192,7 @@ void AdaptivePlan::Complete(const ShardCounts& counts) {
     tally.trials += counts.evaluated;
   }
   evaluations_ += counts.evaluated * active_.size();
+  valid_evaluations_ += (counts.evaluated - counts.rejected) * active_.size();
   evaluated_ += counts.evaluated;
   rejected_ += counts.rejected;
   next_index_ = unit.range.end;
@@ -349,6 +350,7 @@ PlanSummary AdaptivePlan::Summarize() const {
   summary.q_star = summary.q_star_selection;
   summary.q_star_lower = summary.q_star_selection_lower;
   summary.evaluations = evaluations_;
+  summary.valid_evaluations = valid_evaluations_;
   summary.perturbations_evaluated = evaluated_;
   summary.perturbations_rejected = rejected_;
   summary.eta_hat = static_cast<double>(evaluations_) /
@@ -375,6 +377,7 @@ PlanSummary AdaptivePlan::Summarize() const {
     summary.confirmation_perturbations_evaluated = c.evaluated;
     summary.confirmation_perturbations_rejected = c.rejected;
     summary.confirmation_evaluations = c.evaluated * confirmation_active_.size();
+    summary.confirmation_valid_evaluations = (c.evaluated - c.rejected) * confirmation_active_.size();
     summary.confirmed = c.evaluated > 0;
     if (summary.confirmed) {
       summary.q_star = summary.confirmation.front().q;

@@ -134,6 +134,10 @@ struct PlanSummary {
   double q_star_selection = 0;          // g*'s Q on the selection's own perturbations
   double q_star_selection_lower = 0;
   std::uint64_t evaluations = 0;        // eta: grasp evaluations of the selection
+  // The selection's evaluations on perturbations that were not rejected: per unit,
+  // (evaluated - rejected) x active. Rejected perturbations cost no mechanics (they count as
+  // failures without any evaluation), so rates are honest only over these.
+  std::uint64_t valid_evaluations = 0;
   std::uint64_t perturbations_evaluated = 0;
   std::uint64_t perturbations_rejected = 0;
   double eta_hat = 0;                   // eta / (N * |G_1|)
@@ -146,6 +150,7 @@ struct PlanSummary {
   std::uint64_t confirmation_perturbations_evaluated = 0;
   std::uint64_t confirmation_perturbations_rejected = 0;
   std::uint64_t confirmation_evaluations = 0;   // grasp evaluations of the confirmation
+  std::uint64_t confirmation_valid_evaluations = 0;  // ... on its non-rejected perturbations
   // Trace (schedule.trace): one point per completed selection block.
   std::vector<TracePoint> trace;
   // Perturbations after which g* never changed again: the first point's count of the final
@@ -190,7 +195,7 @@ class AdaptivePlan {
   std::uint32_t round_ = 0;
   std::uint64_t done_in_round_ = 0;    // perturbation indices of the current round consumed
   std::uint64_t next_index_ = 0;       // first perturbation index of the next unit
-  std::uint64_t evaluated_ = 0, rejected_ = 0, evaluations_ = 0;
+  std::uint64_t evaluated_ = 0, rejected_ = 0, evaluations_ = 0, valid_evaluations_ = 0;
   std::vector<double> q_star_history_;  // Q* after each completed block (convergence)
   std::vector<std::uint64_t> q_star_history_done_;  // evaluated_ at that block's end
   bool converged_ = false;

@@ -798,6 +798,7 @@ v1::PlanResult MakePlanResult(const ResolvedJob& job, const PlanSummary& summary
   result.set_confirmation_perturbations_evaluated(summary.confirmation_perturbations_evaluated);
   result.set_confirmation_perturbations_rejected(summary.confirmation_perturbations_rejected);
   result.set_confirmation_evaluations(summary.confirmation_evaluations);
+  result.set_confirmation_valid_evaluations(summary.confirmation_valid_evaluations);
   for (const TracePoint& p : summary.trace) {
     v1::TracePoint* point = result.add_trace();
     point->set_perturbations(p.perturbations);
@@ -808,6 +809,7 @@ v1::PlanResult MakePlanResult(const ResolvedJob& job, const PlanSummary& summary
   }
   result.set_settled_at(summary.trace_settled_at);
   result.set_evaluations(summary.evaluations);
+  result.set_valid_evaluations(summary.valid_evaluations);
   result.set_perturbations_evaluated(summary.perturbations_evaluated);
   result.set_perturbations_rejected(summary.perturbations_rejected);
   result.set_eta_hat(summary.eta_hat);
@@ -823,6 +825,9 @@ v1::PlanResult MakePlanResult(const ResolvedJob& job, const PlanSummary& summary
   result.set_collection(std::string(collection));
   result.set_grasp_evaluations_per_second(
       wall_time_seconds > 0 ? static_cast<double>(summary.evaluations) / wall_time_seconds : 0.0);
+  result.set_valid_evaluations_per_second(
+      wall_time_seconds > 0 ? static_cast<double>(summary.valid_evaluations) / wall_time_seconds
+                            : 0.0);
   return result;
 }
 

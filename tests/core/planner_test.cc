@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "core/candidates.h"
+#include "core/perturbation.h"
 
 namespace tolgrasp {
 namespace {
@@ -118,6 +119,65 @@ TEST(PlannerTest, BadInputsAreNamed) {
               HasSubstr("threads: must be >= 1, got 0"));
   job.candidates.clear();
   EXPECT_THAT(PlanLocal(job, Rounds({5}, 1.0), {}).status().message(), HasSubstr("candidates"));
+}
+
+// Valid evaluations are counted by hand: sample every perturbation of the selection and of the
+// confirmation, and multiply the non-rejected ones in each round by that round's active count
+// (a candidate is active in round m if it was never eliminated or eliminated after round >= m).
+// sigma 1.5 on an 8 x 3 rectangle rejects a large share of the samples.
+TEST(PlannerTest, ValidEvaluationsMatchAHandCountUnderManyRejections) {
+  const JobModel job = RectangleJob(1.5);
+  ScheduleOptions schedule = Rounds({40, 60, 100}, 0.3);
+  schedule.confirmation.perturbations = 80;
+  schedule.confirmation.top = 3;
+  Result<LocalPlanOutput> out = PlanLocal(job, schedule, {});
+  ASSERT_TRUE(out.ok()) << out.status().message();
+  const PlanSummary& s = out->summary;
+
+  const PerturbationSampler sampler(job.part, job.tolerance, job.seed);
+  PerturbedPart part;
+  auto valid_in = [&](std::uint64_t begin, std::uint64_t end) {
+    std::uint64_t valid = 0;
+    for (std::uint64_t k = begin; k < end; ++k) {
+      valid += sampler.Sample(k, &part) == PerturbationStatus::kValid ? 1u : 0u;
+    }
+    return valid;
+  };
+  std::uint64_t expected = 0, all = 0, rejected = 0, begin = 0;
+  for (std::size_t m = 0; m < schedule.perturbations_per_round.size(); ++m) {
+    const std::uint64_t end = begin + schedule.perturbations_per_round[m];
+    std::uint64_t active = 0;
+    for (const CandidateTally& t : s.tallies) {
+      active += (t.eliminated_round < 0 || t.eliminated_round >= static_cast<int>(m)) ? 1u : 0u;
+    }
+    const std::uint64_t valid = valid_in(begin, end);
+    expected += valid * active;
+    all += (end - begin) * active;
+    rejected += (end - begin) - valid;
+    begin = end;
+  }
+  EXPECT_GT(rejected, s.perturbations_evaluated / 5) << "the test needs many rejections";
+  EXPECT_EQ(s.perturbations_rejected, rejected);
+  EXPECT_EQ(s.evaluations, all);
+  EXPECT_EQ(s.valid_evaluations, expected);
+  EXPECT_LT(s.valid_evaluations, s.evaluations);
+
+  ASSERT_TRUE(s.confirmed);
+  const std::uint64_t n = begin;
+  const std::uint64_t confirmed_valid = valid_in(n, n + schedule.confirmation.perturbations);
+  EXPECT_EQ(s.confirmation_perturbations_rejected,
+            schedule.confirmation.perturbations - confirmed_valid);
+  EXPECT_EQ(s.confirmation_valid_evaluations, confirmed_valid * 3);
+  EXPECT_EQ(s.confirmation_evaluations, schedule.confirmation.perturbations * 3);
+}
+
+// Zero tolerance rejects nothing: every evaluation is valid.
+TEST(PlannerTest, ValidEvaluationsEqualEvaluationsWithoutRejections) {
+  const JobModel job = RectangleJob(0.0);
+  Result<LocalPlanOutput> out = PlanLocal(job, Rounds({10, 20}, 0.5), {});
+  ASSERT_TRUE(out.ok()) << out.status().message();
+  EXPECT_EQ(out->summary.perturbations_rejected, 0u);
+  EXPECT_EQ(out->summary.valid_evaluations, out->summary.evaluations);
 }
 
 }  // namespace
