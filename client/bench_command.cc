@@ -68,11 +68,16 @@ struct Row {
   Stat compute, slowest, overall;
   double overhead = 0, speedup_compute = 0, speedup_overall = 0, efficiency = 0;
   std::uint64_t perturbations_used = 0;
+  // Of the last repeat: grasp evaluations on non-rejected perturbations, and the rejected
+  // perturbations beside them (a rejected one costs no mechanics).
+  std::uint64_t valid_evaluations = 0, rejected = 0;
+  double valid_per_second = 0;  // valid_evaluations / mean overall time
 };
 
 struct Sample {
   double compute = 0, slowest = 0, overall = 0;
   std::uint64_t used = 0;
+  std::uint64_t valid_evaluations = 0, rejected = 0;
 };
 
 Sample RunJob(CoordinatorClient& client, const v1::JobSpec& spec, int nodes, int shards_per_node,
@@ -105,6 +110,8 @@ Sample RunJob(CoordinatorClient& client, const v1::JobSpec& spec, int nodes, int
   if (!per_worker.empty()) sample.compute /= static_cast<double>(per_worker.size());
   sample.overall = response.result().wall_time_seconds();
   sample.used = response.result().perturbations_evaluated();
+  sample.valid_evaluations = response.result().valid_evaluations();
+  sample.rejected = response.result().perturbations_rejected();
   return sample;
 }
 
@@ -268,6 +275,8 @@ void RunBench(const BenchCommand& command) {
         slowest.push_back(s.slowest);
         overall.push_back(s.overall);
         row.perturbations_used = s.used;
+        row.valid_evaluations = s.valid_evaluations;
+        row.rejected = s.rejected;
         if (!command.quiet) {
           std::cerr << "bench: " << n << " nodes, " << mode << ", run " << (r + 1) << "/"
                     << command.repeats << ": compute " << s.compute << " s, overall " << s.overall
@@ -278,6 +287,8 @@ void RunBench(const BenchCommand& command) {
       row.slowest = Summarize(slowest);
       row.overall = Summarize(overall);
       row.overhead = row.overall.mean - row.compute.mean;
+      row.valid_per_second =
+          row.overall.mean > 0 ? static_cast<double>(row.valid_evaluations) / row.overall.mean : 0;
       rows.push_back(row);
     }
   }
@@ -299,25 +310,27 @@ void RunBench(const BenchCommand& command) {
   std::ostringstream csv;
   csv << "nodes,mode,repeats,perturbations_used,compute_mean_s,compute_sd_s,slowest_mean_s,"
          "slowest_sd_s,overall_mean_s,overall_sd_s,overhead_s,speedup_compute,speedup_overall,"
-         "efficiency\n";
-  std::printf("%5s %-7s %8s %16s %16s %16s %9s %8s %8s %10s\n", "nodes", "mode", "used",
-              "avg compute (s)", "slowest node (s)", "overall (s)", "overhead", "speedup",
-              "speedup", "efficiency");
-  std::printf("%5s %-7s %8s %16s %16s %16s %9s %8s %8s %10s\n", "", "", "", "", "", "", "(s)",
-              "compute", "overall", "(overall)");
+         "efficiency,valid_evaluations,perturbations_rejected,valid_evaluations_per_second\n";
+  std::printf("%5s %-7s %8s %16s %16s %16s %9s %8s %8s %10s %9s %12s\n", "nodes", "mode",
+              "used", "avg compute (s)", "slowest node (s)", "overall (s)", "overhead", "speedup",
+              "speedup", "efficiency", "rejected", "valid eval/s");
+  std::printf("%5s %-7s %8s %16s %16s %16s %9s %8s %8s %10s %9s %12s\n", "", "", "", "", "", "",
+              "(s)", "compute", "overall", "(overall)", "(perturb.)", "(overall)");
   for (const Row& r : rows) {
     char compute[64], slowest[64], overall[64];
     std::snprintf(compute, sizeof(compute), "%.3f +- %.3f", r.compute.mean, r.compute.sd);
     std::snprintf(slowest, sizeof(slowest), "%.3f +- %.3f", r.slowest.mean, r.slowest.sd);
     std::snprintf(overall, sizeof(overall), "%.3f +- %.3f", r.overall.mean, r.overall.sd);
-    std::printf("%5d %-7s %8llu %16s %16s %16s %9.3f %8.2f %8.2f %9.1f%%\n", r.nodes,
-                r.mode.c_str(), static_cast<unsigned long long>(r.perturbations_used), compute,
-                slowest, overall, r.overhead, r.speedup_compute, r.speedup_overall,
-                100 * r.efficiency);
+    std::printf("%5d %-7s %8llu %16s %16s %16s %9.3f %8.2f %8.2f %9.1f%% %9llu %12.0f\n",
+                r.nodes, r.mode.c_str(), static_cast<unsigned long long>(r.perturbations_used),
+                compute, slowest, overall, r.overhead, r.speedup_compute, r.speedup_overall,
+                100 * r.efficiency, static_cast<unsigned long long>(r.rejected),
+                r.valid_per_second);
     csv << r.nodes << "," << r.mode << "," << command.repeats << "," << r.perturbations_used << ","
         << r.compute.mean << "," << r.compute.sd << "," << r.slowest.mean << "," << r.slowest.sd
         << "," << r.overall.mean << "," << r.overall.sd << "," << r.overhead << ","
-        << r.speedup_compute << "," << r.speedup_overall << "," << r.efficiency << "\n";
+        << r.speedup_compute << "," << r.speedup_overall << "," << r.efficiency << ","
+        << r.valid_evaluations << "," << r.rejected << "," << r.valid_per_second << "\n";
   }
   if (!command.csv_path.empty()) WriteTextFile(command.csv_path, csv.str());
   if (!command.svg_path.empty()) WriteSvg(command.svg_path, rows);

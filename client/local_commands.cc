@@ -185,7 +185,7 @@ void AddLocalCommands(CLI::App& app) {
         "Draws the nominal part, its centre of mass C, one segment per candidate along its "
         "approach line outside the part (length proportional to Q), and g* with both jaws.\n"
         "Example: tolgrasp render result.json --svg l.svg --png l.png --perturbations 40");
-    render->add_option("result", command->result_path, "Result file written by plan --out")
+    render->add_option("result", command->result_path, "Result file written by plan --out (JSON, or binary if it ends in .pb)")
         ->required();
     render->add_option("--svg", command->svg_path, "Write the diagram as SVG to this file");
     render->add_option("--png", command->png_path, "Write the diagram as PNG to this file");

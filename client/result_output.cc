@@ -7,6 +7,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <numeric>
 #include <sstream>
 #include <vector>
@@ -14,6 +15,7 @@
 #include "client/commands.h"
 #include "client/render.h"
 #include "client/trace_plot.h"
+#include "proto/result_json.h"
 
 namespace tolgrasp::cli {
 namespace {
@@ -35,7 +37,7 @@ std::string Fixed(double value, int digits) {
 
 void AddOutputFlags(CLI::App* command, OutputFlags* flags) {
   command->add_option("--out,-o", flags->out_path,
-                      "Write the full result (PlanResult JSON, docs/formats.md) to this file");
+                      "Write the full result to this file: PlanResult JSON, or the binary PlanResult if the name ends in .pb (docs/formats.md)");
   command->add_option("--csv", flags->csv_path, "Write one CSV row per candidate to this file");
   command->add_option("--svg", flags->svg_path, "Write the whisker diagram (SVG) to this file");
   command->add_option("--trace", flags->trace_path,
@@ -103,10 +105,12 @@ void PrintResultTable(std::ostream& out, const v1::PlanResult& result, std::size
       << result.perturbations_rejected() << "), rounds " << result.rounds()
       << (result.converged_early() ? " (converged early)" : "") << ", seed " << result.seed()
       << "\n";
-  out << "evaluations " << result.evaluations() << ", eta_hat " << Fixed(result.eta_hat(), 4)
-      << "\n";
+  out << "evaluations " << result.evaluations() << " (valid " << result.valid_evaluations()
+      << ", on rejected perturbations " << result.evaluations() - result.valid_evaluations()
+      << "), eta_hat " << Fixed(result.eta_hat(), 4) << "\n";
   out << "wall time " << Fixed(result.wall_time_seconds(), 3) << " s, "
-      << Fixed(result.grasp_evaluations_per_second(), 0) << " evaluations/s";
+      << Fixed(result.valid_evaluations_per_second(), 0) << " valid evaluations/s ("
+      << Fixed(result.grasp_evaluations_per_second(), 0) << " counting rejected)";
   if (result.threads() > 0) out << ", " << result.threads() << " threads";
   if (result.workers() > 0) out << ", " << result.workers() << " workers";
   out << " (" << result.collection() << ")\n";
@@ -126,14 +130,15 @@ void WriteCandidatesCsv(std::ostream& out, const v1::PlanResult& result) {
   }
 }
 
-void WriteTextFile(const std::string& path, const std::string& text) {
+void WriteFileAtomically(const std::string& path,
+                         const std::function<void(std::ostream&)>& write) {
   const std::string temporary = path + ".tmp";
   {
     std::ofstream file(temporary, std::ios::binary | std::ios::trunc);
     if (!file) {
       throw UsageError(path + ": cannot write, got " + std::strerror(errno));
     }
-    file << text;
+    write(file);
     file.flush();
     if (!file) throw RuntimeFailure(path + ": write failed, got " + std::strerror(errno));
   }
@@ -145,8 +150,22 @@ void WriteTextFile(const std::string& path, const std::string& text) {
   }
 }
 
+void WriteTextFile(const std::string& path, const std::string& text) {
+  WriteFileAtomically(path, [&text](std::ostream& out) { out << text; });
+}
+
+void WriteResultFile(const std::string& path, const v1::PlanResult& result) {
+  WriteFileAtomically(path, [&](std::ostream& out) {
+    if (IsBinaryResultPath(path)) {
+      if (!result.SerializeToOstream(&out)) out.setstate(std::ios::badbit);
+    } else {
+      WriteResultJson(result, out);
+    }
+  });
+}
+
 void WriteResultFiles(const OutputFlags& flags, const v1::PlanResult& result) {
-  if (!flags.out_path.empty()) WriteTextFile(flags.out_path, ToJson(result));
+  if (!flags.out_path.empty()) WriteResultFile(flags.out_path, result);
   if (!flags.csv_path.empty()) {
     std::ostringstream csv;
     WriteCandidatesCsv(csv, result);
@@ -163,7 +182,7 @@ void WriteResultFiles(const OutputFlags& flags, const v1::PlanResult& result) {
 v1::PlanResult ReadResultFile(const std::string& path) {
   Result<std::string> text = ReadTextFile(path);
   if (!text.ok()) throw UsageError(text.status().message());
-  Result<v1::PlanResult> result = ParseResultJson(*text, path);
+  Result<v1::PlanResult> result = ParseResultFile(*text, path);
   if (!result.ok()) throw UsageError(result.status().message());
   return *result;
 }

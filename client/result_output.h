@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstddef>
+#include <functional>
 #include <ostream>
 #include <string>
 
@@ -14,7 +15,7 @@
 namespace tolgrasp::cli {
 
 struct OutputFlags {
-  std::string out_path;   // --out RESULT.json
+  std::string out_path;   // --out RESULT.json or RESULT.pb
   std::string csv_path;   // --csv FILE
   std::string svg_path;   // --svg FILE (whisker diagram of the result)
   std::string trace_path; // --trace FILE (convergence trace CSV; plan/submit also record it)
@@ -43,8 +44,15 @@ void WriteResultFiles(const OutputFlags& flags, const v1::PlanResult& result);
 // Writes `text` to `path` (to path.tmp, then renamed, so readers never see half a file).
 // Throws as WriteResultFiles does.
 void WriteTextFile(const std::string& path, const std::string& text);
+// The same for output streamed by `write` (which may set the stream's error state).
+void WriteFileAtomically(const std::string& path,
+                         const std::function<void(std::ostream&)>& write);
+// --out: the binary PlanResult if `path` ends in .pb, else JSON streamed by WriteResultJson
+// (proto/result_json.h). Throws as WriteResultFiles does.
+void WriteResultFile(const std::string& path, const v1::PlanResult& result);
 
-// Reads a result file written by --out. Throws UsageError naming the path on any problem.
+// Reads a result file written by --out (JSON, or binary if the name ends in .pb). Throws
+// UsageError naming the path on any problem.
 v1::PlanResult ReadResultFile(const std::string& path);
 
 }  // namespace tolgrasp::cli
