@@ -3,6 +3,7 @@
 // use is refused with a message naming --db.
 #include "coordinator/job_store.h"
 
+#include <google/protobuf/util/message_differencer.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -101,6 +102,41 @@ TEST_F(JobStoreTest, RoundTripsJobsShardsAndResults) {
   ASSERT_TRUE(s.SetEnded("job-000001", v1::JOB_STATE_FAILED, 1003.0, "boom").ok());
   EXPECT_EQ(s.LoadJob("job-000001").value()->error, "boom");
   EXPECT_FALSE(s.LoadJob("job-000404").value().has_value());
+}
+
+// Results are stored as the binary PlanResult (never a JSON copy): a 70,000-candidate
+// result survives closing and reopening the file unchanged, and its row is exactly the
+// serialized message.
+TEST_F(JobStoreTest, LargeResultsAreStoredAsBinaryAndReadBackAfterReopening) {
+  v1::PlanResult result;
+  result.set_part_name("gear40");
+  result.set_valid_evaluations(123456789012345ull);
+  for (std::uint32_t i = 0; i < 70'000; ++i) {
+    v1::CandidateResult* c = result.add_candidates();
+    c->mutable_pose()->set_index(i);
+    c->mutable_pose()->mutable_contact()->set_x(0.1 * i);
+    c->set_q(1.0 / (i + 1));
+    c->set_trials(500);
+  }
+  {
+    auto store = JobStore::Open(path_);
+    ASSERT_TRUE(store.ok()) << store.status().message();
+    ASSERT_TRUE(store.value()->InsertJob(MakeJob("job-000001")).ok());
+    ASSERT_TRUE(store.value()->StoreResult("job-000001", result, 1002.0).ok());
+  }
+  {
+    auto db = Database::Open(path_);
+    ASSERT_TRUE(db.ok()) << db.status().message();
+    auto st = db.value()->Prepare("SELECT result FROM jobs WHERE id = 'job-000001'");
+    ASSERT_TRUE(st.ok()) << st.status().message();
+    ASSERT_TRUE(st.value().Step().value());
+    EXPECT_EQ(st.value().Blob(0), result.SerializeAsString());
+  }
+  auto store = JobStore::Open(path_);
+  ASSERT_TRUE(store.ok()) << store.status().message();
+  Result<std::optional<v1::PlanResult>> loaded = store.value()->LoadResult("job-000001");
+  ASSERT_TRUE(loaded.ok() && loaded.value().has_value());
+  EXPECT_TRUE(google::protobuf::util::MessageDifferencer::Equals(result, *loaded.value()));
 }
 
 TEST_F(JobStoreTest, ASecondCoordinatorOnTheSameFileIsRefused) {
