@@ -191,6 +191,8 @@ void WriteCandidate(JsonWriter& w, const v1::CandidateResult& c) {
   w.Double(c.confirmation_q());
   w.Key(&first, kInline, "confirmation_q_lower");
   w.Double(c.confirmation_q_lower());
+  w.Key(&first, kInline, "boundary");
+  w.Bool(c.boundary());
   w.Char('}');
 }
 
@@ -360,6 +362,8 @@ void WriteResultJson(const v1::PlanResult& r, std::ostream& out) {
   WriteList(w, r.trace(), kItems, WriteTracePoint);
   w.Key(&first, kTop, "settled_at");
   w.U64(r.settled_at());
+  w.Key(&first, kTop, "boundary_candidates");
+  w.Int(r.boundary_candidates());
   w.Key(&first, kTop, "valid_evaluations");
   w.U64(r.valid_evaluations());
   w.Key(&first, kTop, "valid_evaluations_per_second");

@@ -232,7 +232,7 @@ inline v1::InfoResponse WorkerInfo(const std::string& address) {
 }
 
 // A result file with the fields that legitimately differ between executors cleared (wall
-// time and the rate derived from it, threads, workers, the collection label), as JSON.
+// time and the rates derived from it, threads, workers, the collection label), as JSON.
 inline std::string CanonicalResult(const std::string& path) {
   const std::string text = ReadFile(path);
   Result<v1::PlanResult> parsed = ParseResultJson(text, path);
@@ -240,6 +240,7 @@ inline std::string CanonicalResult(const std::string& path) {
   v1::PlanResult result = parsed.value();
   result.clear_wall_time_seconds();
   result.clear_grasp_evaluations_per_second();
+  result.clear_valid_evaluations_per_second();
   result.clear_threads();
   result.clear_workers();
   result.clear_collection();
