@@ -4,23 +4,11 @@
 #include <chrono>
 #include <string>
 
+#include "analysis/list_checks.h"
 #include "core/format.h"
 
 namespace tolgrasp::analysis {
 namespace {
-
-template <typename T>
-Status CheckList(const std::string& field, const std::vector<T>& values) {
-  for (std::size_t i = 0; i < values.size(); ++i) {
-    for (std::size_t j = 0; j < i; ++j) {
-      if (values[i] == values[j]) {
-        return Status::InvalidArgument(field + ": repeats a value, got " +
-                                       FormatDouble(static_cast<double>(values[i])) + " twice");
-      }
-    }
-  }
-  return Status::Ok();
-}
 
 // The values of one dimension: the list, or the base's own value (nullopt) when it is empty.
 template <typename T>
@@ -49,10 +37,10 @@ v1::JobSpec SweepJob(const v1::JobSpec& base, std::optional<double> filter,
 Result<v1::SweepResult> RunSweep(const v1::JobSpec& base, const SweepOptions& options,
                                  JobRunner& runner) {
   const auto start_time = std::chrono::steady_clock::now();
-  if (Status s = CheckList("filter", options.filters); !s.ok()) return s;
-  if (Status s = CheckList("density", options.densities); !s.ok()) return s;
-  if (Status s = CheckList("angles", options.angles); !s.ok()) return s;
-  if (Status s = CheckList("sigma_scale", options.sigma_scales); !s.ok()) return s;
+  if (Status s = CheckNoRepeats("filter", options.filters); !s.ok()) return s;
+  if (Status s = CheckNoRepeats("density", options.densities); !s.ok()) return s;
+  if (Status s = CheckNoRepeats("angles", options.angles); !s.ok()) return s;
+  if (Status s = CheckNoRepeats("sigma_scale", options.sigma_scales); !s.ok()) return s;
   Result<ResolvedJob> resolved = ResolveJob(base);
   if (!resolved.ok()) return resolved.status();
 

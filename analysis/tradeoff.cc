@@ -6,6 +6,7 @@
 #include <limits>
 #include <string>
 
+#include "analysis/list_checks.h"
 #include "core/format.h"
 
 namespace tolgrasp::analysis {
@@ -59,22 +60,8 @@ Result<v1::TradeoffResult> RunTradeoff(const v1::JobSpec& base_spec, const Trade
                                      std::to_string(m));
     }
   }
-  for (std::size_t i = 0; i < options.first_rounds.size(); ++i) {
-    for (std::size_t j = 0; j < i; ++j) {
-      if (options.first_rounds[i] == options.first_rounds[j]) {
-        return Status::InvalidArgument("first_round: repeats a value, got " +
-                                       std::to_string(options.first_rounds[i]) + " twice");
-      }
-    }
-  }
-  for (std::size_t i = 0; i < options.keep_fractions.size(); ++i) {
-    for (std::size_t j = 0; j < i; ++j) {
-      if (options.keep_fractions[i] == options.keep_fractions[j]) {
-        return Status::InvalidArgument("keep_fraction: repeats a value, got " +
-                                       FormatDouble(options.keep_fractions[i]) + " twice");
-      }
-    }
-  }
+  if (Status s = CheckNoRepeats("first_round", options.first_rounds); !s.ok()) return s;
+  if (Status s = CheckNoRepeats("keep_fraction", options.keep_fractions); !s.ok()) return s;
   if (options.keep_fractions.empty()) {
     return Status::InvalidArgument("keep_fraction: needs at least one R, got none");
   }

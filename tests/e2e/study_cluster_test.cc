@@ -25,6 +25,25 @@ std::string CanonicalStudy(const std::string& path) {
   return ToJson(message);
 }
 
+// Every job on the coordinator.
+v1::ListJobsResponse ListJobs(v1::Coordinator::Stub& stub) {
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() + 5s);
+  v1::ListJobsResponse response;
+  EXPECT_TRUE(stub.ListJobs(&context, v1::ListJobsRequest(), &response).ok());
+  return response;
+}
+
+// True when every listed job is cancelled (or, if `done_allowed`, done).
+bool AllEnded(const v1::ListJobsResponse& jobs, bool done_allowed) {
+  for (const v1::JobSummary& j : jobs.jobs()) {
+    const bool ok = j.state() == v1::JOB_STATE_CANCELLED ||
+                    (done_allowed && j.state() == v1::JOB_STATE_DONE);
+    if (!ok) return false;
+  }
+  return true;
+}
+
 class StudyOnCluster : public ::testing::Test {
  protected:
   // Runs `args` locally and on the cluster; both must succeed; returns the two result paths.
@@ -134,13 +153,7 @@ TEST(StudyCli, InterruptOnACoordinatorCancelsTheBatch) {
                 dir.File("sweep.log"));
   auto stub = v1::Coordinator::NewStub(
       grpc::CreateChannel(cluster.coordinator(), grpc::InsecureChannelCredentials()));
-  auto jobs = [&] {
-    grpc::ClientContext context;
-    context.set_deadline(std::chrono::system_clock::now() + 5s);
-    v1::ListJobsResponse response;
-    EXPECT_TRUE(stub->ListJobs(&context, v1::ListJobsRequest(), &response).ok());
-    return response;
-  };
+  auto jobs = [&] { return ListJobs(*stub); };
   ASSERT_TRUE(WaitUntil([&] { return jobs().jobs_size() == 3; }, 30s));
   sweep.Signal(SIGINT);
   ASSERT_TRUE(sweep.Reap(15s)) << ReadFile(sweep.log_path());
@@ -148,15 +161,7 @@ TEST(StudyCli, InterruptOnACoordinatorCancelsTheBatch) {
   EXPECT_EQ(WEXITSTATUS(sweep.exit_status()), 1);
   EXPECT_NE(ReadFile(sweep.log_path()).find("cancelled"), std::string::npos)
       << ReadFile(sweep.log_path());
-  EXPECT_TRUE(WaitUntil(
-      [&] {
-        const v1::ListJobsResponse now = jobs();
-        for (const v1::JobSummary& j : now.jobs()) {
-          if (j.state() != v1::JOB_STATE_CANCELLED && j.state() != v1::JOB_STATE_DONE) return false;
-        }
-        return true;
-      },
-      15s));
+  EXPECT_TRUE(WaitUntil([&] { return AllEnded(jobs(), /*done_allowed=*/true); }, 15s));
   int cancelled = 0;
   const v1::ListJobsResponse final_jobs = jobs();
   for (const v1::JobSummary& j : final_jobs.jobs()) cancelled += j.state() == v1::JOB_STATE_CANCELLED;
@@ -180,13 +185,7 @@ TEST(StudyCli, AJobThatFailsLateInTheBatchStopsTheStudyAtOnce) {
                 dir.File("sweep.log"));
   auto stub = v1::Coordinator::NewStub(
       grpc::CreateChannel(cluster.coordinator(), grpc::InsecureChannelCredentials()));
-  auto jobs = [&] {
-    grpc::ClientContext context;
-    context.set_deadline(std::chrono::system_clock::now() + 5s);
-    v1::ListJobsResponse response;
-    EXPECT_TRUE(stub->ListJobs(&context, v1::ListJobsRequest(), &response).ok());
-    return response;
-  };
+  auto jobs = [&] { return ListJobs(*stub); };
   ASSERT_TRUE(WaitUntil([&] { return jobs().jobs_size() == 4; }, 30s));
   std::string last;
   const v1::ListJobsResponse listed = jobs();
@@ -205,15 +204,7 @@ TEST(StudyCli, AJobThatFailsLateInTheBatchStopsTheStudyAtOnce) {
   const std::string log = ReadFile(sweep.log_path());
   EXPECT_NE(log.find(last), std::string::npos) << log;
   EXPECT_NE(log.find("CANCELLED"), std::string::npos) << log;
-  EXPECT_TRUE(WaitUntil(
-      [&] {
-        const v1::ListJobsResponse now = jobs();
-        for (const v1::JobSummary& j : now.jobs()) {
-          if (j.state() != v1::JOB_STATE_CANCELLED) return false;
-        }
-        return true;
-      },
-      15s));
+  EXPECT_TRUE(WaitUntil([&] { return AllEnded(jobs(), /*done_allowed=*/false); }, 15s));
 }
 
 }  // namespace
