@@ -64,6 +64,10 @@ Result<std::unique_ptr<JobStore>> JobStore::Open(const std::string& path) {
 
 Result<std::string> JobStore::NextJobId() {
   std::lock_guard lock(mu_);
+  return NextJobIdLocked();
+}
+
+Result<std::string> JobStore::NextJobIdLocked() {
   Result<Statement> st = db_->Prepare("SELECT COALESCE(MAX(seq), 0) + 1 FROM jobs");
   if (!st.ok()) return st.status();
   Result<bool> row = st.value().Step();
@@ -75,6 +79,18 @@ Result<std::string> JobStore::NextJobId() {
 
 Status JobStore::InsertJob(const StoredJob& job) {
   std::lock_guard lock(mu_);
+  return InsertJobLocked(job);
+}
+
+Status JobStore::InsertNewJob(StoredJob* job) {
+  std::lock_guard lock(mu_);
+  Result<std::string> id = NextJobIdLocked();
+  if (!id.ok()) return id.status();
+  job->id = std::move(id).value();
+  return InsertJobLocked(*job);
+}
+
+Status JobStore::InsertJobLocked(const StoredJob& job) {
   Result<Statement> st = db_->Prepare(
       "INSERT INTO jobs (id, request, mode, state, part_name, submitted) "
       "VALUES (?, ?, ?, ?, ?, ?)");

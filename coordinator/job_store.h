@@ -56,9 +56,11 @@ class JobStore {
  public:
   static Result<std::unique_ptr<JobStore>> Open(const std::string& path);
 
-  // A fresh id, unique within this database ("job-000042").
+  // A fresh id, unique within this database ("job-000042"), if nothing is inserted in between.
   Result<std::string> NextJobId();
   Status InsertJob(const StoredJob& job);
+  // Gives `job` a fresh id and inserts it, atomically: concurrent Submits never share an id.
+  Status InsertNewJob(StoredJob* job);
   Status SetRunning(const std::string& id, double started_unix);
   // Terminal states other than DONE (which StoreResult sets).
   Status SetEnded(const std::string& id, v1::JobState state, double finished_unix,
@@ -77,6 +79,8 @@ class JobStore {
   explicit JobStore(std::unique_ptr<Database> db) : db_(std::move(db)) {}
   Result<std::vector<StoredJob>> QueryJobs(const std::string& where, const std::string& id);
 
+  Result<std::string> NextJobIdLocked();          // REQUIRES: mu_ held
+  Status InsertJobLocked(const StoredJob& job);   // REQUIRES: mu_ held
   std::mutex mu_;
   std::unique_ptr<Database> db_;  // guarded by mu_
   // InsertShard runs once per shard (thousands a second): prepared once. Guarded by mu_.

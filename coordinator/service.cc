@@ -109,16 +109,13 @@ grpc::Status CoordinatorService::Submit(grpc::ServerContext* /*context*/,
             "max_jobs: " + std::to_string(options_.max_jobs) +
                 " unfinished jobs already accepted (coordinator --max-jobs); retry later"};
   }
-  tolgrasp::Result<std::string> id = store_.NextJobId();
-  if (!id.ok()) return ToGrpcStatus(id.status());
   StoredJob job;
-  job.id = id.value();
   job.request = *request;
   job.state = v1::JOB_STATE_QUEUED;
   job.submitted_unix = NowUnix();
   job.part_name = request->job().part().name();
   job.mode = request->mode() == v1::COLLECTION_MODE_FIRST_K ? "first-k" : "sync";
-  if (Status s = store_.InsertJob(job); !s.ok()) return ToGrpcStatus(s);
+  if (Status s = store_.InsertNewJob(&job); !s.ok()) return ToGrpcStatus(s);
   std::cerr << "coordinator: accepted " << job.id << " (" << job.mode << ", part '" << job.part_name
             << "', " << resolved->model.candidates.size() << " candidates)"
             << (request->client().empty() ? "" : " from " + request->client()) << "\n";

@@ -8,6 +8,9 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <set>
+#include <thread>
+#include <vector>
 
 namespace tolgrasp::coordinator {
 namespace {
@@ -158,6 +161,32 @@ TEST_F(JobStoreTest, AFileThatIsNotADatabaseIsRefused) {
   auto store = JobStore::Open(path_);
   ASSERT_FALSE(store.ok());
   EXPECT_NE(store.status().message().find("--db"), std::string::npos) << store.status().message();
+}
+
+TEST_F(JobStoreTest, ConcurrentInsertsOfNewJobsNeverShareAnId) {
+  // Found by CI: two Submits at once took the same NextJobId and the second insert failed
+  // (UNIQUE constraint), rejecting an accepted job. InsertNewJob allocates and inserts
+  // atomically.
+  auto store = JobStore::Open(path_);
+  ASSERT_TRUE(store.ok()) << store.status().message();
+  constexpr int kThreads = 8, kPerThread = 25;
+  std::vector<std::vector<std::string>> ids(kThreads);
+  std::vector<std::thread> threads;
+  for (int t = 0; t < kThreads; ++t) {
+    threads.emplace_back([&, t] {
+      for (int i = 0; i < kPerThread; ++i) {
+        StoredJob job = MakeJob("");
+        const Status s = store.value()->InsertNewJob(&job);
+        EXPECT_TRUE(s.ok()) << s.message();
+        ids[static_cast<std::size_t>(t)].push_back(job.id);
+      }
+    });
+  }
+  for (std::thread& t : threads) t.join();
+  std::set<std::string> unique;
+  for (const auto& list : ids) unique.insert(list.begin(), list.end());
+  EXPECT_EQ(unique.size(), static_cast<std::size_t>(kThreads * kPerThread));
+  for (const std::string& id : unique) EXPECT_TRUE(store.value()->LoadJob(id).value().has_value()) << id;
 }
 
 }  // namespace
