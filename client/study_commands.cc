@@ -112,6 +112,19 @@ void WriteJsonFile(const std::string& path, const google::protobuf::Message& mes
   if (!path.empty()) WriteTextFile(path, ToJson(message));
 }
 
+// Prints the study's table (unless --quiet) and writes its files: the result JSON, the CSV
+// and the plot, each only if asked for.
+template <typename Message, typename Print, typename Csv, typename Plot>
+void DeliverStudy(const StudyFlags& study, const Message& result, Print print, Csv csv,
+                  Plot plot) {
+  if (!study.quiet) print(result);
+  WriteJsonFile(study.out_path, result);
+  WriteCsvFile(study.csv_path, [&](std::ostream& out) { csv(out, result); });
+  if (!study.svg_path.empty() || !study.png_path.empty()) {
+    plot(result, study.svg_path, study.png_path);
+  }
+}
+
 std::string Fixed(double value, int digits) {
   char buffer[64];
   std::snprintf(buffer, sizeof(buffer), "%.*f", digits, value);
@@ -199,12 +212,7 @@ void RunBoundCommand(const BoundCommand& command) {
   std::unique_ptr<analysis::JobRunner> runner = MakeRunner(command.study);
   InterruptScope interrupts;
   const v1::BoundResult result = OrThrow(analysis::RunBound(spec, options, *runner), "bound");
-  if (!quiet) PrintBound(result);
-  WriteJsonFile(command.study.out_path, result);
-  WriteCsvFile(command.study.csv_path, [&](std::ostream& out) { WriteBoundCsv(out, result); });
-  if (!command.study.svg_path.empty() || !command.study.png_path.empty()) {
-    PlotBound(result, command.study.svg_path, command.study.png_path);
-  }
+  DeliverStudy(command.study, result, PrintBound, WriteBoundCsv, PlotBound);
 }
 
 // ------------------------------------------------------------------------------ compare
@@ -232,13 +240,12 @@ void RunCompareCommand(const StudyFlags& study) {
   std::unique_ptr<analysis::JobRunner> runner = MakeRunner(study);
   InterruptScope interrupts;
   const analysis::CompareOutput out = OrThrow(analysis::RunCompare(spec, *runner), "compare");
-  if (!study.quiet) PrintCompare(out.result);
-  WriteJsonFile(study.out_path, out.result);
-  WriteCsvFile(study.csv_path,
-               [&](std::ostream& o) { WriteCompareCsv(o, out.result, out.tied_evaluation); });
-  if (!study.svg_path.empty() || !study.png_path.empty()) {
-    PlotCompare(out.result, study.svg_path, study.png_path);
-  }
+  DeliverStudy(
+      study, out.result, PrintCompare,
+      [&](std::ostream& o, const v1::CompareResult& r) { WriteCompareCsv(o, r, out.tied_evaluation); },
+      [](const v1::CompareResult& r, const std::string& svg, const std::string& png) {
+        PlotCompare(r, svg, png);
+      });
 }
 
 // ------------------------------------------------------------------------------ sweep
@@ -278,12 +285,7 @@ void RunSweepCommand(const SweepCommand& command) {
   InterruptScope interrupts;
   const v1::SweepResult result = OrThrow(analysis::RunSweep(spec, options, *runner), "sweep");
   bar.Finish();
-  if (!command.study.quiet) PrintSweep(result);
-  WriteJsonFile(command.study.out_path, result);
-  WriteCsvFile(command.study.csv_path, [&](std::ostream& out) { WriteSweepCsv(out, result); });
-  if (!command.study.svg_path.empty() || !command.study.png_path.empty()) {
-    PlotSweep(result, command.study.svg_path, command.study.png_path);
-  }
+  DeliverStudy(command.study, result, PrintSweep, WriteSweepCsv, PlotSweep);
 }
 
 // ------------------------------------------------------------------------------ tradeoff
@@ -322,12 +324,7 @@ void RunTradeoffCommand(const TradeoffCommand& command) {
   const v1::TradeoffResult result =
       OrThrow(analysis::RunTradeoff(spec, options, *runner), "tradeoff");
   bar.Finish();
-  if (!command.study.quiet) PrintTradeoff(result);
-  WriteJsonFile(command.study.out_path, result);
-  WriteCsvFile(command.study.csv_path, [&](std::ostream& out) { WriteTradeoffCsv(out, result); });
-  if (!command.study.svg_path.empty() || !command.study.png_path.empty()) {
-    PlotTradeoff(result, command.study.svg_path, command.study.png_path);
-  }
+  DeliverStudy(command.study, result, PrintTradeoff, WriteTradeoffCsv, PlotTradeoff);
 }
 
 }  // namespace

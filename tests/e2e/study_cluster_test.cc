@@ -142,53 +142,56 @@ TEST(StudyCli, AStudyOnAnUnreachableCoordinatorExitsOne) {
 namespace tolgrasp::e2e {
 namespace {
 
+// A sweep of `plans` plans far too large to finish during a test (notched plate, 200 000
+// perturbations each) on a one-worker cluster, started and waited for until the coordinator
+// has accepted all of them.
+class LongSweepOnCluster : public ::testing::Test {
+ protected:
+  void Start(int plans) {
+    std::string densities;
+    for (int i = 0; i < plans; ++i) {
+      if (i > 0) densities += ',';
+      densities += std::to_string(10 + 5 * i);
+    }
+    sweep_ = std::make_unique<Process>(
+        std::vector<std::string>{kCliBin, "sweep", ExamplePart("notched_plate"), "--density",
+                                 densities, "--angles", "15", "--perturbations", "200000",
+                                 "--quiet", "-c", cluster_.coordinator()},
+        dir_.File("sweep.log"));
+    ASSERT_TRUE(WaitUntil([&] { return Jobs().jobs_size() == plans; }, 30s));
+  }
+  v1::ListJobsResponse Jobs() { return ListJobs(*stub_); }
+  std::string Log() const { return ReadFile(sweep_->log_path()); }
+
+  TempDir dir_;
+  Cluster cluster_{dir_, 1, 1};
+  std::unique_ptr<v1::Coordinator::Stub> stub_ = v1::Coordinator::NewStub(
+      grpc::CreateChannel(cluster_.coordinator(), grpc::InsecureChannelCredentials()));
+  std::unique_ptr<Process> sweep_;
+};
+
 // Ctrl-C during a study on a coordinator cancels the batch's unfinished jobs there and exits 1
 // saying so; no job of the batch is left running.
-TEST(StudyCli, InterruptOnACoordinatorCancelsTheBatch) {
-  TempDir dir;
-  Cluster cluster(dir, 1, 1);
-  Process sweep({kCliBin, "sweep", ExamplePart("notched_plate"), "--density", "10,15,20",
-                 "--angles", "15", "--perturbations", "200000", "--quiet", "-c",
-                 cluster.coordinator()},
-                dir.File("sweep.log"));
-  auto stub = v1::Coordinator::NewStub(
-      grpc::CreateChannel(cluster.coordinator(), grpc::InsecureChannelCredentials()));
-  auto jobs = [&] { return ListJobs(*stub); };
-  ASSERT_TRUE(WaitUntil([&] { return jobs().jobs_size() == 3; }, 30s));
-  sweep.Signal(SIGINT);
-  ASSERT_TRUE(sweep.Reap(15s)) << ReadFile(sweep.log_path());
-  EXPECT_TRUE(WIFEXITED(sweep.exit_status()));
-  EXPECT_EQ(WEXITSTATUS(sweep.exit_status()), 1);
-  EXPECT_NE(ReadFile(sweep.log_path()).find("cancelled"), std::string::npos)
-      << ReadFile(sweep.log_path());
-  EXPECT_TRUE(WaitUntil([&] { return AllEnded(jobs(), /*done_allowed=*/true); }, 15s));
+TEST_F(LongSweepOnCluster, InterruptCancelsTheBatch) {
+  Start(3);
+  sweep_->Signal(SIGINT);
+  ASSERT_TRUE(sweep_->Reap(15s)) << Log();
+  EXPECT_TRUE(WIFEXITED(sweep_->exit_status()));
+  EXPECT_EQ(WEXITSTATUS(sweep_->exit_status()), 1);
+  EXPECT_NE(Log().find("cancelled"), std::string::npos) << Log();
+  EXPECT_TRUE(WaitUntil([&] { return AllEnded(Jobs(), /*done_allowed=*/true); }, 15s));
   int cancelled = 0;
-  const v1::ListJobsResponse final_jobs = jobs();
+  const v1::ListJobsResponse final_jobs = Jobs();
   for (const v1::JobSummary& j : final_jobs.jobs()) cancelled += j.state() == v1::JOB_STATE_CANCELLED;
   EXPECT_GE(cancelled, 2);
 }
 
-}  // namespace
-}  // namespace tolgrasp::e2e
-
-namespace tolgrasp::e2e {
-namespace {
-
 // A job of the batch that ends badly (here: cancelled by someone else) stops the study at
 // once, whatever its place in the batch, and the batch's other jobs are cancelled.
-TEST(StudyCli, AJobThatFailsLateInTheBatchStopsTheStudyAtOnce) {
-  TempDir dir;
-  Cluster cluster(dir, 1, 1);
-  Process sweep({kCliBin, "sweep", ExamplePart("notched_plate"), "--density", "10,15,20,25",
-                 "--angles", "15", "--perturbations", "200000", "--quiet", "-c",
-                 cluster.coordinator()},
-                dir.File("sweep.log"));
-  auto stub = v1::Coordinator::NewStub(
-      grpc::CreateChannel(cluster.coordinator(), grpc::InsecureChannelCredentials()));
-  auto jobs = [&] { return ListJobs(*stub); };
-  ASSERT_TRUE(WaitUntil([&] { return jobs().jobs_size() == 4; }, 30s));
+TEST_F(LongSweepOnCluster, AJobThatFailsLateInTheBatchStopsTheStudyAtOnce) {
+  Start(4);
   std::string last;
-  const v1::ListJobsResponse listed = jobs();
+  const v1::ListJobsResponse listed = Jobs();
   for (const v1::JobSummary& j : listed.jobs()) last = std::max(last, j.job_id());
   {
     grpc::ClientContext context;
@@ -196,15 +199,14 @@ TEST(StudyCli, AJobThatFailsLateInTheBatchStopsTheStudyAtOnce) {
     v1::JobRef ref;
     ref.set_job_id(last);
     v1::CancelResponse response;
-    ASSERT_TRUE(stub->Cancel(&context, ref, &response).ok());
+    ASSERT_TRUE(stub_->Cancel(&context, ref, &response).ok());
   }
   // The first jobs take minutes; the study must not wait for them.
-  ASSERT_TRUE(sweep.Reap(10s)) << ReadFile(sweep.log_path());
-  EXPECT_EQ(WEXITSTATUS(sweep.exit_status()), 1);
-  const std::string log = ReadFile(sweep.log_path());
-  EXPECT_NE(log.find(last), std::string::npos) << log;
-  EXPECT_NE(log.find("CANCELLED"), std::string::npos) << log;
-  EXPECT_TRUE(WaitUntil([&] { return AllEnded(jobs(), /*done_allowed=*/false); }, 15s));
+  ASSERT_TRUE(sweep_->Reap(10s)) << Log();
+  EXPECT_EQ(WEXITSTATUS(sweep_->exit_status()), 1);
+  EXPECT_NE(Log().find(last), std::string::npos) << Log();
+  EXPECT_NE(Log().find("CANCELLED"), std::string::npos) << Log();
+  EXPECT_TRUE(WaitUntil([&] { return AllEnded(Jobs(), /*done_allowed=*/false); }, 15s));
 }
 
 }  // namespace
