@@ -1,6 +1,8 @@
 #include "client/remote_client.h"
 
+#include <cmath>
 #include <cstdlib>
+#include <iostream>
 #include <thread>
 
 #include "client/commands.h"
@@ -11,6 +13,26 @@ namespace {
 
 // Watch streams are re-opened this often, so that a watch, too, has a deadline.
 constexpr std::chrono::seconds kWatchStreamDeadline{60};
+// Reconnecting a watch (a coordinator restarting, a stream ended early): exponential backoff
+// from 100 ms to 5 s, each delay jittered to [1/2, 1] of itself so that many clients do not
+// come back in step; given up after kReconnectWindow without an answer.
+constexpr std::chrono::milliseconds kReconnectFirst{100};
+constexpr std::chrono::milliseconds kReconnectMax{5000};
+constexpr std::chrono::seconds kReconnectWindow{300};
+
+std::chrono::milliseconds ReconnectDelay(int attempt) {
+  static thread_local std::uint64_t state =
+      static_cast<std::uint64_t>(std::chrono::steady_clock::now().time_since_epoch().count()) |
+      1;
+  state ^= state << 13;
+  state ^= state >> 7;
+  state ^= state << 17;
+  const double u = static_cast<double>(state >> 11) * 0x1.0p-53;
+  const double full = std::min<double>(static_cast<double>(kReconnectMax.count()),
+                                       static_cast<double>(kReconnectFirst.count()) *
+                                           std::ldexp(1.0, std::min(attempt, 20)));
+  return std::chrono::milliseconds(static_cast<std::int64_t>(full * (0.5 + 0.5 * u)));
+}
 constexpr int kMaxMessageBytes = 64 * 1024 * 1024;
 
 std::string Fixed3(double value) {
@@ -141,6 +163,9 @@ v1::ProgressEvent CoordinatorClient::Watch(const std::string& job_id, bool quiet
   v1::JobRef ref;
   ref.set_job_id(job_id);
   v1::ProgressEvent last;
+  int attempt = 0;  // reconnects since the last event
+  bool ever = false;  // an event came: the coordinator exists; losing it later is retried
+  auto lost_since = std::chrono::steady_clock::now();
   for (;;) {
     grpc::ClientContext context;
     context.set_deadline(std::chrono::system_clock::now() + kWatchStreamDeadline);
@@ -167,12 +192,34 @@ v1::ProgressEvent CoordinatorClient::Watch(const std::string& job_id, bool quiet
     }
     const grpc::Status status = reader->Finish();
     if (IsTerminal(last.state())) break;
+    if (any) {
+      ever = true;
+      attempt = 0;
+      lost_since = std::chrono::steady_clock::now();
+    }
     if (status.error_code() == grpc::StatusCode::DEADLINE_EXCEEDED && any) continue;
-    if (!status.ok()) {
+    // A coordinator restarting (UNAVAILABLE), or a stream that ended before the job did:
+    // reconnect with backoff. Anything else (NOT_FOUND, bad input) is final.
+    const bool retry = ever && (status.error_code() == grpc::StatusCode::UNAVAILABLE ||
+                                status.error_code() == grpc::StatusCode::DEADLINE_EXCEEDED ||
+                                (status.ok() && any));
+    if (!retry) {
       bar.Finish();
       Check(status, "watch");
+      throw RuntimeFailure("watch: the coordinator closed the stream without an event");
     }
-    if (!any) throw RuntimeFailure("watch: the coordinator closed the stream without an event");
+    if (std::chrono::steady_clock::now() - lost_since > kReconnectWindow) {
+      bar.Finish();
+      throw RuntimeFailure("lost the coordinator at " + address_ + " while watching " + job_id +
+                           " (" + status.error_message() + "); the job goes on there: resume " +
+                           "with `tolgrasp watch " + job_id + " -c " + address_ + "`");
+    }
+    if (attempt == 0 && !status.ok() && !quiet) {
+      std::cerr << "\ntolgrasp: lost the coordinator at " << address_ << " ("
+                << status.error_message() << "); reconnecting (or later: tolgrasp watch "
+                << job_id << " -c " << address_ << ")" << std::endl;
+    }
+    std::this_thread::sleep_for(ReconnectDelay(attempt++));
   }
   bar.Finish();
   return last;

@@ -38,7 +38,10 @@ class CoordinatorClient {
   v1::ListJobsResponse ListJobs();
   v1::ListWorkersResponse ListWorkers();
   // Streams the job's progress (a bar on stderr unless quiet) until it ends; the stream is
-  // re-opened every minute so even watching has a deadline. Returns the last event.
+  // re-opened every minute so even watching has a deadline. Once an event has come, losing
+  // the coordinator (a restart) or a stream ending early is retried with exponential backoff
+  // and jitter (100 ms .. 5 s) for up to 5 minutes; then it throws a RuntimeFailure that
+  // names the `tolgrasp watch JOB -c ADDR` command to resume with. Returns the last event.
   v1::ProgressEvent Watch(const std::string& job_id, bool quiet);
   // Waits at most `wait` for the job to end: true once it has ended, false if it is still
   // running after `wait` (so a caller can poll a cancel flag between calls). Throws as Check.

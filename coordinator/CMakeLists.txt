@@ -6,11 +6,13 @@ pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
 find_package(CLI11 CONFIG REQUIRED)
 
 add_library(tolgrasp_coordinator_lib STATIC
+  admission.cc
   job_store.cc
   scheduler.cc
   service.cc
   sharding.cc
   sqlite.cc
+  watch_hub.cc
   worker_pool.cc)
 target_link_libraries(tolgrasp_coordinator_lib PUBLIC tolgrasp_proto tolgrasp_core gRPC::grpc++
   PkgConfig::SQLITE3)

@@ -43,9 +43,60 @@ std::string EncodeCounts(const ShardCounts& counts) {
 
 }  // namespace
 
+std::string DatabaseWriteError(const Status& status) {
+  std::string message = status.message();
+  if (message.starts_with("sqlite: ")) message.erase(0, 8);
+  if (const std::size_t sql = message.find(" in: "); sql != std::string::npos) message.resize(sql);
+  return "database write failed: " + message;
+}
+
+namespace {
+
+// Reads the marker and the table names, changing nothing; OK if the file is (or may become)
+// a tolgrasp database.
+Status CheckMarker(Database& db, const std::string& path) {
+  Result<Statement> id = db.Prepare("PRAGMA application_id;");
+  if (!id.ok()) {
+    return Status::InvalidArgument("--db: cannot use " + path +
+                                   " (not an SQLite database, or in use by another "
+                                   "coordinator?): " +
+                                   id.status().message());
+  }
+  Result<bool> id_row = id.value().Step();
+  if (!id_row.ok()) {
+    return Status::InvalidArgument("--db: cannot use " + path +
+                                   " (not an SQLite database, or in use by another "
+                                   "coordinator?): " +
+                                   id_row.status().message());
+  }
+  const std::int64_t application_id = id_row.value() ? id.value().Int(0) : 0;
+  if (application_id == JobStore::kApplicationId) return Status::Ok();
+  Result<Statement> tables =
+      db.Prepare("SELECT name FROM sqlite_master WHERE type = 'table' ORDER BY name;");
+  if (!tables.ok()) return Status::InvalidArgument("--db: " + tables.status().message());
+  std::string names;
+  bool foreign = application_id != 0;
+  for (;;) {
+    Result<bool> row = tables.value().Step();
+    if (!row.ok()) return Status::InvalidArgument("--db: " + row.status().message());
+    if (!row.value()) break;
+    const std::string name = tables.value().Text(0);
+    names += (names.empty() ? "" : ", ") + name;
+    if (name != "jobs" && name != "shards" && name != "sqlite_sequence") foreign = true;
+  }
+  if (!foreign) return Status::Ok();  // new, or an unmarked tolgrasp database
+  return Status::InvalidArgument(
+      "--db: " + path + " is not a tolgrasp database (application_id " +
+      std::to_string(application_id) + ", tables: " + (names.empty() ? "none" : names) +
+      "); refusing to use it, nothing was changed");
+}
+
+}  // namespace
+
 Result<std::unique_ptr<JobStore>> JobStore::Open(const std::string& path) {
   Result<std::unique_ptr<Database>> db = Database::Open(path);
   if (!db.ok()) return db.status();
+  if (Status s = CheckMarker(*db.value(), path); !s.ok()) return s;
   for (const char* pragma : {"PRAGMA locking_mode=EXCLUSIVE;", "PRAGMA journal_mode=WAL;",
                              "PRAGMA synchronous=NORMAL;"}) {
     if (Status s = db.value()->Exec(pragma); !s.ok()) {
@@ -58,6 +109,11 @@ Result<std::unique_ptr<JobStore>> JobStore::Open(const std::string& path) {
                                    " is not a tolgrasp database or is in use by another "
                                    "coordinator: " +
                                    s.message());
+  }
+  if (Status s = db.value()->Exec("PRAGMA application_id = " + std::to_string(kApplicationId) +
+                                  ";");
+      !s.ok()) {
+    return Status::InvalidArgument("--db: " + path + ": " + s.message());
   }
   return std::unique_ptr<JobStore>(new JobStore(std::move(db).value()));
 }
@@ -184,9 +240,7 @@ Result<std::vector<StoredJob>> JobStore::QueryJobs(const std::string& where,
     if (!row.value()) break;
     StoredJob job;
     job.id = q.Text(0);
-    if (!job.request.ParseFromString(q.Blob(1))) {
-      return Status::Internal("database: job " + job.id + " has an unreadable request");
-    }
+    const bool readable = job.request.ParseFromString(q.Blob(1));
     job.mode = q.Text(2);
     job.state = static_cast<v1::JobState>(q.Int(3));
     job.part_name = q.Text(4);
@@ -195,6 +249,18 @@ Result<std::vector<StoredJob>> JobStore::QueryJobs(const std::string& where,
     job.finished_unix = q.Real(7);
     job.error = q.Text(8);
     job.q_star = q.Real(9);
+    const std::int64_t raw_state = q.Int(3);
+    const bool state_ok =
+        raw_state >= 0 && raw_state < 1000 && v1::JobState_IsValid(static_cast<int>(raw_state));
+    if (!readable || !state_ok) {
+      // One damaged row fails that job, not the coordinator: the others are served.
+      job.request.Clear();
+      job.unreadable_unmarked = job.state != v1::JOB_STATE_FAILED;
+      job.state = v1::JOB_STATE_FAILED;
+      if (job.error.empty() || job.unreadable_unmarked) {
+        job.error = "unreadable: the stored job does not parse (damaged database row)";
+      }
+    }
     jobs.push_back(std::move(job));
   }
   return jobs;

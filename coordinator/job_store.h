@@ -4,6 +4,12 @@
 // unfinished job by replaying its shards in unit order (see Scheduler::Restore), so no shard
 // whose counts were stored is evaluated again.
 //
+// Schema marker: a tolgrasp database carries PRAGMA application_id = kApplicationId. Open()
+// reads it (and the table names) before changing anything, and refuses a file that is some
+// other program's SQLite database without creating a table or switching its journal mode. A
+// file without the marker is taken only if it is empty or holds exactly tolgrasp's tables
+// (a database of an earlier version), and then gets the marker.
+//
 // One coordinator per file: the database is opened in exclusive locking mode, so a second
 // coordinator on the same --db fails at startup instead of corrupting the first one's state
 // (and no per-transaction file locks are taken).
@@ -41,6 +47,9 @@ struct StoredJob {
   std::string part_name;
   std::string mode;  // "sync" or "first-k"
   double q_star = 0;
+  // Its stored request does not parse (a damaged row): reported FAILED "unreadable: ...", and
+  // `unreadable_unmarked` until that state has been written (see JobStore::Open's caller).
+  bool unreadable_unmarked = false;
 };
 
 struct StoredShard {
@@ -52,8 +61,13 @@ struct StoredShard {
   double compute_seconds = 0;
 };
 
+// "database write failed: <SQLite's own message>" (e.g. "database or disk is full"), without
+// the SQL: what clients are told when a write of the store fails.
+std::string DatabaseWriteError(const Status& status);
+
 class JobStore {
  public:
+  static constexpr std::int32_t kApplicationId = 0x74677370;  // "tgsp"
   static Result<std::unique_ptr<JobStore>> Open(const std::string& path);
 
   // A fresh id, unique within this database ("job-000042"), if nothing is inserted in between.

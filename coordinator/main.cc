@@ -34,8 +34,9 @@ int main(int argc, char** argv) {
   double rpc_timeout = 120, health_interval = 1, health_timeout = 1, resolve_interval = 5;
   double backup_factor = 3.0, backup_min_age = 0.2;
   std::uint64_t shard_size = 0, shards_per_slot = 4;
-  std::uint32_t max_attempts = 3, worker_slots = 0, max_shards = 100'000;
+  std::uint32_t max_attempts = 3, max_losses = 10, worker_slots = 0, max_shards = 100'000;
   std::size_t max_jobs = 1000, max_running_jobs = 16;
+  std::uint64_t max_job_shards = 1'000'000;
   int max_message_mb = 64;
   bool no_backups = false;
   tolgrasp::JobLimits limits;
@@ -56,6 +57,11 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--max-attempts", max_attempts, "failures per shard before the job fails")
       ->check(CLI::Range(1u, 100u))
+      ->capture_default_str();
+  app.add_option("--max-losses", max_losses,
+                 "times one shard may be lost with its worker (disconnect, not a drain) before "
+                 "the job fails")
+      ->check(CLI::Range(1u, 1000u))
       ->capture_default_str();
   app.add_option("--rpc-timeout", rpc_timeout, "deadline of every shard call, seconds")
       ->check(CLI::PositiveNumber)
@@ -95,7 +101,14 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--max-candidates", limits.max_candidates, "largest candidate set accepted")
       ->capture_default_str();
-  app.add_option("--max-shards", max_shards, "largest shard count per round accepted")
+  app.add_option("--max-shards", max_shards,
+                 "largest shard count per round (work unit) accepted, in every mode")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--max-job-shards", max_job_shards,
+                 "largest shard count of a whole job accepted (bounds its stored rows and the "
+                 "replay after a restart)")
+      ->check(CLI::PositiveNumber)
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   listen = tolgrasp::NormalizeListenAddress(listen);
@@ -126,6 +139,7 @@ int main(int argc, char** argv) {
 
   co::SchedulerOptions scheduler_options;
   scheduler_options.max_attempts = max_attempts;
+  scheduler_options.max_losses = max_losses;
   scheduler_options.rpc_timeout = Ms(rpc_timeout);
   scheduler_options.shard_size = shard_size;
   scheduler_options.shards_per_slot = shards_per_slot;
@@ -134,6 +148,7 @@ int main(int argc, char** argv) {
   scheduler_options.backup_min_age = Ms(backup_min_age);
   scheduler_options.max_running_jobs = max_running_jobs;
   scheduler_options.limits = limits;
+  scheduler_options.max_shards = max_shards;
   co::Scheduler scheduler(pool, *store.value(), scheduler_options);
   scheduler_ptr.store(&scheduler);
 
@@ -143,6 +158,15 @@ int main(int argc, char** argv) {
     return 1;
   }
   for (const co::StoredJob& job : jobs.value()) {
+    if (job.unreadable_unmarked) {
+      std::cerr << "tolgrasp-coordinator: " << job.id << ": " << job.error << "; marked FAILED\n";
+      if (tolgrasp::Status s = store.value()->SetEnded(job.id, tolgrasp::v1::JOB_STATE_FAILED,
+                                                       job.finished_unix, job.error);
+          !s.ok()) {
+        std::cerr << "tolgrasp-coordinator: " << job.id << ": " << s.message() << "\n";
+      }
+      continue;
+    }
     if (job.state != tolgrasp::v1::JOB_STATE_QUEUED &&
         job.state != tolgrasp::v1::JOB_STATE_RUNNING) {
       continue;
@@ -156,6 +180,10 @@ int main(int argc, char** argv) {
   service_options.limits = limits;
   service_options.max_jobs = max_jobs;
   service_options.max_shards = max_shards;
+  service_options.admission.max_shards = max_shards;
+  service_options.admission.max_job_shards = max_job_shards;
+  service_options.admission.max_message_bytes =
+      static_cast<std::uint64_t>(max_message_mb) * 1024 * 1024;
   co::CoordinatorService service(scheduler, *store.value(), pool, service_options);
 
   int port = 0;
@@ -168,8 +196,16 @@ int main(int argc, char** argv) {
   std::cout << "tolgrasp-coordinator listening on " << tolgrasp::WithPort(listen, port) << " ("
             << pool.HealthyCount() << " healthy workers, db " << db_path << ")" << std::endl;
 
+  grpc::HealthCheckServiceInterface* health = server->GetHealthCheckService();
+  health->SetServingStatus(tolgrasp::v1::Coordinator::service_full_name(), true);
+
   tolgrasp::ServeUntilSignalled(
-      *server, "tolgrasp-coordinator", [&] { service.Shutdown(); }, 2.0);
+      *server, "tolgrasp-coordinator",
+      [&] {
+        health->SetServingStatus(false);
+        service.Shutdown();
+      },
+      2.0);
   scheduler_ptr.store(nullptr);
   scheduler.Stop();
   pool.Stop();

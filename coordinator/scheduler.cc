@@ -1,9 +1,11 @@
 #include "coordinator/scheduler.h"
 
 #include <algorithm>
+#include <cmath>
 #include <iostream>
 
 #include "coordinator/sharding.h"
+#include "proto/drain.h"
 
 namespace tolgrasp::coordinator {
 namespace {
@@ -74,7 +76,10 @@ struct Scheduler::Task {
   enum class State { kPending, kRunning, kDone, kDropped };
   IndexRange range;
   State state = State::kPending;
-  std::uint32_t failures = 0;
+  std::uint32_t failures = 0;  // of the shard itself: towards max_attempts
+  std::uint32_t losses = 0;    // with its worker (disconnect): towards max_losses
+  std::uint32_t requeues = 0;  // handed back by a draining worker: not counted
+  Clock::time_point not_before{};  // retry backoff: not dispatched before this
   std::vector<std::string> failed_on;  // worker addresses, to retry elsewhere
   std::vector<Call*> copies;           // in flight (owned by calls_)
   Clock::time_point first_start;
@@ -139,11 +144,30 @@ std::size_t Scheduler::ActiveJobs() const {
   return jobs_.size();
 }
 
-void Scheduler::Add(const StoredJob& stored, std::shared_ptr<const ResolvedJob> resolved) {
+Scheduler::Reservation Scheduler::Reserve(std::size_t max_jobs) {
+  std::lock_guard lock(mu_);
+  if (jobs_.size() + reserved_ >= max_jobs) return Reservation();
+  ++reserved_;
+  return Reservation(this);
+}
+
+void Scheduler::Unreserve() {
+  std::lock_guard lock(mu_);
+  --reserved_;
+}
+
+void Scheduler::Add(const StoredJob& stored, std::shared_ptr<const ResolvedJob> resolved,
+                    Reservation slot) {
   Actions actions;
+  // Built before taking mu_: the copy of the request and the plan's per-candidate state are
+  // proportional to the job, and mu_ serialises every job's dispatch.
+  auto job = std::make_unique<Job>(stored, std::move(resolved));
   {
     std::lock_guard lock(mu_);
-    auto job = std::make_unique<Job>(stored, std::move(resolved));
+    if (slot) {
+      slot.owner_ = nullptr;  // the reservation becomes this job
+      --reserved_;
+    }
     const std::string id = stored.id;
     jobs_.emplace(id, std::move(job));
     queued_.push_back(id);
@@ -176,6 +200,11 @@ std::vector<IndexRange> Scheduler::CutSync(const Job& job, IndexRange unit, Inde
   if (size == 0) {
     size = AutoShardSize(unit.size(), std::max<std::uint32_t>(1, pool_.TotalSlots()),
                          options_.shards_per_slot);
+  }
+  // The coordinator's own cut (--shard-size, automatic) obeys --max-shards like a client's
+  // (admission.h), so no unit ever holds more tasks than that.
+  if (options_.max_shards > 0) {
+    size = std::max(size, (unit.size() + options_.max_shards - 1) / options_.max_shards);
   }
   return SplitBySize(part, size);
 }
@@ -325,7 +354,13 @@ std::optional<v1::JobState> Scheduler::Cancel(const std::string& id) {
     if (it == jobs_.end()) return std::nullopt;
     Job& job = *it->second;
     job.stored.state = v1::JOB_STATE_CANCELLED;
-    (void)store_.SetEnded(id, v1::JOB_STATE_CANCELLED, NowUnix(), "cancelled by a client");
+    job.stored.error = "cancelled by a client";
+    job.stored.finished_unix = NowUnix();
+    if (Status s = store_.SetEnded(id, v1::JOB_STATE_CANCELLED, job.stored.finished_unix,
+                                   job.stored.error);
+        !s.ok()) {
+      RememberUnpersisted(job.stored, std::nullopt, s);
+    }
     EndJob(job, actions);
     Touch();
     Dispatch(actions);
@@ -337,7 +372,21 @@ std::optional<v1::JobState> Scheduler::Cancel(const std::string& id) {
 std::optional<v1::ProgressEvent> Scheduler::Progress(const std::string& id) const {
   std::lock_guard lock(mu_);
   auto it = jobs_.find(id);
-  if (it == jobs_.end()) return std::nullopt;
+  if (it == jobs_.end()) {
+    auto ended = unpersisted_.find(id);
+    if (ended == unpersisted_.end()) return std::nullopt;
+    const StoredJob& job = ended->second.job;
+    v1::ProgressEvent event;
+    event.set_job_id(id);
+    event.set_state(job.state);
+    event.set_q_star(job.q_star);
+    event.set_message(job.error);
+    if (ended->second.result) {
+      event.set_perturbations_done(ended->second.result->perturbations_evaluated());
+      event.set_perturbations_total(ended->second.result->perturbations_evaluated());
+    }
+    return event;
+  }
   const Job& job = *it->second;
   v1::ProgressEvent event;
   event.set_job_id(id);
@@ -374,17 +423,30 @@ std::optional<v1::ProgressEvent> Scheduler::Progress(const std::string& id) cons
 
 void Scheduler::Dispatch(Actions& actions) {
   if (stopping_) return;
+  // How far into a job's pending queue to look for a shard that can go now: retried shards
+  // (in backoff, or waiting for a worker other than where they failed) sit at the front.
+  constexpr std::size_t kScan = 64;
+  const Clock::time_point now = Clock::now();
   for (;;) {
+    if (pool_.FreeSlots() == 0) return;
     bool launched = false;
     const std::size_t count = running_.size();
     for (std::size_t i = 0; i < count; ++i) {
       const std::size_t index = (rr_ + i) % count;
       Job& job = *jobs_.at(running_[index]);
-      if (job.pending.empty()) continue;
-      const std::size_t t = job.pending.front();
-      std::shared_ptr<WorkerPool::Worker> worker = pool_.Acquire(job.tasks[t].failed_on, false);
-      if (!worker) return;  // no free slot anywhere
-      job.pending.pop_front();
+      std::shared_ptr<WorkerPool::Worker> worker;
+      std::size_t at = 0;
+      const std::size_t scan = std::min(job.pending.size(), kScan);
+      for (; at < scan; ++at) {
+        const Task& task = job.tasks[job.pending[at]];
+        if (task.not_before > now) continue;
+        worker = pool_.Acquire(task.failed_on, WorkerPool::Avoid::kUnlessOnly);
+        if (worker) break;
+        if (task.failed_on.empty()) return;  // no free slot anywhere
+      }
+      if (!worker) continue;  // nothing of this job can go now
+      const std::size_t t = job.pending[at];
+      job.pending.erase(job.pending.begin() + static_cast<std::ptrdiff_t>(at));
       Launch(job, t, std::move(worker), false, actions);
       rr_ = (index + 1) % count;
       launched = true;
@@ -393,6 +455,18 @@ void Scheduler::Dispatch(Actions& actions) {
     if (!launched) break;
   }
   DispatchBackups(actions);
+}
+
+std::chrono::microseconds Scheduler::RetryDelay(std::uint32_t retry) {
+  const double base = std::chrono::duration<double, std::micro>(options_.retry_backoff).count();
+  const double cap = std::chrono::duration<double, std::micro>(options_.retry_backoff_max).count();
+  const double delay = std::min(cap, base * std::ldexp(1.0, static_cast<int>(std::min(retry, 30u)) - 1));
+  // xorshift64*: jitter only, no need for quality or a lock of its own.
+  jitter_state_ ^= jitter_state_ >> 12;
+  jitter_state_ ^= jitter_state_ << 25;
+  jitter_state_ ^= jitter_state_ >> 27;
+  const double u = static_cast<double>((jitter_state_ * 0x2545F4914F6CDD1DULL) >> 11) * 0x1.0p-53;
+  return std::chrono::microseconds(static_cast<std::int64_t>(delay * (0.5 + 0.5 * u)));
 }
 
 void Scheduler::DispatchBackups(Actions& actions) {
@@ -496,9 +570,17 @@ void Scheduler::OnCallDone(Call* call, grpc::Status status) {
       failure = call->worker->address + ": " + CodeName(status.error_code()) + ": " +
                 status.error_message();
     }
+    // Whose fault: a draining worker handed the shard back; a lost one (connection gone, or
+    // the call cancelled from the worker's side) is the infrastructure's; anything else is
+    // the shard's own failure.
+    const bool draining = !ok && IsDrainingStatus(status);
+    const bool lost = !ok && !draining && !call->cancelled &&
+                      (status.error_code() == grpc::StatusCode::UNAVAILABLE ||
+                       status.error_code() == grpc::StatusCode::CANCELLED);
     WorkerPool::Outcome outcome = WorkerPool::Outcome::kOk;
     if (!ok) {
       outcome = call->cancelled ? WorkerPool::Outcome::kCancelled
+                : draining      ? WorkerPool::Outcome::kDraining
                 : status.error_code() == grpc::StatusCode::UNAVAILABLE
                     ? WorkerPool::Outcome::kUnavailable
                     : WorkerPool::Outcome::kFailed;
@@ -518,7 +600,7 @@ void Scheduler::OnCallDone(Call* call, grpc::Status status) {
         const StoredShard stored{job.unit_index, job.unit.round,        task.range,
                                  counts,         call->worker->address, r.compute_seconds()};
         if (Status s = store_.InsertShard(job.stored.id, stored); !s.ok()) {
-          Fail(job, "database: " + s.message(), actions);
+          Fail(job, DatabaseWriteError(s), actions);
         } else {
           task.state = Task::State::kDone;
           job.unit_counts.Add(counts);
@@ -548,27 +630,44 @@ void Scheduler::OnCallDone(Call* call, grpc::Status status) {
           }
         }
       } else if (task.state == Task::State::kRunning && !call->cancelled) {
-        ++task.failures;
         task.failed_on.push_back(call->worker->address);
         task.last_error = failure;
-        std::cerr << "coordinator: " << job.stored.id << " shard " << RangeText(task.range)
-                  << " failed (" << task.failures << "/" << options_.max_attempts
-                  << "): " << failure << "\n";
+        std::cerr << "coordinator: " << job.stored.id << " shard " << RangeText(task.range);
+        if (draining) {
+          ++task.requeues;
+          std::cerr << " requeued (not an attempt): " << failure << "\n";
+        } else if (lost) {
+          ++task.losses;
+          std::cerr << " lost (" << task.losses << "/" << options_.max_losses
+                    << ", not an attempt): " << failure << "\n";
+        } else {
+          ++task.failures;
+          std::cerr << " failed (" << task.failures << "/" << options_.max_attempts
+                    << "): " << failure << "\n";
+        }
+        const std::string unit_name =
+            job.unit.confirmation ? std::string("the confirmation unit")
+                                  : "round " + std::to_string(job.unit.round + 1);
         if (status.error_code() == grpc::StatusCode::INVALID_ARGUMENT) {
           Fail(job, "worker rejected shard " + RangeText(task.range) + ": " + failure, actions);
         } else if (task.copies.empty()) {
           if (task.failures >= options_.max_attempts) {
             Fail(job,
-                 "shard " + RangeText(task.range) + " of " +
-                     (job.unit.confirmation ? std::string("the confirmation unit")
-                                            : "round " + std::to_string(job.unit.round + 1)) +
-                     " failed " +
+                 "shard " + RangeText(task.range) + " of " + unit_name + " failed " +
                      std::to_string(task.failures) + " times (--max-attempts " +
                      std::to_string(options_.max_attempts) + "); last error: " + failure,
+                 actions);
+          } else if (task.losses >= options_.max_losses) {
+            Fail(job,
+                 "shard " + RangeText(task.range) + " of " + unit_name + " was lost with its " +
+                     "worker " + std::to_string(task.losses) + " times (--max-losses " +
+                     std::to_string(options_.max_losses) + "); last error: " + failure,
                  actions);
           } else {
             task.state = Task::State::kPending;
             task.backed_up = false;
+            task.not_before =
+                Clock::now() + RetryDelay(task.failures + task.losses + task.requeues);
             job.pending.push_front(call->task);
             ++job.retried;
           }
@@ -618,8 +717,10 @@ void Scheduler::Finish(Job& job) {
     }
   }
   job.stored.state = v1::JOB_STATE_DONE;
+  job.stored.finished_unix = finished;
+  job.stored.q_star = result.q_star();
   if (Status s = store_.StoreResult(job.stored.id, result, finished); !s.ok()) {
-    std::cerr << "coordinator: " << job.stored.id << ": " << s.message() << "\n";
+    RememberUnpersisted(job.stored, result, s);
   }
   std::cerr << "coordinator: " << job.stored.id << " done in " << result.wall_time_seconds()
             << " s, Q* = " << result.q_star() << "\n";
@@ -628,8 +729,42 @@ void Scheduler::Finish(Job& job) {
 void Scheduler::Fail(Job& job, const std::string& error, Actions& actions) {
   std::cerr << "coordinator: " << job.stored.id << " FAILED: " << error << "\n";
   job.stored.state = v1::JOB_STATE_FAILED;
-  (void)store_.SetEnded(job.stored.id, v1::JOB_STATE_FAILED, NowUnix(), error);
+  job.stored.error = error;
+  job.stored.finished_unix = NowUnix();
+  if (Status s = store_.SetEnded(job.stored.id, v1::JOB_STATE_FAILED, job.stored.finished_unix,
+                                 error);
+      !s.ok()) {
+    RememberUnpersisted(job.stored, std::nullopt, s);
+  }
   EndJob(job, actions);
+}
+
+void Scheduler::RememberUnpersisted(const StoredJob& job, std::optional<v1::PlanResult> result,
+                                    const Status& write) {
+  std::cerr << "coordinator: " << job.id << ": " << DatabaseWriteError(write)
+            << "; its end is kept in memory and written again every second\n";
+  unpersisted_[job.id] = Unpersisted{job, std::move(result)};
+}
+
+void Scheduler::RetryUnpersisted() {
+  if (unpersisted_.empty() || Clock::now() < next_persist_retry_) return;
+  next_persist_retry_ = Clock::now() + std::chrono::seconds(1);
+  for (auto it = unpersisted_.begin(); it != unpersisted_.end();) {
+    const StoredJob& job = it->second.job;
+    const Status s = it->second.result
+                         ? store_.StoreResult(job.id, *it->second.result, job.finished_unix)
+                         : store_.SetEnded(job.id, job.state, job.finished_unix, job.error);
+    if (!s.ok()) return;  // still failing: try again in a second
+    std::cerr << "coordinator: " << job.id << ": its end is stored now\n";
+    it = unpersisted_.erase(it);
+  }
+}
+
+std::optional<v1::PlanResult> Scheduler::UnpersistedResult(const std::string& id) const {
+  std::lock_guard lock(mu_);
+  auto it = unpersisted_.find(id);
+  if (it == unpersisted_.end()) return std::nullopt;
+  return it->second.result;
 }
 
 void Scheduler::EndJob(Job& job, Actions& actions) {
@@ -666,6 +801,7 @@ void Scheduler::Run() {
     freed.swap(finished_calls_);
     Actions actions;
     if (!stopping_) Dispatch(actions);
+    RetryUnpersisted();
     lock.unlock();
     Perform(actions);
     freed.clear();

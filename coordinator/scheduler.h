@@ -9,13 +9,21 @@
 //            and shard size.
 //   first-k  n shards are dispatched; the first k to come back are reduced (counts.evaluated
 //            is their sum) and the others are cancelled (ClientContext::TryCancel).
-// Faults: every call has a deadline; a failed, disconnected or late shard is queued again and
-// preferably sent to another worker, at most max_attempts failures per shard, then the job
-// FAILS naming the shard and the last error. When a sync unit has nothing left to dispatch,
+// Faults: every call has a deadline; a failed, disconnected or late shard is queued again
+// after an exponential backoff with jitter and sent to another worker whenever another
+// healthy one exists. What counts towards max_attempts is a failure of the shard itself (an
+// error status, malformed counts, a missed deadline); a shard lost with its worker
+// (UNAVAILABLE, or cancelled by the worker's side) counts towards max_losses instead, and one
+// the worker handed back because it is draining (proto/drain.h) counts nowhere. When a count
+// reaches its limit the job FAILS naming the shard and the last error. When a sync unit has nothing left to dispatch,
 // a shard running much longer than the unit's typical shard gets a backup copy on another
 // idle worker; the first copy back wins and the other is cancelled.
 // Persistence: every reduced shard is written to the JobStore before it counts, so Restore()
-// can rebuild a job after a crash without evaluating it again.
+// can rebuild a job after a crash without evaluating it again. A failed write is never
+// invisible: a shard that cannot be stored FAILS its job with "database write failed: <SQLite's
+// message>", and an end (FAILED, CANCELLED, DONE with its result) that cannot be stored is kept
+// in memory -- what Progress/UnpersistedResult report -- and written again every second
+// until the database accepts it.
 //
 // Thread safety: all public methods may be called from any thread; state is guarded by mu_.
 // Lock order: mu_ before the WorkerPool's and the JobStore's mutexes. RPCs are started and
@@ -32,6 +40,7 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "coordinator/job_store.h"
@@ -43,6 +52,9 @@ namespace tolgrasp::coordinator {
 
 struct SchedulerOptions {
   std::uint32_t max_attempts = 3;                 // failures per shard before the job fails
+  std::uint32_t max_losses = 10;  // worker disconnects per shard before the job fails
+  std::chrono::milliseconds retry_backoff{20};       // first retry's delay (x 2 per retry)
+  std::chrono::milliseconds retry_backoff_max{2000};  // ... capped; each jittered to [1/2, 1]
   std::chrono::milliseconds rpc_timeout{120000};  // deadline of every EvaluateShard call
   std::uint64_t shard_size = 0;                   // sync default; 0: AutoShardSize
   std::uint64_t shards_per_slot = 4;              // auto sharding target
@@ -50,6 +62,7 @@ struct SchedulerOptions {
   double backup_factor = 3.0;  // straggler: running > factor x the unit's median shard
   std::chrono::milliseconds backup_min_age{200};  // ... and at least this long
   std::size_t max_running_jobs = 16;              // more accepted jobs wait QUEUED
+  std::uint64_t max_shards = 100'000;             // per unit, for the coordinator's own cut
   std::chrono::milliseconds tick{20};             // backup / housekeeping period
   JobLimits limits;                               // for re-resolving restored jobs
 };
@@ -61,8 +74,29 @@ class Scheduler {
   Scheduler(const Scheduler&) = delete;
   Scheduler& operator=(const Scheduler&) = delete;
 
-  // A job accepted and persisted (QUEUED) by the service. REQUIRES: request validated.
-  void Add(const StoredJob& job, std::shared_ptr<const ResolvedJob> resolved);
+  // A place for one more active job, taken atomically with the check against `max_jobs`
+  // (concurrent Submits never exceed it); given back when dropped unused.
+  class Reservation {
+   public:
+    Reservation() = default;
+    Reservation(Reservation&& other) noexcept : owner_(std::exchange(other.owner_, nullptr)) {}
+    Reservation& operator=(Reservation&&) = delete;
+    ~Reservation() {
+      if (owner_ != nullptr) owner_->Unreserve();
+    }
+    explicit operator bool() const { return owner_ != nullptr; }
+
+   private:
+    friend class Scheduler;
+    explicit Reservation(Scheduler* owner) : owner_(owner) {}
+    Scheduler* owner_ = nullptr;
+  };
+  Reservation Reserve(std::size_t max_jobs);
+
+  // A job accepted and persisted (QUEUED) by the service. REQUIRES: request validated; `slot`
+  // from Reserve (consumed).
+  void Add(const StoredJob& job, std::shared_ptr<const ResolvedJob> resolved,
+           Reservation slot = {});
   // A job found unfinished in the store at startup: replays its persisted shards unit by unit
   // (the same AdaptivePlan transitions as before the crash) and queues only what is missing.
   Status Restore(const StoredJob& job);
@@ -71,6 +105,8 @@ class Scheduler {
   // Progress of an active job (nullopt: not active; look in the store).
   std::optional<v1::ProgressEvent> Progress(const std::string& id) const;
   std::size_t ActiveJobs() const;
+  // The result of a job that ended DONE while its result could not be stored yet.
+  std::optional<v1::PlanResult> UnpersistedResult(const std::string& id) const;
 
   // A counter that changes whenever any job's progress changes; WaitForChange blocks until it
   // differs from `seen` or `timeout` passes, and returns the current value.
@@ -93,6 +129,9 @@ class Scheduler {
   void Launch(Job& job, std::size_t task_index, std::shared_ptr<WorkerPool::Worker> worker,
               bool backup, Actions& actions);
   void Perform(Actions& actions);
+  void Unreserve();
+  // The delay before a shard's `retry`-th retry (1-based): exponential, capped, jittered.
+  std::chrono::microseconds RetryDelay(std::uint32_t retry);
   void OnCallDone(Call* call, grpc::Status status);
   // Makes Next() the job's current unit; `done` are shards of it already reduced (restore).
   void StartUnit(Job& job, const std::vector<const StoredShard*>& done = {});
@@ -103,6 +142,10 @@ class Scheduler {
   void EndJob(Job& job, Actions& actions);  // cancels its calls, drops it from the run list
   void PromoteQueued();
   void Touch();  // bumps version_, wakes watchers
+  // Keeps a job's end in memory after its write failed (REQUIRES: mu_ held).
+  void RememberUnpersisted(const StoredJob& job, std::optional<v1::PlanResult> result,
+                           const Status& write);
+  void RetryUnpersisted();  // REQUIRES: mu_ held
   void Run();    // ticker thread
 
   WorkerPool& pool_;
@@ -116,11 +159,19 @@ class Scheduler {
   std::vector<std::string> running_;                   // round-robin order; guarded by mu_
   std::deque<std::string> queued_;                     // guarded by mu_
   std::size_t rr_ = 0;                                 // next job to serve; guarded by mu_
+  std::size_t reserved_ = 0;  // Reserve()d, not yet Add()ed; guarded by mu_
   std::uint64_t version_ = 0;                          // guarded by mu_
   std::uint64_t next_shard_id_ = 1;                    // guarded by mu_
+  std::uint64_t jitter_state_ = 0x9e3779b97f4a7c15ULL;  // backoff jitter; guarded by mu_
   std::map<Call*, std::shared_ptr<Call>> calls_;       // in flight; guarded by mu_
   std::vector<std::shared_ptr<Call>> finished_calls_;  // freed by the ticker; guarded by mu_
   bool stopping_ = false;                              // guarded by mu_
+  struct Unpersisted {
+    StoredJob job;  // state, error, finished_unix, q_star as they are
+    std::optional<v1::PlanResult> result;  // DONE
+  };
+  std::map<std::string, Unpersisted> unpersisted_;  // ended, not yet stored; guarded by mu_
+  std::chrono::steady_clock::time_point next_persist_retry_{};  // guarded by mu_
   std::thread ticker_;
 };
 

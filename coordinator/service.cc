@@ -1,8 +1,8 @@
 #include "coordinator/service.h"
 
 #include <iostream>
-#include <thread>
 
+#include "coordinator/admission.h"
 #include "proto/grpc_server.h"
 
 namespace tolgrasp::coordinator {
@@ -34,7 +34,13 @@ v1::ProgressEvent EventFor(const StoredJob& job) {
 
 CoordinatorService::CoordinatorService(Scheduler& scheduler, JobStore& store, WorkerPool& pool,
                                        ServiceOptions options)
-    : scheduler_(scheduler), store_(store), pool_(pool), options_(std::move(options)) {}
+    : scheduler_(scheduler),
+      store_(store),
+      pool_(pool),
+      options_(std::move(options)),
+      watch_hub_(
+          scheduler_, [this](const std::string& id) { return NextWatchEvent(id); },
+          options_.watch_min_period, options_.watch_heartbeat) {}
 
 grpc::Status CoordinatorService::ValidateCollection(const v1::SubmitRequest& request,
                                                     const ResolvedJob& job) const {
@@ -104,7 +110,18 @@ grpc::Status CoordinatorService::Submit(grpc::ServerContext* /*context*/,
   tolgrasp::Result<ResolvedJob> resolved = ResolveJob(request->job(), options_.limits);
   if (!resolved.ok()) return ToGrpcStatus(resolved.status());
   if (grpc::Status s = ValidateCollection(*request, resolved.value()); !s.ok()) return s;
-  if (scheduler_.ActiveJobs() >= options_.max_jobs) {
+  if (grpc::Status s = CheckShardCounts(*request, resolved->schedule, options_.admission);
+      !s.ok()) {
+    return s;
+  }
+  if (grpc::Status s =
+          CheckMessageSize(*request, resolved->model.candidates.size(), options_.admission);
+      !s.ok()) {
+    return s;
+  }
+  // Checked and counted atomically: concurrent Submits never accept more than --max-jobs.
+  Scheduler::Reservation slot = scheduler_.Reserve(options_.max_jobs);
+  if (!slot) {
     return {grpc::StatusCode::RESOURCE_EXHAUSTED,
             "max_jobs: " + std::to_string(options_.max_jobs) +
                 " unfinished jobs already accepted (coordinator --max-jobs); retry later"};
@@ -115,42 +132,43 @@ grpc::Status CoordinatorService::Submit(grpc::ServerContext* /*context*/,
   job.submitted_unix = NowUnix();
   job.part_name = request->job().part().name();
   job.mode = request->mode() == v1::COLLECTION_MODE_FIRST_K ? "first-k" : "sync";
-  if (Status s = store_.InsertNewJob(&job); !s.ok()) return ToGrpcStatus(s);
+  if (Status s = store_.InsertNewJob(&job); !s.ok()) {
+    // The database refuses writes (disk full, read-only, I/O error): nothing was accepted.
+    return {grpc::StatusCode::UNAVAILABLE,
+            DatabaseWriteError(s) + " (new jobs are refused until the coordinator's --db accepts "
+                                    "writes again; retry later)"};
+  }
   std::cerr << "coordinator: accepted " << job.id << " (" << job.mode << ", part '" << job.part_name
             << "', " << resolved->model.candidates.size() << " candidates)"
             << (request->client().empty() ? "" : " from " + request->client()) << "\n";
-  scheduler_.Add(job, std::make_shared<const ResolvedJob>(std::move(resolved).value()));
+  scheduler_.Add(job, std::make_shared<const ResolvedJob>(std::move(resolved).value()),
+                 std::move(slot));
   response->set_job_id(job.id);
   return grpc::Status::OK;
 }
 
-grpc::Status CoordinatorService::Watch(grpc::ServerContext* context, const v1::JobRef* request,
-                                       grpc::ServerWriter<v1::ProgressEvent>* writer) {
-  std::uint64_t seen = 0;
-  bool first = true;
-  auto last_write = std::chrono::steady_clock::now();
-  while (!context->IsCancelled() && !shutting_down_) {
-    std::optional<v1::ProgressEvent> event = scheduler_.Progress(request->job_id());
-    if (!event) {
-      tolgrasp::Result<std::optional<StoredJob>> stored = store_.LoadJob(request->job_id());
-      if (!stored.ok()) return ToGrpcStatus(stored.status());
-      if (!stored.value()) return NotFound(request->job_id());
-      // Finished (or ended while we looked): one last event with the outcome.
-      writer->Write(EventFor(*stored.value()));
-      return grpc::Status::OK;
+grpc::ServerWriteReactor<v1::ProgressEvent>* CoordinatorService::Watch(
+    grpc::CallbackServerContext* /*context*/, const v1::JobRef* request) {
+  return watch_hub_.Open(request->job_id());
+}
+
+WatchHub::Next CoordinatorService::NextWatchEvent(const std::string& job_id) {
+  if (std::optional<v1::ProgressEvent> event = scheduler_.Progress(job_id)) return {event, {}};
+  tolgrasp::Result<std::optional<StoredJob>> stored = store_.LoadJob(job_id);
+  if (!stored.ok()) return {std::nullopt, ToGrpcStatus(stored.status())};
+  if (!stored.value()) return {std::nullopt, NotFound(job_id)};
+  // Finished (or ended while we looked): the outcome; a DONE event carries the totals.
+  v1::ProgressEvent last = EventFor(*stored.value());
+  if (last.state() == v1::JOB_STATE_DONE) {
+    tolgrasp::Result<std::optional<v1::PlanResult>> result = store_.LoadResult(job_id);
+    if (result.ok() && result.value()) {
+      last.set_perturbations_done(result.value()->perturbations_evaluated());
+      last.set_perturbations_total(result.value()->perturbations_evaluated());
+      last.set_rounds(result.value()->rounds());
+      last.set_round(last.rounds());
     }
-    const auto now = std::chrono::steady_clock::now();
-    if (first || now - last_write >= options_.watch_min_period) {
-      if (!writer->Write(*event)) return grpc::Status::OK;  // client went away
-      last_write = now;
-      first = false;
-    }
-    if (Terminal(event->state())) return grpc::Status::OK;
-    seen = scheduler_.WaitForChange(seen, options_.watch_heartbeat);
-    // Coalesce bursts (thousands of shard completions a second) into one event.
-    std::this_thread::sleep_for(std::min(options_.watch_min_period, std::chrono::milliseconds(50)));
   }
-  return grpc::Status::OK;
+  return {last, {}};
 }
 
 grpc::Status CoordinatorService::Result(grpc::ServerContext* /*context*/, const v1::JobRef* request,
@@ -160,12 +178,18 @@ grpc::Status CoordinatorService::Result(grpc::ServerContext* /*context*/, const 
   if (!stored.value()) return NotFound(request->job_id());
   const StoredJob& job = *stored.value();
   std::optional<v1::ProgressEvent> live = scheduler_.Progress(job.id);
-  response->set_state(live ? live->state() : job.state);
-  response->set_error(job.error);
-  if (job.state == v1::JOB_STATE_DONE) {
-    tolgrasp::Result<std::optional<v1::PlanResult>> result = store_.LoadResult(job.id);
-    if (!result.ok()) return ToGrpcStatus(result.status());
-    if (result.value()) *response->mutable_result() = std::move(*result.value());
+  const v1::JobState state = live ? live->state() : job.state;
+  response->set_state(state);
+  // An end the database has not taken yet (scheduler.h) is reported as it is.
+  response->set_error(live && Terminal(state) ? live->message() : job.error);
+  if (state == v1::JOB_STATE_DONE) {
+    if (std::optional<v1::PlanResult> unstored = scheduler_.UnpersistedResult(job.id)) {
+      *response->mutable_result() = std::move(*unstored);
+    } else {
+      tolgrasp::Result<std::optional<v1::PlanResult>> result = store_.LoadResult(job.id);
+      if (!result.ok()) return ToGrpcStatus(result.status());
+      if (result.value()) *response->mutable_result() = std::move(*result.value());
+    }
   }
   tolgrasp::Result<std::vector<StoredShard>> shards = store_.LoadShards(job.id);
   if (!shards.ok()) return ToGrpcStatus(shards.status());
@@ -206,10 +230,10 @@ grpc::Status CoordinatorService::ListJobs(grpc::ServerContext* /*context*/,
     s->set_mode(job.mode);
     s->set_submitted_unix(job.submitted_unix);
     s->set_finished_unix(job.finished_unix);
-    s->set_error(job.error);
     s->set_client(job.request.client());
     std::optional<v1::ProgressEvent> live = scheduler_.Progress(job.id);
     s->set_state(live ? live->state() : job.state);
+    s->set_error(live && Terminal(live->state()) ? live->message() : job.error);
     s->set_q_star(live ? live->q_star() : job.q_star);
   }
   return grpc::Status::OK;

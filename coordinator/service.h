@@ -13,8 +13,10 @@
 #include <chrono>
 #include <cstdint>
 
+#include "coordinator/admission.h"
 #include "coordinator/job_store.h"
 #include "coordinator/scheduler.h"
+#include "coordinator/watch_hub.h"
 #include "coordinator/worker_pool.h"
 #include "proto/tolgrasp.grpc.pb.h"
 
@@ -24,19 +26,23 @@ struct ServiceOptions {
   JobLimits limits;
   std::size_t max_jobs = 1000;                      // unfinished jobs accepted at once
   std::uint32_t max_shards = 100'000;               // n of first-k / explicit sync shard count
+  AdmissionLimits admission;  // shards per unit and per job, message size (admission.h)
   std::chrono::milliseconds watch_min_period{100};  // at most ~10 progress events a second
   std::chrono::milliseconds watch_heartbeat{1000};  // an event at least this often
 };
 
-class CoordinatorService final : public v1::Coordinator::Service {
+// Watch runs on gRPC's callback API (coordinator/watch_hub.h); the other methods are
+// synchronous.
+class CoordinatorService final
+    : public v1::Coordinator::WithCallbackMethod_Watch<v1::Coordinator::Service> {
  public:
   CoordinatorService(Scheduler& scheduler, JobStore& store, WorkerPool& pool,
                      ServiceOptions options);
 
   grpc::Status Submit(grpc::ServerContext* context, const v1::SubmitRequest* request,
                       v1::SubmitResponse* response) override;
-  grpc::Status Watch(grpc::ServerContext* context, const v1::JobRef* request,
-                     grpc::ServerWriter<v1::ProgressEvent>* writer) override;
+  grpc::ServerWriteReactor<v1::ProgressEvent>* Watch(grpc::CallbackServerContext* context,
+                                                     const v1::JobRef* request) override;
   grpc::Status Result(grpc::ServerContext* context, const v1::JobRef* request,
                       v1::ResultResponse* response) override;
   grpc::Status Cancel(grpc::ServerContext* context, const v1::JobRef* request,
@@ -47,9 +53,15 @@ class CoordinatorService final : public v1::Coordinator::Service {
                            v1::ListWorkersResponse* response) override;
 
   // Ends every Watch stream (graceful shutdown).
-  void Shutdown() { shutting_down_ = true; }
+  void Shutdown() {
+    shutting_down_ = true;
+    watch_hub_.Shutdown();
+  }
+  std::size_t open_watch_streams() const { return watch_hub_.open_streams(); }
 
  private:
+  // What a Watch stream of `job_id` sends next (watch_hub.h).
+  WatchHub::Next NextWatchEvent(const std::string& job_id);
   // Checks mode, shards, first and shard_size against the resolved schedule.
   grpc::Status ValidateCollection(const v1::SubmitRequest& request, const ResolvedJob& job) const;
 
@@ -58,6 +70,7 @@ class CoordinatorService final : public v1::Coordinator::Service {
   WorkerPool& pool_;
   const ServiceOptions options_;
   std::atomic<bool> shutting_down_{false};
+  WatchHub watch_hub_;  // last: its thread uses the members above
 };
 
 }  // namespace tolgrasp::coordinator

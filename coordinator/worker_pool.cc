@@ -279,8 +279,18 @@ void WorkerPool::ProbeAll() {
 }
 
 std::shared_ptr<WorkerPool::Worker> WorkerPool::Acquire(const std::vector<std::string>& avoid,
-                                                        bool strict) {
+                                                        Avoid policy) {
   std::lock_guard lock(mu_);
+  const auto avoided_address = [&](const std::string& address) {
+    return std::find(avoid.begin(), avoid.end(), address) != avoid.end();
+  };
+  bool strict = policy == Avoid::kStrict;
+  if (policy == Avoid::kUnlessOnly && !avoid.empty()) {
+    // Wait for another healthy worker's slot rather than retry where the shard just failed.
+    strict = std::any_of(workers_.begin(), workers_.end(), [&](const auto& w) {
+      return w->healthy && !w->gone && !avoided_address(w->address);
+    });
+  }
   std::shared_ptr<Worker> best;
   bool best_avoided = true;
   double best_load = 0;
@@ -314,13 +324,19 @@ void WorkerPool::Release(const std::shared_ptr<Worker>& worker, Outcome outcome)
         ++worker->failed;
         break;
       case Outcome::kUnavailable:
-        ++worker->failed;
+      case Outcome::kDraining:  // not a failure of the shard: not counted in `failed`
+        if (outcome == Outcome::kUnavailable) ++worker->failed;
         changed = worker->healthy;
         worker->healthy = false;
         break;
     }
   }
-  if (changed) std::cerr << "coordinator: worker " << worker->address << " unavailable\n";
+  if (changed) {
+    std::cerr << "coordinator: worker " << worker->address
+              << (outcome == Outcome::kDraining ? " draining: out of the pool until it serves again"
+                                                : " unavailable")
+              << "\n";
+  }
 }
 
 std::uint32_t WorkerPool::TotalSlots() const {

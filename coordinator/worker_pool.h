@@ -5,7 +5,8 @@
 // one worker) so pods behind a Kubernetes headless service join and leave.
 //
 // A worker is dispatchable when its last probe (or last call) succeeded. A call that fails
-// with UNAVAILABLE marks it unhealthy at once; the next successful probe brings it back.
+// with UNAVAILABLE (connection lost, or the worker draining: proto/drain.h) marks it
+// unhealthy at once; the next probe answering SERVING brings it back.
 //
 // Thread safety: all methods may be called from any thread (one internal mutex). The
 // on_change callback is invoked without the mutex held.
@@ -58,7 +59,13 @@ class WorkerPool {
     std::uint64_t done = 0, failed = 0;
     std::string version;
   };
-  enum class Outcome { kOk, kFailed, kUnavailable, kCancelled };
+  enum class Outcome { kOk, kFailed, kUnavailable, kDraining, kCancelled };
+  // Which workers Acquire may return when `avoid` (where the shard already failed) is given.
+  enum class Avoid {
+    kPrefer,      // any, preferring those not avoided
+    kStrict,      // never an avoided one
+    kUnlessOnly,  // an avoided one only if no other healthy worker exists at all (busy or not)
+  };
 
   WorkerPool(WorkerPoolOptions options, std::function<void()> on_change);
   ~WorkerPool();
@@ -71,7 +78,10 @@ class WorkerPool {
 
   // A healthy worker with a free slot, counted in flight; prefers workers not in `avoid` and
   // the most lightly loaded. `strict`: never return one in `avoid`. nullptr if none.
-  std::shared_ptr<Worker> Acquire(const std::vector<std::string>& avoid, bool strict);
+  std::shared_ptr<Worker> Acquire(const std::vector<std::string>& avoid, bool strict) {
+    return Acquire(avoid, strict ? Avoid::kStrict : Avoid::kPrefer);
+  }
+  std::shared_ptr<Worker> Acquire(const std::vector<std::string>& avoid, Avoid policy);
   void Release(const std::shared_ptr<Worker>& worker, Outcome outcome);
 
   std::uint32_t TotalSlots() const;  // sum of limits over healthy workers

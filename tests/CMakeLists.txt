@@ -4,6 +4,7 @@
 #   tests/analysis/  the studies (bound, compare, sweep, tradeoff) run in-process
 #   tests/coordinator/  the coordinator's sharding and SQLite store (links its library)
 #   tests/e2e/    real processes and gRPC servers on loopback (need TOLGRASP_BUILD_SERVICES)
+#   tests/faults/ the same, for the slow failure-model tests (label `faults`)
 #   tests/import/ DXF import: pure geometry, and drawings written by ezdxf at test time
 # Each gtest case becomes its own ctest entry with a timeout, so no test can hang the suite.
 
@@ -47,9 +48,15 @@ endif()
 if(TOLGRASP_BUILD_SERVICES)
   tolgrasp_test_folder(analysis analysis 300 tolgrasp_analysis tolgrasp_proto tolgrasp_core)
   tolgrasp_test_folder(coordinator coordinator 120 tolgrasp_coordinator_lib)
+  # database_file_test starts the real coordinator on prepared --db files.
+  add_dependencies(database_file_test tolgrasp tolgrasp-worker tolgrasp-coordinator)
   tolgrasp_test_folder(e2e e2e 300 tolgrasp_proto tolgrasp_core)
-  # e2e tests start the real binaries; build them first.
-  file(GLOB e2e_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/e2e/*_test.cc)
+  # tests/faults/: real processes too, each test slower than ~20 s (rolling restarts, a full
+  # disk, a coordinator restart under a waiting client); `ctest -LE faults` leaves them out.
+  tolgrasp_test_folder(faults faults 600 tolgrasp_proto tolgrasp_core)
+  # e2e and faults tests start the real binaries; build them first.
+  file(GLOB e2e_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/e2e/*_test.cc
+    ${CMAKE_CURRENT_SOURCE_DIR}/faults/*_test.cc)
   foreach(source ${e2e_sources})
     get_filename_component(name ${source} NAME_WE)
     add_dependencies(${name} tolgrasp tolgrasp-worker tolgrasp-coordinator)

@@ -1,7 +1,9 @@
 // tolgrasp-worker: serves Worker.EvaluateShard, Worker.Info, the standard grpc.health.v1
 // health service and server reflection. Prints "tolgrasp-worker listening on HOST:PORT" once
 // bound (with --listen HOST:0 the port is picked by the OS and the real one is printed), and
-// shuts down gracefully on SIGTERM/SIGINT: running shards are cancelled, the server drains.
+// drains on SIGTERM/SIGINT: health goes NOT_SERVING first, then running and new shards are
+// answered UNAVAILABLE "worker draining" (proto/drain.h) for --drain-seconds, so coordinators
+// requeue them elsewhere without counting an attempt; then the server shuts down.
 #include <grpcpp/grpcpp.h>
 #include <unistd.h>
 
@@ -20,6 +22,10 @@ namespace {
 
 // Seconds a SIGTERM'd worker waits for in-flight calls to finish before closing them.
 constexpr double kDefaultGraceSeconds = 2.0;
+// Seconds a draining worker keeps answering "draining" before it closes its port: one health
+// probe period of the coordinator (--health-interval, default 1 s), so a coordinator learns of
+// the drain from an answer it recognises rather than from a refused connection.
+constexpr double kDefaultDrainSeconds = 1.0;
 
 }  // namespace
 
@@ -30,6 +36,7 @@ int main(int argc, char** argv) {
   int max_message_mb = 64;
   std::size_t cache_entries = 4;
   double grace = kDefaultGraceSeconds;
+  double drain_seconds = kDefaultDrainSeconds;
   tolgrasp::JobLimits limits;
   app.add_option("--listen", listen, "address to listen on, HOST:PORT (port 0: pick a free one)")
       ->capture_default_str();
@@ -42,6 +49,10 @@ int main(int argc, char** argv) {
   app.add_option("--cache-entries", cache_entries, "resolved jobs kept in the LRU cache")
       ->capture_default_str();
   app.add_option("--grace", grace, "seconds to drain in-flight calls on SIGTERM")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_option("--drain-seconds", drain_seconds,
+                 "on SIGTERM: seconds to answer 'draining' (health NOT_SERVING) before closing")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   app.add_option("--max-vertices", limits.max_vertices, "largest part accepted")
@@ -72,7 +83,16 @@ int main(int argc, char** argv) {
   std::cout << "tolgrasp-worker listening on " << tolgrasp::WithPort(listen, port) << " (threads "
             << threads << ")" << std::endl;
 
+  grpc::HealthCheckServiceInterface* health = server->GetHealthCheckService();
+  health->SetServingStatus(tolgrasp::v1::Worker::service_full_name(), true);
+
   tolgrasp::ServeUntilSignalled(
-      *server, "tolgrasp-worker", [&] { service.CancelAll(); }, grace);
+      *server, "tolgrasp-worker",
+      [&] {
+        health->SetServingStatus(false);  // "" and tolgrasp.v1.Worker: NOT_SERVING, before...
+        service.Drain();                  // ... running shards stop and answer "draining"
+        std::this_thread::sleep_for(std::chrono::duration<double>(drain_seconds));
+      },
+      grace);
   return 0;
 }

@@ -7,6 +7,7 @@
 #include <numeric>
 #include <thread>
 
+#include "proto/drain.h"
 #include "proto/grpc_server.h"
 
 namespace tolgrasp::worker {
@@ -84,8 +85,20 @@ grpc::Status WorkerService::EvaluateShard(grpc::ServerContext* context,
                                           v1::ShardResponse* response) {
   InFlight in_flight(in_flight_);
   const auto start = std::chrono::steady_clock::now();
+  if (draining_.load()) return DrainingStatus("shutting down, shard not started");
   if (!request->has_job()) {
     return {grpc::StatusCode::INVALID_ARGUMENT, "job: missing (a shard carries its whole job)"};
+  }
+  // The worker's own limits, on every request and before anything is built or cached: a
+  // client-supplied candidate list is as bounded as a generated one.
+  for (const auto& [field, size] : {std::pair<const char*, int>{"candidates", request->candidates_size()},
+                                    std::pair<const char*, int>{"active", request->active_size()}}) {
+    if (static_cast<std::size_t>(size) > options_.limits.max_candidates) {
+      return {grpc::StatusCode::RESOURCE_EXHAUSTED,
+              std::string(field) + ": " + std::to_string(size) +
+                  " entries exceed the limit max_candidates = " +
+                  std::to_string(options_.limits.max_candidates) + " (worker --max-candidates)"};
+    }
   }
   Result<std::shared_ptr<const CachedJob>> cached = Resolve(*request);
   if (!cached.ok()) return ToGrpcStatus(cached.status());
@@ -136,6 +149,10 @@ grpc::Status WorkerService::EvaluateShard(grpc::ServerContext* context,
   watcher_.Unregister(watch_id);
   if (cancel.load() || context->IsCancelled()) {
     ++cancelled_;
+    // Stopped by the drain, not by the caller: hand it back, it did nothing wrong.
+    if (draining_.load() && !context->IsCancelled()) {
+      return DrainingStatus("shutting down, shard stopped");
+    }
     return {grpc::StatusCode::CANCELLED, "shard cancelled"};
   }
   if (!counts.ok()) return ToGrpcStatus(counts.status());

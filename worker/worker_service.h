@@ -38,6 +38,14 @@ class WorkerService final : public v1::Worker::Service {
 
   // Makes every running and later shard stop (graceful shutdown).
   void CancelAll() { watcher_.CancelAll(); }
+  // Graceful drain (SIGTERM): from now on every new shard, and every running shard once it has
+  // stopped, is answered UNAVAILABLE "worker draining: ..." (proto/drain.h), so the
+  // coordinator requeues it elsewhere without counting an attempt. Call after the health
+  // status went NOT_SERVING.
+  void Drain() {
+    draining_ = true;
+    watcher_.CancelAll();
+  }
 
  private:
   Result<std::shared_ptr<const CachedJob>> Resolve(const v1::ShardRequest& request);
@@ -48,6 +56,7 @@ class WorkerService final : public v1::Worker::Service {
   std::atomic<std::uint64_t> served_{0};     // shards answered with OK
   std::atomic<std::uint64_t> cancelled_{0};  // shards stopped because the call was cancelled
   std::atomic<std::uint64_t> in_flight_{0};
+  std::atomic<bool> draining_{false};
 };
 
 }  // namespace tolgrasp::worker

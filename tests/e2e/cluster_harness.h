@@ -278,11 +278,12 @@ class Cluster {
     workers_.at(i)->WaitForAddress();
   }
 
-  void StartCoordinator() {
+  // `listen`: "127.0.0.1:0" picks a port; coordinator() is then the address it printed.
+  void StartCoordinator(const std::string& listen = "127.0.0.1:0") {
     std::string list;
     for (const std::string& a : worker_addresses_) list += (list.empty() ? "" : ",") + a;
     std::vector<std::string> argv = {
-        kCoordinatorBin, "--listen", "127.0.0.1:0",       "--workers", list,
+        kCoordinatorBin, "--listen", listen,              "--workers", list,
         "--db",          db_,        "--health-interval", "0.2"};
     argv.insert(argv.end(), coordinator_args_.begin(), coordinator_args_.end());
     coordinator_ = std::make_unique<Process>(
@@ -290,11 +291,20 @@ class Cluster {
     coordinator_address_ = coordinator_->WaitForAddress();
   }
 
+  // A new coordinator process on the old one's address and database (after KillCoordinator).
+  void RestartCoordinatorOnItsAddress() { StartCoordinator(coordinator_address_); }
+
   void KillCoordinator() {
     coordinator_->Signal(SIGKILL);
     coordinator_->Reap(5s);
   }
   void SignalWorker(std::size_t i, int signal) { workers_.at(i)->Signal(signal); }
+  // SIGTERM (a graceful drain) and waits for the exit; false if it did not exit in time.
+  bool TerminateWorker(std::size_t i, std::chrono::milliseconds timeout = 15s) {
+    workers_.at(i)->Signal(SIGTERM);
+    return workers_.at(i)->Reap(timeout);
+  }
+  pid_t coordinator_pid() const { return coordinator_->pid(); }
   void KillWorker(std::size_t i) {
     workers_.at(i)->Signal(SIGKILL);
     workers_.at(i)->Reap(5s);
