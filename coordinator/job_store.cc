@@ -81,7 +81,8 @@ Status CheckMarker(Database& db, const std::string& path) {
     if (!row.ok()) return Status::InvalidArgument("--db: " + row.status().message());
     if (!row.value()) break;
     const std::string name = tables.value().Text(0);
-    names += (names.empty() ? "" : ", ") + name;
+    if (!names.empty()) names.append(", ");
+    names.append(name);
     if (name != "jobs" && name != "shards" && name != "sqlite_sequence") foreign = true;
   }
   if (!foreign) return Status::Ok();  // new, or an unmarked tolgrasp database

@@ -78,7 +78,7 @@ class Scheduler {
   // (concurrent Submits never exceed it); given back when dropped unused.
   class Reservation {
    public:
-    Reservation() = default;
+    Reservation() : owner_(nullptr) {}
     Reservation(Reservation&& other) noexcept : owner_(std::exchange(other.owner_, nullptr)) {}
     Reservation& operator=(Reservation&&) = delete;
     ~Reservation() {
@@ -89,14 +89,14 @@ class Scheduler {
    private:
     friend class Scheduler;
     explicit Reservation(Scheduler* owner) : owner_(owner) {}
-    Scheduler* owner_ = nullptr;
+    Scheduler* owner_;
   };
   Reservation Reserve(std::size_t max_jobs);
 
   // A job accepted and persisted (QUEUED) by the service. REQUIRES: request validated; `slot`
   // from Reserve (consumed).
   void Add(const StoredJob& job, std::shared_ptr<const ResolvedJob> resolved,
-           Reservation slot = {});
+           Reservation slot);
   // A job found unfinished in the store at startup: replays its persisted shards unit by unit
   // (the same AdaptivePlan transitions as before the crash) and queues only what is missing.
   Status Restore(const StoredJob& job);

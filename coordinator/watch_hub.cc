@@ -16,7 +16,7 @@ bool Terminal(v1::JobState state) {
 
 class WatchHub::Stream final : public grpc::ServerWriteReactor<v1::ProgressEvent> {
  public:
-  Stream(WatchHub& hub, std::string job_id) : hub_(hub), job_id(std::move(job_id)) {}
+  Stream(WatchHub& hub, std::string id) : hub_(hub), job_id(std::move(id)) {}
 
   void OnWriteDone(bool ok) override {
     std::lock_guard lock(hub_.mu_);

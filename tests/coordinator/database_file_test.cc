@@ -31,7 +31,8 @@ std::string SqlText(const std::string& path, const std::string& sql) {
   if (sqlite3_prepare_v2(db, sql.c_str(), -1, &st, nullptr) == SQLITE_OK) {
     while (sqlite3_step(st) == SQLITE_ROW) {
       const unsigned char* text = sqlite3_column_text(st, 0);
-      out += (out.empty() ? "" : ",") + std::string(text ? reinterpret_cast<const char*>(text) : "");
+      if (!out.empty()) out.push_back(',');
+      out.append(text ? reinterpret_cast<const char*>(text) : "");
     }
   }
   sqlite3_finalize(st);
@@ -55,12 +56,14 @@ TEST(DatabaseFile, AnUnreadableJobRowFailsThatJobAndTheOthersAreServed) {
   // Damage the second job's stored request (what a bad disk block or a hand edit does).
   Sql(dir.File("coordinator.db"), "UPDATE jobs SET request = x'ffffffff0f' WHERE seq = 2;");
   const std::string damaged = SqlText(dir.File("coordinator.db"), "SELECT id FROM jobs WHERE seq = 2");
+  const std::string first = SqlText(dir.File("coordinator.db"), "SELECT id FROM jobs WHERE seq = 1");
+  ASSERT_FALSE(damaged.empty());
+  ASSERT_FALSE(first.empty());
 
   cluster.StartCoordinator();
   const CliResult bad = RunCli({"result", damaged, "-c", cluster.coordinator(), "-q"}, dir);
   EXPECT_EQ(bad.exit_code, 1);
   EXPECT_NE(bad.err.find(damaged + " FAILED: unreadable"), std::string::npos) << bad.err;
-  const std::string first = SqlText(dir.File("coordinator.db"), "SELECT id FROM jobs WHERE seq = 1");
   const CliResult good = RunCli({"result", first, "-c", cluster.coordinator(), "-q", "--out",
                                  dir.File("first.json")},
                                 dir);

@@ -77,8 +77,8 @@ TEST(Admission, TheWholeJobsShardCountIsBoundedToo) {
   TempDir dir;
   auto coordinator = IdleCoordinator(dir, {"--max-shards", "1000", "--max-job-shards", "5000"});
   auto stub = CoordinatorStub(coordinator->WaitForAddress());
-  // 10 rounds of 1000 perturbations, one shard each: 1000 shards per round (at the limit),
-  // 10000 in all (over it).
+  // 10 rounds of 1000 perturbations and the confirmation unit (500), one perturbation per
+  // shard: 1000 shards per round (at the limit), 10500 in all (over it).
   v1::SubmitRequest request = Job("l_bracket", 0);
   for (int m = 0; m < 10; ++m) request.mutable_job()->add_perturbations_per_round(1000);
   request.mutable_job()->clear_perturbations();
@@ -87,7 +87,7 @@ TEST(Admission, TheWholeJobsShardCountIsBoundedToo) {
   EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << status.error_message();
   EXPECT_NE(status.error_message().find("--max-job-shards"), std::string::npos)
       << status.error_message();
-  request.set_shard_size(2);  // 5000 in all: accepted
+  request.set_shard_size(4);  // 2625 in all: accepted
   const grpc::Status ok = Submit(*stub, request);
   EXPECT_TRUE(ok.ok()) << ok.error_message();
 }

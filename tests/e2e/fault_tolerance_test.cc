@@ -37,8 +37,9 @@ TEST(FaultTolerance, WorkerKilledMidJobLeavesTheResultIdentical) {
 
   const CliResult workers = RunCli({"workers", "-c", cluster.coordinator()}, dir);
   EXPECT_NE(workers.out.find("DOWN"), std::string::npos) << workers.out;
-  // The shard the dead worker was computing failed there and was retried on the other.
-  EXPECT_NE(cluster.coordinator_log().find("failed (1/3): " + cluster.workers()[1]),
+  // The shard the dead worker was computing was lost with it (not counted as an attempt of
+  // the shard: that is --max-losses, not --max-attempts) and redone on the other.
+  EXPECT_NE(cluster.coordinator_log().find("lost (1/10, not an attempt): " + cluster.workers()[1]),
             std::string::npos)
       << cluster.coordinator_log();
 }

@@ -59,7 +59,8 @@ v1::ListWorkersResponse Workers(const std::string& coordinator) {
 }
 
 bool Healthy(const std::string& coordinator, const std::string& worker) {
-  for (const v1::WorkerStatus& w : Workers(coordinator).workers()) {
+  const v1::ListWorkersResponse workers = Workers(coordinator);
+  for (const v1::WorkerStatus& w : workers.workers()) {
     if (w.address() == worker) return w.healthy();
   }
   return false;
