@@ -241,16 +241,19 @@ void Scheduler::StartUnit(Job& job, const std::vector<const StoredShard*>& done)
               [](const IndexRange& a, const IndexRange& b) { return a.begin < b.begin; });
     job.needed = static_cast<std::uint32_t>(ranges.size());
   }
+  // Under mu_: linear in the unit's shards, which admission bounds by --max-shards (a map,
+  // not a search per task, finds the stored ones on a restore).
+  job.tasks.reserve(ranges.size());
   for (IndexRange r : ranges) job.tasks.emplace_back().range = r;
+  std::map<std::uint64_t, const StoredShard*> done_at;  // by range begin
+  for (const StoredShard* s : done) done_at.emplace(s->range.begin, s);
   for (std::size_t t = 0; t < job.tasks.size(); ++t) {
     Task& task = job.tasks[t];
-    const auto it = std::find_if(done.begin(), done.end(), [&](const StoredShard* s) {
-      return s->range.begin == task.range.begin && s->range.end == task.range.end;
-    });
-    if (it != done.end()) {
+    const auto it = done_at.find(task.range.begin);
+    if (it != done_at.end() && it->second->range.end == task.range.end) {
       task.state = Task::State::kDone;
-      job.unit_counts.Add((*it)->counts);
-      job.unit_perturbations_done += (*it)->counts.evaluated;
+      job.unit_counts.Add(it->second->counts);
+      job.unit_perturbations_done += it->second->counts.evaluated;
       ++job.unit_done;
       if (job.first_k) job.used.push_back(task.range);
     } else {
