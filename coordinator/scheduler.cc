@@ -162,6 +162,15 @@ void Scheduler::Add(const StoredJob& stored, std::shared_ptr<const ResolvedJob> 
   // Built before taking mu_: the copy of the request and the plan's per-candidate state are
   // proportional to the job, and mu_ serialises every job's dispatch.
   auto job = std::make_unique<Job>(stored, std::move(resolved));
+  // So is cutting its first unit into tasks (up to --max-shards of them): done here, outside
+  // mu_, when the job is likely to run at once (StartUnit touches only this job, not yet
+  // shared, and the pool, which locks itself). A queued job is cut when it is promoted.
+  bool runs_now = false;
+  {
+    std::lock_guard lock(mu_);
+    runs_now = running_.size() < options_.max_running_jobs && queued_.empty();
+  }
+  if (runs_now) StartUnit(*job);
   {
     std::lock_guard lock(mu_);
     if (slot) {

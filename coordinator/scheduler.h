@@ -26,6 +26,9 @@
 // until the database accepts it.
 //
 // Thread safety: all public methods may be called from any thread; state is guarded by mu_.
+// Add() builds the job and cuts its first unit before taking mu_, so a Submit holds mu_ only
+// for O(1) work plus (for a job promoted from the queue later) one unit's cut, at most
+// --max-shards tasks.
 // Lock order: mu_ before the WorkerPool's and the JobStore's mutexes. RPCs are started and
 // cancelled only with mu_ released.
 #pragma once
