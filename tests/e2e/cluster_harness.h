@@ -209,11 +209,11 @@ inline CliResult RunCli(const std::vector<std::string>& args, const TempDir& dir
 // Runs `tolgrasp plan JOB_ARGS... --quiet --threads 2 --out OUT`: the local reference a
 // cluster result must equal bit for bit. Returns the exit code (0 expected).
 inline int PlanLocally(const std::vector<std::string>& job_args, const TempDir& dir,
-                       const std::string& out) {
+                       const std::string& out, std::chrono::seconds timeout = 90s) {
   std::vector<std::string> plan = {"plan"};
   plan.insert(plan.end(), job_args.begin(), job_args.end());
   plan.insert(plan.end(), {"--quiet", "--threads", "2", "--out", out});
-  return RunCli(plan, dir).exit_code;
+  return RunCli(plan, dir, timeout).exit_code;
 }
 
 inline std::string Trim(std::string s) {

@@ -111,24 +111,25 @@ TEST(WorkerDrain, SigtermTurnsHealthNotServingAndAnswersShardsDraining) {
   EXPECT_TRUE(worker.Reap(15s)) << "a draining worker exits after --drain-seconds";
 }
 
-// 1800 candidates x 60000 perturbations (108 M grasp evaluations) in 300 shards of 200:
-// several seconds on two single-threaded workers, so the four restarts (each ~1.5 s: 1 s of
-// draining, a restart, a health probe) all happen while it runs.
+// 1800 candidates x 150000 perturbations (270 M grasp evaluations) in 300 shards of 500: over
+// 10 s on two single-threaded workers even on a fast idle machine (~12 M evaluations/s per
+// thread), so the four restarts (each ~1.5 s: 1 s of draining, a restart, a health probe) all
+// happen while it runs -- the test checks that they did.
 const std::vector<std::string> kJob = {
-    ExamplePart("l_bracket"), "--perturbations", "60000", "--density", "20", "--angles", "15"};
+    ExamplePart("l_bracket"), "--perturbations", "150000", "--density", "20", "--angles", "15"};
 
 TEST(WorkerDrain, RollingRestartOfEveryWorkerTwiceLeavesTheJobDoneAndIdentical) {
   TempDir dir;
-  ASSERT_EQ(PlanLocally(kJob, dir, dir.File("local.json")), 0);
+  ASSERT_EQ(PlanLocally(kJob, dir, dir.File("local.json"), 400s), 0);
 
   Cluster cluster(dir, 2, 1, {"--rpc-timeout", "60"});
   std::vector<std::string> submit = {"submit"};
   submit.insert(submit.end(), kJob.begin(), kJob.end());
-  submit.insert(submit.end(), {"-c", cluster.coordinator(), "--shard-size", "200"});
+  submit.insert(submit.end(), {"-c", cluster.coordinator(), "--shard-size", "500"});
   const CliResult submitted = RunCli(submit, dir);
   ASSERT_EQ(submitted.exit_code, 0) << submitted.err;
   const std::string job = Trim(submitted.out);
-  ASSERT_TRUE(WaitUntil([&] { return cluster.TotalServed() >= 4; }, 60s));
+  ASSERT_TRUE(WaitUntil([&] { return cluster.TotalServed() >= 2; }, 60s));
 
   for (int pass = 0; pass < 2; ++pass) {
     for (std::size_t i = 0; i < cluster.workers().size(); ++i) {
@@ -143,7 +144,7 @@ TEST(WorkerDrain, RollingRestartOfEveryWorkerTwiceLeavesTheJobDoneAndIdentical) 
     }
   }
 
-  const CliResult watched = RunCli({"watch", job, "-c", cluster.coordinator(), "-q"}, dir, 180s);
+  const CliResult watched = RunCli({"watch", job, "-c", cluster.coordinator(), "-q"}, dir, 400s);
   ASSERT_EQ(watched.exit_code, 0) << watched.out << watched.err << cluster.coordinator_log();
   ASSERT_EQ(
       RunCli({"result", job, "-c", cluster.coordinator(), "-q", "--out", dir.File("remote.json")},
