@@ -35,6 +35,9 @@ void RunCluster(ClusterCommand& command) {
   std::cout << "coordinator " << cluster.coordinator_address() << "\n";
   for (const std::string& w : cluster.worker_addresses()) std::cout << "worker " << w << "\n";
   std::cout << "try: tolgrasp submit PART.json --coordinator " << cluster.coordinator_address()
+            << (command.options.tls_dir.empty()
+                    ? std::string()
+                    : " --tls-ca " + command.options.tls_dir + "/ca.pem")
             << " --wait\n"
             << "Ctrl-C stops the cluster." << std::endl;
 
@@ -75,6 +78,9 @@ void AddClusterCommand(CLI::App& app) {
                       "Coordinator database (default: a temporary file, deleted on exit)");
   cluster->add_option("--log-dir", command->options.log_dir,
                       "Write each child's messages to DIR/NAME.log instead of this terminal");
+  cluster->add_option("--tls", command->options.tls_dir,
+                      "Mutual TLS between every process, with the certificates scripts/dev-certs "
+                      "wrote to DIR (ca.pem, node.pem, node.key)");
   cluster->callback([command] { RunCluster(*command); });
 }
 

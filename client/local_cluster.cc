@@ -176,10 +176,23 @@ void LocalCluster::Start() {
     if (options_.silent) return std::string("/dev/null");
     return options_.log_dir.empty() ? std::string() : options_.log_dir + "/" + name + ".log";
   };
+  std::vector<std::string> tls;
+  if (!options_.tls_dir.empty()) {
+    for (const char* file : {"node.pem", "node.key", "ca.pem"}) {
+      const std::string path = options_.tls_dir + "/" + file;
+      if (!std::filesystem::exists(path)) {
+        throw RuntimeFailure("--tls: no " + path + " (make it with scripts/dev-certs " +
+                             options_.tls_dir + ")");
+      }
+    }
+    tls = {"--tls-cert", options_.tls_dir + "/node.pem", "--tls-key",
+           options_.tls_dir + "/node.key", "--tls-ca", options_.tls_dir + "/ca.pem"};
+  }
   for (int i = 0; i < options_.workers; ++i) {
-    workers_.push_back(ChildProcess::Spawn({worker_bin, "--listen", "127.0.0.1:0", "--threads",
-                                            std::to_string(options_.threads_per_worker)},
-                                           log("worker-" + std::to_string(i))));
+    std::vector<std::string> argv = {worker_bin, "--listen", "127.0.0.1:0", "--threads",
+                                     std::to_string(options_.threads_per_worker)};
+    argv.insert(argv.end(), tls.begin(), tls.end());
+    workers_.push_back(ChildProcess::Spawn(argv, log("worker-" + std::to_string(i))));
   }
   for (ChildProcess& worker : workers_) {
     worker_addresses_.push_back(worker.WaitForWord("listening on ", kStartTimeout));
@@ -200,6 +213,7 @@ void LocalCluster::Start() {
                                    Join(worker_addresses_, ","),
                                    "--db",
                                    db};
+  argv.insert(argv.end(), tls.begin(), tls.end());
   argv.insert(argv.end(), options_.coordinator_args.begin(), options_.coordinator_args.end());
   coordinator_.push_back(ChildProcess::Spawn(argv, log("coordinator")));
   coordinator_address_ = coordinator_.front().WaitForWord("listening on ", kStartTimeout);

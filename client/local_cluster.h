@@ -58,6 +58,9 @@ struct LocalClusterOptions {
   std::vector<std::string> coordinator_args;  // extra flags
   std::string log_dir;                        // "": children's stderr inherited
   bool silent = false;                        // children's stderr to /dev/null (wins over log_dir)
+  // "": plaintext. Otherwise a directory made by scripts/dev-certs: every child runs with
+  // --tls-cert DIR/node.pem --tls-key DIR/node.key --tls-ca DIR/ca.pem (mutual TLS).
+  std::string tls_dir;
 };
 
 class LocalCluster {

@@ -1,6 +1,8 @@
 #include "client/remote_client.h"
 
 #include <cstdlib>
+#include <fstream>
+#include <sstream>
 #include <thread>
 
 #include "client/commands.h"
@@ -19,6 +21,18 @@ std::string Fixed3(double value) {
   return buffer;
 }
 
+// The token file's first line, without surrounding whitespace.
+std::string ReadToken(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw UsageError("--token-file: cannot read '" + path + "'");
+  std::string line;
+  std::getline(in, line);
+  const std::size_t b = line.find_first_not_of(" \t\r");
+  const std::size_t e = line.find_last_not_of(" \t\r");
+  if (b == std::string::npos) throw UsageError("--token-file: '" + path + "' is empty");
+  return line.substr(b, e - b + 1);
+}
+
 }  // namespace
 
 std::string DefaultCoordinator() {
@@ -34,6 +48,16 @@ void AddRemoteFlags(CLI::App* command, RemoteFlags* flags) {
       ->add_option("--timeout", flags->timeout_seconds,
                    "Deadline of each call to the coordinator, seconds (default 30)")
       ->check(CLI::PositiveNumber);
+  command->add_option("--tls-ca", flags->tls.ca,
+                      "PEM CA certificate that signed the coordinator's (enables TLS)");
+  command->add_option("--tls-cert", flags->tls.cert, "PEM client certificate (optional)");
+  command->add_option("--tls-key", flags->tls.key, "PEM key of --tls-cert");
+  if (const char* env = std::getenv("TOLGRASP_TOKEN_FILE"); env != nullptr) {
+    flags->token_file = env;
+  }
+  command->add_option("--token-file", flags->token_file,
+                      "File whose first line is this client's bearer token (default "
+                      "$TOLGRASP_TOKEN_FILE)");
 }
 
 std::string StateName(v1::JobState state) {
@@ -62,15 +86,21 @@ CoordinatorClient::CoordinatorClient(const RemoteFlags& flags)
     : address_(flags.coordinator),
       timeout_(static_cast<std::int64_t>(flags.timeout_seconds * 1000.0)) {
   if (address_.empty()) throw UsageError("--coordinator: empty address");
+  tolgrasp::Result<std::shared_ptr<grpc::ChannelCredentials>> credentials =
+      MakeChannelCredentials(flags.tls, /*require_client_cert=*/false);
+  if (!credentials.ok()) throw UsageError(credentials.status().message());
+  tls_ = flags.tls.enabled();
+  if (!flags.token_file.empty()) token_ = ReadToken(flags.token_file);
   grpc::ChannelArguments args;
   args.SetMaxReceiveMessageSize(kMaxMessageBytes);
   args.SetMaxSendMessageSize(kMaxMessageBytes);
   stub_ = v1::Coordinator::NewStub(
-      grpc::CreateCustomChannel(address_, grpc::InsecureChannelCredentials(), args));
+      grpc::CreateCustomChannel(address_, credentials.value(), args));
 }
 
 void CoordinatorClient::SetDeadline(grpc::ClientContext* context) const {
   context->set_deadline(std::chrono::system_clock::now() + timeout_);
+  if (!token_.empty()) context->AddMetadata("authorization", "Bearer " + token_);
 }
 
 void CoordinatorClient::Check(const grpc::Status& status, std::string_view what) const {
@@ -80,9 +110,17 @@ void CoordinatorClient::Check(const grpc::Status& status, std::string_view what)
     case grpc::StatusCode::RESOURCE_EXHAUSTED:
     case grpc::StatusCode::NOT_FOUND:
       throw UsageError(status.error_message());
+    case grpc::StatusCode::UNAUTHENTICATED:
+      throw RuntimeFailure(std::string(what) + ": the coordinator at " + address_ +
+                           " refused the credentials (--token-file): " + status.error_message());
+    case grpc::StatusCode::PERMISSION_DENIED:
+      throw RuntimeFailure(std::string(what) + ": permission denied: " + status.error_message());
     case grpc::StatusCode::UNAVAILABLE:
-      throw RuntimeFailure("cannot reach the coordinator at " + address_ + " (" +
-                           std::string(what) + "): " + status.error_message());
+      throw RuntimeFailure(
+          "cannot reach the coordinator at " + address_ + " (" + std::string(what) +
+          "): " + status.error_message() +
+          (tls_ ? " (TLS on: does the coordinator use TLS, and did --tls-ca sign its certificate?)"
+                : " (plaintext: if the coordinator uses TLS, pass --tls-ca)"));
     case grpc::StatusCode::DEADLINE_EXCEEDED:
       throw RuntimeFailure("the coordinator at " + address_ + " did not answer " +
                            std::string(what) + " within --timeout " +
@@ -120,12 +158,30 @@ v1::JobState CoordinatorClient::Cancel(const std::string& job_id) {
   return response.state();
 }
 
-v1::ListJobsResponse CoordinatorClient::ListJobs() {
+v1::ListJobsResponse CoordinatorClient::ListJobs(std::uint32_t page_size) {
+  v1::ListJobsResponse all;
+  v1::ListJobsRequest request;
+  request.set_page_size(page_size);
+  for (;;) {
+    grpc::ClientContext context;
+    SetDeadline(&context);
+    v1::ListJobsResponse page;
+    Check(stub_->ListJobs(&context, request, &page), "jobs");
+    for (v1::JobSummary& j : *page.mutable_jobs()) *all.add_jobs() = std::move(j);
+    if (page.next_page_token().empty()) break;
+    request.set_page_token(page.next_page_token());
+  }
+  return all;
+}
+
+v1::JobState CoordinatorClient::Delete(const std::string& job_id) {
   grpc::ClientContext context;
   SetDeadline(&context);
-  v1::ListJobsResponse response;
-  Check(stub_->ListJobs(&context, v1::ListJobsRequest(), &response), "jobs");
-  return response;
+  v1::JobRef ref;
+  ref.set_job_id(job_id);
+  v1::DeleteResponse response;
+  Check(stub_->Delete(&context, ref, &response), "delete");
+  return response.state();
 }
 
 v1::ListWorkersResponse CoordinatorClient::ListWorkers() {
@@ -143,6 +199,7 @@ v1::ProgressEvent CoordinatorClient::Watch(const std::string& job_id, bool quiet
   v1::ProgressEvent last;
   for (;;) {
     grpc::ClientContext context;
+    SetDeadline(&context);
     context.set_deadline(std::chrono::system_clock::now() + kWatchStreamDeadline);
     std::unique_ptr<grpc::ClientReader<v1::ProgressEvent>> reader = stub_->Watch(&context, ref);
     v1::ProgressEvent event;
@@ -180,6 +237,7 @@ v1::ProgressEvent CoordinatorClient::Watch(const std::string& job_id, bool quiet
 
 bool CoordinatorClient::WaitForEnd(const std::string& job_id, std::chrono::milliseconds wait) {
   grpc::ClientContext context;
+  SetDeadline(&context);
   context.set_deadline(std::chrono::system_clock::now() + wait);
   v1::JobRef ref;
   ref.set_job_id(job_id);

@@ -12,6 +12,7 @@
 #include <string>
 #include <string_view>
 
+#include "proto/tls.h"
 #include "proto/tolgrasp.grpc.pb.h"
 
 namespace tolgrasp::cli {
@@ -24,6 +25,8 @@ std::string DefaultCoordinator();
 struct RemoteFlags {
   std::string coordinator = DefaultCoordinator();  // --coordinator HOST:PORT
   double timeout_seconds = 30;                     // --timeout: deadline of each call
+  TlsOptions tls;                                  // --tls-ca (and --tls-cert/--tls-key)
+  std::string token_file;  // --token-file (default $TOLGRASP_TOKEN_FILE): bearer token
 };
 void AddRemoteFlags(CLI::App* command, RemoteFlags* flags);
 
@@ -35,7 +38,10 @@ class CoordinatorClient {
   std::string Submit(const v1::SubmitRequest& request);
   v1::ResultResponse Result(const std::string& job_id);
   v1::JobState Cancel(const std::string& job_id);
-  v1::ListJobsResponse ListJobs();
+  // Every job visible to this client, page by page (page_size per call).
+  v1::ListJobsResponse ListJobs(std::uint32_t page_size = 1000);
+  // Deletes a finished job and its shards; returns the state it had.
+  v1::JobState Delete(const std::string& job_id);
   v1::ListWorkersResponse ListWorkers();
   // Streams the job's progress (a bar on stderr unless quiet) until it ends; the stream is
   // re-opened every minute so even watching has a deadline. Returns the last event.
@@ -47,12 +53,15 @@ class CoordinatorClient {
   const std::string& address() const { return address_; }
 
  private:
+  // The deadline and the bearer token (authorization metadata) of a call.
   void SetDeadline(grpc::ClientContext* context) const;
   // OK: nothing. INVALID_ARGUMENT, RESOURCE_EXHAUSTED, NOT_FOUND: UsageError with the
   // coordinator's message. UNAVAILABLE / DEADLINE_EXCEEDED: RuntimeFailure "cannot reach".
   void Check(const grpc::Status& status, std::string_view what) const;
 
   std::string address_;
+  bool tls_ = false;
+  std::string token_;  // "" : no authorization metadata
   std::chrono::milliseconds timeout_;
   std::unique_ptr<v1::Coordinator::Stub> stub_;
 };

@@ -14,6 +14,7 @@
 #include "client/plan_options.h"
 #include "client/remote_client.h"
 #include "client/result_output.h"
+#include "proto/log.h"
 
 namespace tolgrasp::cli {
 namespace {
@@ -173,14 +174,33 @@ void AddRemoteCommands(CLI::App& app) {
     jobs->callback([remote] {
       CoordinatorClient client(*remote);
       const v1::ListJobsResponse response = client.ListJobs();
-      std::printf("%-12s %-9s %-7s %-20s %-19s %-19s %7s  %s\n", "job", "state", "mode", "part",
-                  "submitted (UTC)", "finished (UTC)", "Q*", "client / error");
+      std::printf("%-36s %-9s %-7s %-20s %-19s %-19s %7s  %-10s %s\n", "job", "state", "mode",
+                  "part", "submitted (UTC)", "finished (UTC)", "Q*", "owner", "client / error");
+      // Names and errors come from other clients: control characters (ANSI escapes, newlines)
+      // are shown as '?' so no name can rewrite the terminal or forge a row.
       for (const v1::JobSummary& j : response.jobs()) {
-        std::printf("%-12s %-9s %-7s %-20.20s %-19s %-19s %7.4f  %s\n", j.job_id().c_str(),
-                    StateName(j.state()).c_str(), j.mode().c_str(), j.part_name().c_str(),
+        const std::string part = log::TerminalSafe(j.part_name());
+        const std::string tail = log::TerminalSafe(j.error().empty() ? j.client() : j.error());
+        const std::string owner = log::TerminalSafe(j.owner().empty() ? "-" : j.owner());
+        std::printf("%-36s %-9s %-7s %-20.20s %-19s %-19s %7.4f  %-10s %s\n",
+                    log::TerminalSafe(j.job_id()).c_str(), StateName(j.state()).c_str(),
+                    log::TerminalSafe(j.mode()).c_str(), part.c_str(),
                     TimeText(j.submitted_unix()).c_str(), TimeText(j.finished_unix()).c_str(),
-                    j.q_star(), (j.error().empty() ? j.client() : j.error()).c_str());
+                    j.q_star(), owner.c_str(), tail.c_str());
       }
+    });
+  }
+  {
+    auto remote = std::make_shared<RemoteFlags>();
+    auto job_id = std::make_shared<std::string>();
+    CLI::App* remove = app.add_subcommand(
+        "delete", "Delete a finished job with its shards and result from the coordinator");
+    remove->add_option("job", *job_id, "Job id")->required();
+    AddRemoteFlags(remove, remote.get());
+    remove->callback([remote, job_id] {
+      CoordinatorClient client(*remote);
+      std::cout << *job_id << " deleted (was " << StateName(client.Delete(*job_id)) << ")"
+                << std::endl;
     });
   }
   {

@@ -4,16 +4,21 @@
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
 find_package(CLI11 CONFIG REQUIRED)
+find_package(OpenSSL REQUIRED)                  # SHA-256 of the bearer tokens (auth.cc)
+find_package(prometheus-cpp CONFIG REQUIRED)    # metrics.cc (Debian's prometheus-cpp-dev)
 
 add_library(tolgrasp_coordinator_lib STATIC
+  auth.cc
   job_store.cc
+  metrics.cc
+  retention.cc
   scheduler.cc
   service.cc
   sharding.cc
   sqlite.cc
   worker_pool.cc)
 target_link_libraries(tolgrasp_coordinator_lib PUBLIC tolgrasp_proto tolgrasp_core gRPC::grpc++
-  PkgConfig::SQLITE3)
+  PkgConfig::SQLITE3 OpenSSL::Crypto prometheus-cpp::pull)
 target_include_directories(tolgrasp_coordinator_lib PUBLIC ${PROJECT_SOURCE_DIR})
 tolgrasp_warnings(tolgrasp_coordinator_lib)
 

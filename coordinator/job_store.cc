@@ -1,9 +1,28 @@
 #include "coordinator/job_store.h"
 
+#include <sys/random.h>
+
+#include <chrono>
 #include <cstdio>
+#include <stdexcept>
+
+#include "coordinator/metrics.h"
 
 namespace tolgrasp::coordinator {
 namespace {
+
+// Records a database write's latency and outcome (coordinator/metrics.h) and passes it on.
+class WriteTimer {
+ public:
+  Status Done(Status s) const {
+    metrics::DbWrite(std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(),
+                     s.ok());
+    return s;
+  }
+
+ private:
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+};
 
 constexpr const char* kSchema = R"sql(
 CREATE TABLE IF NOT EXISTS jobs (
@@ -18,7 +37,9 @@ CREATE TABLE IF NOT EXISTS jobs (
   finished REAL NOT NULL DEFAULT 0,
   error TEXT NOT NULL DEFAULT '',
   q_star REAL NOT NULL DEFAULT 0,
-  result BLOB
+  result BLOB,
+  owner TEXT NOT NULL DEFAULT '',
+  client TEXT NOT NULL DEFAULT ''
 );
 CREATE TABLE IF NOT EXISTS shards (
   job TEXT NOT NULL,
@@ -59,7 +80,59 @@ Result<std::unique_ptr<JobStore>> JobStore::Open(const std::string& path) {
                                    "coordinator: " +
                                    s.message());
   }
-  return std::unique_ptr<JobStore>(new JobStore(std::move(db).value()));
+  std::unique_ptr<JobStore> store(new JobStore(std::move(db).value()));
+  if (Status s = store->Migrate(); !s.ok()) {
+    return Status::InvalidArgument("--db: cannot upgrade " + path + ": " + s.message());
+  }
+  return store;
+}
+
+Status JobStore::Migrate() {
+  Result<Statement> st = db_->Prepare("PRAGMA table_info(jobs)");
+  if (!st.ok()) return st.status();
+  bool has_owner = false, has_client = false;
+  for (;;) {
+    Result<bool> row = st.value().Step();
+    if (!row.ok()) return row.status();
+    if (!row.value()) break;
+    const std::string column = st.value().Text(1);
+    has_owner = has_owner || column == "owner";
+    has_client = has_client || column == "client";
+  }
+  // Jobs from before authentication belong to nobody: only an admin sees them.
+  if (!has_owner) {
+    if (Status s = db_->Exec("ALTER TABLE jobs ADD COLUMN owner TEXT NOT NULL DEFAULT ''");
+        !s.ok()) {
+      return s;
+    }
+  }
+  if (!has_client) {
+    if (Status s = db_->Exec("ALTER TABLE jobs ADD COLUMN client TEXT NOT NULL DEFAULT ''");
+        !s.ok()) {
+      return s;
+    }
+  }
+  return db_->Exec("CREATE INDEX IF NOT EXISTS jobs_owner ON jobs (owner, seq)");
+}
+
+std::string JobStore::RandomJobId() {
+  unsigned char bytes[16];
+  std::size_t got = 0;
+  while (got < sizeof(bytes)) {
+    const ssize_t n = getrandom(bytes + got, sizeof(bytes) - got, 0);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      throw std::runtime_error("getrandom failed");  // no entropy source: nothing to serve
+    }
+    got += static_cast<std::size_t>(n);
+  }
+  static constexpr char kHex[] = "0123456789abcdef";
+  std::string id = "job-";
+  for (unsigned char b : bytes) {
+    id.push_back(kHex[b >> 4]);
+    id.push_back(kHex[b & 15]);
+  }
+  return id;
 }
 
 Result<std::string> JobStore::NextJobId() {
@@ -68,13 +141,17 @@ Result<std::string> JobStore::NextJobId() {
 }
 
 Result<std::string> JobStore::NextJobIdLocked() {
-  Result<Statement> st = db_->Prepare("SELECT COALESCE(MAX(seq), 0) + 1 FROM jobs");
-  if (!st.ok()) return st.status();
-  Result<bool> row = st.value().Step();
-  if (!row.ok()) return row.status();
-  char id[32];
-  std::snprintf(id, sizeof(id), "job-%06lld", static_cast<long long>(st.value().Int(0)));
-  return std::string(id);
+  // 2^-128 per pair makes a collision practically impossible; checked all the same.
+  for (int attempt = 0; attempt < 8; ++attempt) {
+    std::string id = RandomJobId();
+    Result<Statement> st = db_->Prepare("SELECT 1 FROM jobs WHERE id = ?");
+    if (!st.ok()) return st.status();
+    st.value().Bind(1, id);
+    Result<bool> row = st.value().Step();
+    if (!row.ok()) return row.status();
+    if (!row.value()) return id;
+  }
+  return Status::Internal("database: no unused job id after 8 random draws");
 }
 
 Status JobStore::InsertJob(const StoredJob& job) {
@@ -84,16 +161,32 @@ Status JobStore::InsertJob(const StoredJob& job) {
 
 Status JobStore::InsertNewJob(StoredJob* job) {
   std::lock_guard lock(mu_);
+  const WriteTimer timer;
   Result<std::string> id = NextJobIdLocked();
-  if (!id.ok()) return id.status();
+  if (!id.ok()) return timer.Done(id.status());
   job->id = std::move(id).value();
-  return InsertJobLocked(*job);
+  return timer.Done(InsertJobLocked(*job));
+}
+
+Result<std::map<v1::JobState, std::uint64_t>> JobStore::CountByState() {
+  std::lock_guard lock(mu_);
+  Result<Statement> st = db_->Prepare("SELECT state, COUNT(*) FROM jobs GROUP BY state");
+  if (!st.ok()) return st.status();
+  std::map<v1::JobState, std::uint64_t> counts;
+  for (;;) {
+    Result<bool> row = st.value().Step();
+    if (!row.ok()) return row.status();
+    if (!row.value()) break;
+    counts[static_cast<v1::JobState>(st.value().Int(0))] =
+        static_cast<std::uint64_t>(st.value().Int(1));
+  }
+  return counts;
 }
 
 Status JobStore::InsertJobLocked(const StoredJob& job) {
   Result<Statement> st = db_->Prepare(
-      "INSERT INTO jobs (id, request, mode, state, part_name, submitted) "
-      "VALUES (?, ?, ?, ?, ?, ?)");
+      "INSERT INTO jobs (id, request, mode, state, part_name, submitted, owner, client) "
+      "VALUES (?, ?, ?, ?, ?, ?, ?, ?)");
   if (!st.ok()) return st.status();
   return st.value()
       .Bind(1, job.id)
@@ -102,38 +195,43 @@ Status JobStore::InsertJobLocked(const StoredJob& job) {
       .Bind(4, static_cast<std::int64_t>(job.state))
       .Bind(5, job.part_name)
       .Bind(6, job.submitted_unix)
+      .Bind(7, job.owner)
+      .Bind(8, job.client.empty() ? job.request.client() : job.client)
       .Run();
 }
 
 Status JobStore::SetRunning(const std::string& id, double started_unix) {
   std::lock_guard lock(mu_);
+  const WriteTimer timer;
   Result<Statement> st = db_->Prepare(
       "UPDATE jobs SET state = ?, started = CASE WHEN started = 0 THEN ? ELSE started END "
       "WHERE id = ?");
   if (!st.ok()) return st.status();
-  return st.value()
+  return timer.Done(st.value()
       .Bind(1, static_cast<std::int64_t>(v1::JOB_STATE_RUNNING))
       .Bind(2, started_unix)
       .Bind(3, id)
-      .Run();
+      .Run());
 }
 
 Status JobStore::SetEnded(const std::string& id, v1::JobState state, double finished_unix,
                           const std::string& error) {
   std::lock_guard lock(mu_);
+  const WriteTimer timer;
   Result<Statement> st =
       db_->Prepare("UPDATE jobs SET state = ?, finished = ?, error = ? WHERE id = ?");
   if (!st.ok()) return st.status();
-  return st.value()
+  return timer.Done(st.value()
       .Bind(1, static_cast<std::int64_t>(state))
       .Bind(2, finished_unix)
       .Bind(3, error)
       .Bind(4, id)
-      .Run();
+      .Run());
 }
 
 Status JobStore::InsertShard(const std::string& id, const StoredShard& shard) {
   std::lock_guard lock(mu_);
+  const WriteTimer timer;
   if (!insert_shard_) {
     Result<Statement> st = db_->Prepare(
         "INSERT OR REPLACE INTO shards (job, unit, round, range_begin, range_end, counts, "
@@ -142,7 +240,7 @@ Status JobStore::InsertShard(const std::string& id, const StoredShard& shard) {
     insert_shard_.emplace(std::move(st).value());
   }
   insert_shard_->Reset();
-  return insert_shard_->Bind(1, id)
+  return timer.Done(insert_shard_->Bind(1, id)
       .Bind(2, static_cast<std::int64_t>(shard.unit))
       .Bind(3, static_cast<std::int64_t>(shard.round))
       .Bind(4, static_cast<std::int64_t>(shard.range.begin))
@@ -150,29 +248,30 @@ Status JobStore::InsertShard(const std::string& id, const StoredShard& shard) {
       .BindBlob(6, EncodeCounts(shard.counts))
       .Bind(7, shard.worker)
       .Bind(8, shard.compute_seconds)
-      .Run();
+      .Run());
 }
 
 Status JobStore::StoreResult(const std::string& id, const v1::PlanResult& result,
                              double finished_unix) {
   std::lock_guard lock(mu_);
+  const WriteTimer timer;
   Result<Statement> st = db_->Prepare(
       "UPDATE jobs SET state = ?, finished = ?, q_star = ?, result = ?, error = '' WHERE id = ?");
   if (!st.ok()) return st.status();
-  return st.value()
+  return timer.Done(st.value()
       .Bind(1, static_cast<std::int64_t>(v1::JOB_STATE_DONE))
       .Bind(2, finished_unix)
       .Bind(3, result.q_star())
       .BindBlob(4, result.SerializeAsString())
       .Bind(5, id)
-      .Run();
+      .Run());
 }
 
 Result<std::vector<StoredJob>> JobStore::QueryJobs(const std::string& where,
                                                    const std::string& id) {
   Result<Statement> st = db_->Prepare(
-      "SELECT id, request, mode, state, part_name, submitted, started, finished, error, q_star "
-      "FROM jobs " +
+      "SELECT id, request, mode, state, part_name, submitted, started, finished, error, q_star, "
+      "owner, client FROM jobs " +
       where + " ORDER BY seq");
   if (!st.ok()) return st.status();
   Statement& q = st.value();
@@ -195,6 +294,8 @@ Result<std::vector<StoredJob>> JobStore::QueryJobs(const std::string& where,
     job.finished_unix = q.Real(7);
     job.error = q.Text(8);
     job.q_star = q.Real(9);
+    job.owner = q.Text(10);
+    job.client = q.Text(11);
     jobs.push_back(std::move(job));
   }
   return jobs;
@@ -203,6 +304,97 @@ Result<std::vector<StoredJob>> JobStore::QueryJobs(const std::string& where,
 Result<std::vector<StoredJob>> JobStore::LoadJobs() {
   std::lock_guard lock(mu_);
   return QueryJobs("", "");
+}
+
+Result<std::vector<JobRow>> JobStore::ListJobs(std::int64_t after_seq, std::size_t limit,
+                                               bool all_owners, const std::string& owner) {
+  std::lock_guard lock(mu_);
+  Result<Statement> st = db_->Prepare(
+      std::string("SELECT seq, id, mode, state, part_name, submitted, started, finished, error, "
+                  "q_star, owner, client FROM jobs WHERE seq > ?") +
+      (all_owners ? "" : " AND owner = ?") + " ORDER BY seq LIMIT ?");
+  if (!st.ok()) return st.status();
+  Statement& q = st.value();
+  int index = 1;
+  q.Bind(index++, after_seq);
+  if (!all_owners) q.Bind(index++, owner);
+  q.Bind(index, static_cast<std::int64_t>(limit));
+  std::vector<JobRow> rows;
+  for (;;) {
+    Result<bool> row = q.Step();
+    if (!row.ok()) return row.status();
+    if (!row.value()) break;
+    JobRow& r = rows.emplace_back();
+    r.seq = q.Int(0);
+    r.job.id = q.Text(1);
+    r.job.mode = q.Text(2);
+    r.job.state = static_cast<v1::JobState>(q.Int(3));
+    r.job.part_name = q.Text(4);
+    r.job.submitted_unix = q.Real(5);
+    r.job.started_unix = q.Real(6);
+    r.job.finished_unix = q.Real(7);
+    r.job.error = q.Text(8);
+    r.job.q_star = q.Real(9);
+    r.job.owner = q.Text(10);
+    r.job.client = q.Text(11);
+  }
+  return rows;
+}
+
+Result<std::optional<std::string>> JobStore::Owner(const std::string& id) {
+  std::lock_guard lock(mu_);
+  Result<Statement> st = db_->Prepare("SELECT owner FROM jobs WHERE id = ?");
+  if (!st.ok()) return st.status();
+  st.value().Bind(1, id);
+  Result<bool> row = st.value().Step();
+  if (!row.ok()) return row.status();
+  if (!row.value()) return std::optional<std::string>();
+  return std::optional<std::string>(st.value().Text(0));
+}
+
+Result<bool> JobStore::DeleteJob(const std::string& id) {
+  std::lock_guard lock(mu_);
+  if (Status s = db_->Exec("BEGIN"); !s.ok()) return s;
+  Result<Statement> shards = db_->Prepare("DELETE FROM shards WHERE job = ?");
+  Result<Statement> job = db_->Prepare("DELETE FROM jobs WHERE id = ?");
+  Status s = !shards.ok() ? shards.status() : !job.ok() ? job.status() : Status::Ok();
+  if (s.ok()) s = shards.value().Bind(1, id).Run();
+  if (s.ok()) s = job.value().Bind(1, id).Run();
+  if (!s.ok()) {
+    (void)db_->Exec("ROLLBACK");
+    return s;
+  }
+  Result<Statement> changes = db_->Prepare("SELECT changes()");
+  bool deleted = false;
+  if (changes.ok() && changes.value().Step().ok()) deleted = changes.value().Int(0) > 0;
+  if (Status c = db_->Exec("COMMIT"); !c.ok()) return c;
+  return deleted;
+}
+
+Result<std::size_t> JobStore::DeleteEndedBefore(double cutoff_unix) {
+  std::lock_guard lock(mu_);
+  const std::string ended = "state IN (" + std::to_string(v1::JOB_STATE_DONE) + ", " +
+                            std::to_string(v1::JOB_STATE_FAILED) + ", " +
+                            std::to_string(v1::JOB_STATE_CANCELLED) +
+                            ") AND finished > 0 AND finished < ?";
+  if (Status s = db_->Exec("BEGIN"); !s.ok()) return s;
+  Result<Statement> shards =
+      db_->Prepare("DELETE FROM shards WHERE job IN (SELECT id FROM jobs WHERE " + ended + ")");
+  Result<Statement> jobs = db_->Prepare("DELETE FROM jobs WHERE " + ended);
+  Status s = !shards.ok() ? shards.status() : !jobs.ok() ? jobs.status() : Status::Ok();
+  if (s.ok()) s = shards.value().Bind(1, cutoff_unix).Run();
+  if (s.ok()) s = jobs.value().Bind(1, cutoff_unix).Run();
+  if (!s.ok()) {
+    (void)db_->Exec("ROLLBACK");
+    return s;
+  }
+  Result<Statement> changes = db_->Prepare("SELECT changes()");
+  std::size_t count = 0;
+  if (changes.ok() && changes.value().Step().ok()) {
+    count = static_cast<std::size_t>(changes.value().Int(0));
+  }
+  if (Status c = db_->Exec("COMMIT"); !c.ok()) return c;
+  return count;
 }
 
 Result<std::optional<StoredJob>> JobStore::LoadJob(const std::string& id) {

@@ -16,6 +16,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -41,6 +42,14 @@ struct StoredJob {
   std::string part_name;
   std::string mode;  // "sync" or "first-k"
   double q_star = 0;
+  std::string owner;   // token name of the submitter ("" without authentication)
+  std::string client;  // SubmitRequest.client, kept in its own column for ListJobs
+};
+
+// What ListJobs shows of a job: every column except the stored request and result.
+struct JobRow {
+  std::int64_t seq = 0;  // insertion order, the paging key
+  StoredJob job;         // request left empty
 };
 
 struct StoredShard {
@@ -56,7 +65,10 @@ class JobStore {
  public:
   static Result<std::unique_ptr<JobStore>> Open(const std::string& path);
 
-  // A fresh id, unique within this database ("job-000042"), if nothing is inserted in between.
+  // A fresh random id: "job-" and 32 hex digits (128 bits from the OS's CSPRNG), so ids can
+  // be neither guessed nor enumerated.
+  static std::string RandomJobId();
+  // A fresh id, unique within this database, if nothing is inserted in between.
   Result<std::string> NextJobId();
   Status InsertJob(const StoredJob& job);
   // Gives `job` a fresh id and inserts it, atomically: concurrent Submits never share an id.
@@ -70,6 +82,19 @@ class JobStore {
   Status StoreResult(const std::string& id, const v1::PlanResult& result, double finished_unix);
 
   Result<std::vector<StoredJob>> LoadJobs();
+  // One page of jobs in submission order with seq > after_seq, at most `limit`, only those of
+  // `owner` unless all_owners; never reads the stored requests or results.
+  Result<std::vector<JobRow>> ListJobs(std::int64_t after_seq, std::size_t limit,
+                                       bool all_owners, const std::string& owner);
+  // How many jobs are in each state (for the metrics).
+  Result<std::map<v1::JobState, std::uint64_t>> CountByState();
+  // The job's owner, nullopt if there is no such job.
+  Result<std::optional<std::string>> Owner(const std::string& id);
+  // Deletes a job with its shards and result; false if there was none.
+  Result<bool> DeleteJob(const std::string& id);
+  // Deletes every job that ended (DONE, FAILED, CANCELLED) before `cutoff_unix`, with its
+  // shards; returns how many.
+  Result<std::size_t> DeleteEndedBefore(double cutoff_unix);
   Result<std::optional<StoredJob>> LoadJob(const std::string& id);
   // Ordered by unit, then range begin.
   Result<std::vector<StoredShard>> LoadShards(const std::string& id);
@@ -77,6 +102,8 @@ class JobStore {
 
  private:
   explicit JobStore(std::unique_ptr<Database> db) : db_(std::move(db)) {}
+  // Adds the columns newer versions keep (owner, client) to an existing database.
+  Status Migrate();
   Result<std::vector<StoredJob>> QueryJobs(const std::string& where, const std::string& id);
 
   Result<std::string> NextJobIdLocked();          // REQUIRES: mu_ held

@@ -6,6 +6,7 @@
 #include <grpcpp/grpcpp.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <iostream>
@@ -13,11 +14,16 @@
 #include <string>
 #include <thread>
 
+#include "coordinator/auth.h"
 #include "coordinator/job_store.h"
+#include "coordinator/metrics.h"
+#include "coordinator/retention.h"
 #include "coordinator/scheduler.h"
 #include "coordinator/service.h"
 #include "coordinator/worker_pool.h"
 #include "proto/grpc_server.h"
+#include "proto/log.h"
+#include "proto/tls_flags.h"
 
 namespace {
 
@@ -30,7 +36,7 @@ std::chrono::milliseconds Ms(double seconds) {
 int main(int argc, char** argv) {
   namespace co = tolgrasp::coordinator;
   CLI::App app{"tolgrasp-coordinator: shards grasp-planning jobs over tolgrasp-worker processes"};
-  std::string listen = "0.0.0.0:50050", workers, db_path;
+  std::string listen = "127.0.0.1:50050", workers, db_path;
   double rpc_timeout = 120, health_interval = 1, health_timeout = 1, resolve_interval = 5;
   double backup_factor = 3.0, backup_min_age = 0.2;
   std::uint64_t shard_size = 0, shards_per_slot = 4;
@@ -97,8 +103,61 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--max-shards", max_shards, "largest shard count per round accepted")
       ->capture_default_str();
+  tolgrasp::TlsOptions tls;
+  tolgrasp::AddTlsFlags(&app, &tls, /*server=*/true);
+  std::string tokens_path, log_format = "text", retain = "7d", metrics_listen;
+  app.add_option("--tokens", tokens_path,
+                 "Bearer tokens of the clients, lines 'NAME SHA256HEX [admin]' (default: no "
+                 "authentication, every caller is an admin)");
+  app.add_option("--log-format", log_format, "text (PROGRAM: message key=value) or json")
+      ->capture_default_str();
+  app.add_option("--retain", retain,
+                 "Delete finished jobs this long after they ended (7d, 12h, 30m, 45s; 0: keep)")
+      ->capture_default_str();
+  app.add_option("--metrics-listen", metrics_listen,
+                 "Serve Prometheus metrics at http://HOST:PORT/metrics (default: off)");
   CLI11_PARSE(app, argc, argv);
+  if (tolgrasp::Status s = tolgrasp::log::SetFormat(log_format); !s.ok()) {
+    std::cerr << "tolgrasp-coordinator: " << s.message() << "\n";
+    return 2;
+  }
+  tolgrasp::Result<std::chrono::seconds> retain_for = co::ParseDuration(retain, "--retain");
+  if (!retain_for.ok()) {
+    std::cerr << "tolgrasp-coordinator: " << retain_for.status().message() << "\n";
+    return 2;
+  }
+  co::Authenticator auth;
+  if (!tokens_path.empty()) {
+    tolgrasp::Result<co::Authenticator> loaded = co::Authenticator::Load(tokens_path);
+    if (!loaded.ok()) {
+      std::cerr << "tolgrasp-coordinator: " << loaded.status().message() << "\n";
+      return 2;
+    }
+    auth = std::move(loaded).value();
+  }
   listen = tolgrasp::NormalizeListenAddress(listen);
+
+  // Clients authenticate with tokens (--tokens), so the listener does not ask for client
+  // certificates; to the workers the coordinator presents --tls-cert (mutual TLS).
+  std::string tls_warning;
+  tolgrasp::Result<std::shared_ptr<grpc::ServerCredentials>> server_credentials =
+      tolgrasp::MakeServerCredentials(tls, listen, /*require_client_cert=*/false, &tls_warning);
+  if (!server_credentials.ok()) {
+    std::cerr << "tolgrasp-coordinator: " << server_credentials.status().message() << "\n";
+    return 2;
+  }
+  if (!tls_warning.empty()) std::cerr << "tolgrasp-coordinator: " << tls_warning << std::endl;
+  if (!auth.enabled() && !tolgrasp::IsLoopbackAddress(listen)) {
+    std::cerr << "tolgrasp-coordinator: WARNING: no --tokens: every client on the network may "
+                 "submit, read and cancel every job"
+              << std::endl;
+  }
+  tolgrasp::Result<std::shared_ptr<grpc::ChannelCredentials>> worker_credentials =
+      tolgrasp::MakeChannelCredentials(tls, /*require_client_cert=*/true);
+  if (!worker_credentials.ok()) {
+    std::cerr << "tolgrasp-coordinator: " << worker_credentials.status().message() << "\n";
+    return 2;
+  }
 
   tolgrasp::Result<std::vector<std::string>> targets = co::ParseWorkerTargets(workers);
   if (!targets.ok()) {
@@ -119,6 +178,7 @@ int main(int argc, char** argv) {
   pool_options.resolve_interval = Ms(resolve_interval);
   pool_options.max_message_bytes = max_message_mb * 1024 * 1024;
   pool_options.slots_override = worker_slots;
+  pool_options.credentials = worker_credentials.value();
   co::WorkerPool pool(pool_options, [&] {
     if (co::Scheduler* s = scheduler_ptr.load()) s->Kick();
   });
@@ -156,20 +216,49 @@ int main(int argc, char** argv) {
   service_options.limits = limits;
   service_options.max_jobs = max_jobs;
   service_options.max_shards = max_shards;
+  service_options.auth = auth;
   co::CoordinatorService service(scheduler, *store.value(), pool, service_options);
+
+  co::Retention retention(*store.value(), retain_for.value(),
+                          std::chrono::milliseconds(std::clamp<std::int64_t>(
+                              retain_for.value().count() * 100, 1000, 600'000)));
+  retention.Start();
+
+  std::unique_ptr<co::metrics::Exposition> exposition;
+  if (!metrics_listen.empty()) {
+    co::metrics::Sources sources;
+    co::JobStore* store_ptr = store.value().get();
+    sources.jobs_by_state = [store_ptr] {
+      auto counts = store_ptr->CountByState();
+      return counts.ok() ? counts.value() : std::map<tolgrasp::v1::JobState, std::uint64_t>();
+    };
+    sources.workers = [&pool] { return pool.Status(); };
+    tolgrasp::Result<std::unique_ptr<co::metrics::Exposition>> started =
+        co::metrics::Exposition::Start(metrics_listen, std::move(sources));
+    if (!started.ok()) {
+      std::cerr << "tolgrasp-coordinator: " << started.status().message() << "\n";
+      return 1;
+    }
+    exposition = std::move(started).value();
+    std::cout << "tolgrasp-coordinator metrics on "
+              << tolgrasp::WithPort(metrics_listen, exposition->port()) << std::endl;
+  }
 
   int port = 0;
   std::unique_ptr<grpc::Server> server =
-      tolgrasp::StartGrpcServer(listen, &service, max_message_mb, &port);
+      tolgrasp::StartGrpcServer(listen, &service, max_message_mb, &port,
+                                server_credentials.value());
   if (!server) {
     std::cerr << "tolgrasp-coordinator: cannot listen on " << listen << "\n";
     return 1;
   }
   std::cout << "tolgrasp-coordinator listening on " << tolgrasp::WithPort(listen, port) << " ("
-            << pool.HealthyCount() << " healthy workers, db " << db_path << ")" << std::endl;
+            << pool.HealthyCount() << " healthy workers, db " << db_path
+            << (tls.enabled() ? ", TLS" : ", plaintext") << ")" << std::endl;
 
   tolgrasp::ServeUntilSignalled(
       *server, "tolgrasp-coordinator", [&] { service.Shutdown(); }, 2.0);
+  retention.Stop();
   scheduler_ptr.store(nullptr);
   scheduler.Stop();
   pool.Stop();

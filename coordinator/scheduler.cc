@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <iostream>
 
+#include "coordinator/metrics.h"
 #include "coordinator/sharding.h"
+#include "proto/log.h"
 
 namespace tolgrasp::coordinator {
 namespace {
@@ -161,7 +163,7 @@ void Scheduler::PromoteQueued() {
     if (job.stored.started_unix == 0) job.stored.started_unix = NowUnix();
     job.stored.state = v1::JOB_STATE_RUNNING;
     if (Status s = store_.SetRunning(job.stored.id, job.stored.started_unix); !s.ok()) {
-      std::cerr << "coordinator: " << s.message() << "\n";
+      log::Event("coordinator", "database write failed", {{"job", job.stored.id}, {"error", s.message()}});
     }
     running_.push_back(job.stored.id);
     if (job.tasks.empty()) StartUnit(job);
@@ -312,8 +314,9 @@ Status Scheduler::Restore(const StoredJob& stored) {
     Dispatch(actions);
   }
   Perform(actions);
-  std::cerr << "coordinator: resumed " << stored.id << ": " << units << " units and " << replayed
-            << " shards replayed from the database\n";
+  log::Event("coordinator", "resumed: units and shards replayed from the database",
+             {{"job", stored.id}, {"units", std::to_string(units)},
+              {"shards", std::to_string(replayed)}});
   return Status::Ok();
 }
 
@@ -419,10 +422,13 @@ void Scheduler::DispatchBackups(Actions& actions) {
           pool_.Acquire({task.copies.front()->worker->address}, true);
       if (!worker) return;  // no other worker has a free slot
       task.backed_up = true;
-      std::cerr << "coordinator: " << id << " shard " << RangeText(task.range) << " running "
-                << Seconds(now - task.first_start) << " s on "
-                << task.copies.front()->worker->address << ": backup copy on " << worker->address
-                << "\n";
+      log::Event("coordinator",
+                 "straggler on " + task.copies.front()->worker->address + ": backup copy on " +
+                     worker->address,
+                 {{"job", id},
+                  {"shard", RangeText(task.range)},
+                  {"worker", worker->address},
+                  {"running_seconds", std::to_string(Seconds(now - task.first_start))}});
       Launch(job, t, std::move(worker), true, actions);
     }
   }
@@ -449,6 +455,7 @@ void Scheduler::Launch(Job& job, std::size_t task_index, std::shared_ptr<WorkerP
   }
   task.copies.push_back(call.get());
   calls_.emplace(call.get(), call);
+  metrics::ShardDispatched(backup);
   actions.start.push_back(std::move(call));
 }
 
@@ -476,6 +483,7 @@ void Scheduler::OnCallDone(Call* call, grpc::Status status) {
                        ? it->second.get()
                        : nullptr;
     bool ok = status.ok();
+    bool implausible = false;  // a worker that answers with impossible counts is quarantined
     std::string failure;
     if (ok) {
       const v1::ShardResponse& r = call->response;
@@ -484,13 +492,19 @@ void Scheduler::OnCallDone(Call* call, grpc::Status status) {
                                                        job_ptr->unit.active.size()) &&
                             r.evaluated() == range_size && r.rejected() <= r.evaluated() &&
                             std::all_of(r.successes().begin(), r.successes().end(),
-                                        [&](std::uint64_t n) { return n <= r.evaluated(); });
+                                        [&](std::uint64_t n) {
+                                          // A rejected perturbation is a failure for all.
+                                          return n <= r.evaluated() - r.rejected();
+                                        });
       if (!sizes_ok) {
         ok = false;
-        failure = call->worker->address + ": malformed counts (" +
-                  std::to_string(r.successes_size()) + " successes, " +
-                  std::to_string(r.evaluated()) + " evaluated for a shard of " +
+        failure = call->worker->address + ": implausible counts (" +
+                  std::to_string(r.successes_size()) + " success counts for " +
+                  (job_ptr ? std::to_string(job_ptr->unit.active.size()) : std::string("?")) +
+                  " candidates, " + std::to_string(r.evaluated()) + " evaluated and " +
+                  std::to_string(r.rejected()) + " rejected for a shard of " +
                   std::to_string(range_size) + ")";
+        implausible = true;
       }
     } else {
       failure = call->worker->address + ": " + CodeName(status.error_code()) + ": " +
@@ -499,6 +513,7 @@ void Scheduler::OnCallDone(Call* call, grpc::Status status) {
     WorkerPool::Outcome outcome = WorkerPool::Outcome::kOk;
     if (!ok) {
       outcome = call->cancelled ? WorkerPool::Outcome::kCancelled
+                : implausible     ? WorkerPool::Outcome::kImplausible
                 : status.error_code() == grpc::StatusCode::UNAVAILABLE
                     ? WorkerPool::Outcome::kUnavailable
                     : WorkerPool::Outcome::kFailed;
@@ -524,6 +539,8 @@ void Scheduler::OnCallDone(Call* call, grpc::Status status) {
           job.unit_counts.Add(counts);
           job.unit_perturbations_done += counts.evaluated;
           job.unit_durations.push_back(Seconds(Clock::now() - call->start));
+          metrics::ShardCompleted(job.unit_durations.back(),
+                                  counts.evaluated * job.unit.active.size());
           ++job.unit_done;
           if (std::find(job.workers_used.begin(), job.workers_used.end(), call->worker->address) ==
               job.workers_used.end()) {
@@ -551,9 +568,14 @@ void Scheduler::OnCallDone(Call* call, grpc::Status status) {
         ++task.failures;
         task.failed_on.push_back(call->worker->address);
         task.last_error = failure;
-        std::cerr << "coordinator: " << job.stored.id << " shard " << RangeText(task.range)
-                  << " failed (" << task.failures << "/" << options_.max_attempts
-                  << "): " << failure << "\n";
+        metrics::ShardFailed();
+        log::Event("coordinator",
+                   "shard failed (" + std::to_string(task.failures) + "/" +
+                       std::to_string(options_.max_attempts) + "): " + failure,
+                   {{"job", job.stored.id},
+                    {"shard", RangeText(task.range)},
+                    {"worker", call->worker->address},
+                    {"attempt", std::to_string(task.failures)}});
         if (status.error_code() == grpc::StatusCode::INVALID_ARGUMENT) {
           Fail(job, "worker rejected shard " + RangeText(task.range) + ": " + failure, actions);
         } else if (task.copies.empty()) {
@@ -571,6 +593,7 @@ void Scheduler::OnCallDone(Call* call, grpc::Status status) {
             task.backed_up = false;
             job.pending.push_front(call->task);
             ++job.retried;
+            metrics::ShardRetried();
           }
         }
       }
@@ -619,14 +642,16 @@ void Scheduler::Finish(Job& job) {
   }
   job.stored.state = v1::JOB_STATE_DONE;
   if (Status s = store_.StoreResult(job.stored.id, result, finished); !s.ok()) {
-    std::cerr << "coordinator: " << job.stored.id << ": " << s.message() << "\n";
+    log::Event("coordinator", "database write failed", {{"job", job.stored.id}, {"error", s.message()}});
   }
-  std::cerr << "coordinator: " << job.stored.id << " done in " << result.wall_time_seconds()
-            << " s, Q* = " << result.q_star() << "\n";
+  log::Event("coordinator", "done",
+             {{"job", job.stored.id},
+              {"seconds", std::to_string(result.wall_time_seconds())},
+              {"q_star", std::to_string(result.q_star())}});
 }
 
 void Scheduler::Fail(Job& job, const std::string& error, Actions& actions) {
-  std::cerr << "coordinator: " << job.stored.id << " FAILED: " << error << "\n";
+  log::Event("coordinator", "FAILED: " + error, {{"job", job.stored.id}});
   job.stored.state = v1::JOB_STATE_FAILED;
   (void)store_.SetEnded(job.stored.id, v1::JOB_STATE_FAILED, NowUnix(), error);
   EndJob(job, actions);

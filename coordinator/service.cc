@@ -1,9 +1,11 @@
 #include "coordinator/service.h"
 
+#include <algorithm>
 #include <iostream>
 #include <thread>
 
 #include "proto/grpc_server.h"
+#include "proto/log.h"
 
 namespace tolgrasp::coordinator {
 namespace {
@@ -30,7 +32,24 @@ v1::ProgressEvent EventFor(const StoredJob& job) {
   return event;
 }
 
+constexpr std::uint32_t kDefaultPageSize = 1000;
+constexpr std::uint32_t kMaxPageSize = 10000;
+
 }  // namespace
+
+grpc::Status CoordinatorService::Authorize(const grpc::ServerContext& context,
+                                           const std::string& id) const {
+  Caller caller;
+  if (grpc::Status s = options_.auth.Authenticate(context, &caller); !s.ok()) return s;
+  tolgrasp::Result<std::optional<std::string>> owner = store_.Owner(id);
+  if (!owner.ok()) return ToGrpcStatus(owner.status());
+  if (!owner.value()) return NotFound(id);
+  if (!Authenticator::MayAccess(caller, *owner.value())) {
+    return {grpc::StatusCode::PERMISSION_DENIED,
+            "job_id: " + id + " belongs to another client (token '" + caller.name + "')"};
+  }
+  return grpc::Status::OK;
+}
 
 CoordinatorService::CoordinatorService(Scheduler& scheduler, JobStore& store, WorkerPool& pool,
                                        ServiceOptions options)
@@ -95,9 +114,11 @@ grpc::Status CoordinatorService::ValidateCollection(const v1::SubmitRequest& req
   return grpc::Status::OK;
 }
 
-grpc::Status CoordinatorService::Submit(grpc::ServerContext* /*context*/,
+grpc::Status CoordinatorService::Submit(grpc::ServerContext* context,
                                         const v1::SubmitRequest* request,
                                         v1::SubmitResponse* response) {
+  Caller caller;
+  if (grpc::Status s = options_.auth.Authenticate(*context, &caller); !s.ok()) return s;
   if (!request->has_job()) {
     return {grpc::StatusCode::INVALID_ARGUMENT, "job: missing (SubmitRequest.job)"};
   }
@@ -115,10 +136,16 @@ grpc::Status CoordinatorService::Submit(grpc::ServerContext* /*context*/,
   job.submitted_unix = NowUnix();
   job.part_name = request->job().part().name();
   job.mode = request->mode() == v1::COLLECTION_MODE_FIRST_K ? "first-k" : "sync";
+  job.owner = caller.name;
+  job.client = request->client();
   if (Status s = store_.InsertNewJob(&job); !s.ok()) return ToGrpcStatus(s);
-  std::cerr << "coordinator: accepted " << job.id << " (" << job.mode << ", part '" << job.part_name
-            << "', " << resolved->model.candidates.size() << " candidates)"
-            << (request->client().empty() ? "" : " from " + request->client()) << "\n";
+  log::Event("coordinator", "accepted",
+             {{"job", job.id},
+              {"mode", job.mode},
+              {"part", job.part_name},
+              {"candidates", std::to_string(resolved->model.candidates.size())},
+              {"owner", job.owner},
+              {"client", request->client()}});
   scheduler_.Add(job, std::make_shared<const ResolvedJob>(std::move(resolved).value()));
   response->set_job_id(job.id);
   return grpc::Status::OK;
@@ -126,6 +153,7 @@ grpc::Status CoordinatorService::Submit(grpc::ServerContext* /*context*/,
 
 grpc::Status CoordinatorService::Watch(grpc::ServerContext* context, const v1::JobRef* request,
                                        grpc::ServerWriter<v1::ProgressEvent>* writer) {
+  if (grpc::Status s = Authorize(*context, request->job_id()); !s.ok()) return s;
   std::uint64_t seen = 0;
   bool first = true;
   auto last_write = std::chrono::steady_clock::now();
@@ -153,8 +181,9 @@ grpc::Status CoordinatorService::Watch(grpc::ServerContext* context, const v1::J
   return grpc::Status::OK;
 }
 
-grpc::Status CoordinatorService::Result(grpc::ServerContext* /*context*/, const v1::JobRef* request,
+grpc::Status CoordinatorService::Result(grpc::ServerContext* context, const v1::JobRef* request,
                                         v1::ResultResponse* response) {
+  if (grpc::Status s = Authorize(*context, request->job_id()); !s.ok()) return s;
   tolgrasp::Result<std::optional<StoredJob>> stored = store_.LoadJob(request->job_id());
   if (!stored.ok()) return ToGrpcStatus(stored.status());
   if (!stored.value()) return NotFound(request->job_id());
@@ -181,8 +210,9 @@ grpc::Status CoordinatorService::Result(grpc::ServerContext* /*context*/, const 
   return grpc::Status::OK;
 }
 
-grpc::Status CoordinatorService::Cancel(grpc::ServerContext* /*context*/, const v1::JobRef* request,
+grpc::Status CoordinatorService::Cancel(grpc::ServerContext* context, const v1::JobRef* request,
                                         v1::CancelResponse* response) {
+  if (grpc::Status s = Authorize(*context, request->job_id()); !s.ok()) return s;
   if (std::optional<v1::JobState> state = scheduler_.Cancel(request->job_id())) {
     response->set_state(*state);
     return grpc::Status::OK;
@@ -194,12 +224,36 @@ grpc::Status CoordinatorService::Cancel(grpc::ServerContext* /*context*/, const 
   return grpc::Status::OK;
 }
 
-grpc::Status CoordinatorService::ListJobs(grpc::ServerContext* /*context*/,
-                                          const v1::ListJobsRequest* /*request*/,
+grpc::Status CoordinatorService::ListJobs(grpc::ServerContext* context,
+                                          const v1::ListJobsRequest* request,
                                           v1::ListJobsResponse* response) {
-  tolgrasp::Result<std::vector<StoredJob>> jobs = store_.LoadJobs();
-  if (!jobs.ok()) return ToGrpcStatus(jobs.status());
-  for (const StoredJob& job : jobs.value()) {
+  Caller caller;
+  if (grpc::Status s = options_.auth.Authenticate(*context, &caller); !s.ok()) return s;
+  const std::uint32_t page_size =
+      request->page_size() == 0 ? kDefaultPageSize : std::min(request->page_size(), kMaxPageSize);
+  std::int64_t after = 0;
+  if (!request->page_token().empty()) {
+    const std::string& token = request->page_token();
+    const bool digits = token.size() <= 18 && std::all_of(token.begin(), token.end(), [](char c) {
+                          return c >= '0' && c <= '9';
+                        });
+    if (!digits) {
+      return {grpc::StatusCode::INVALID_ARGUMENT,
+              "page_token: not a token from ListJobsResponse.next_page_token, got '" +
+                  log::Escape(token) + "'"};
+    }
+    after = std::stoll(token);
+  }
+  // One row more than the page tells whether another page follows.
+  tolgrasp::Result<std::vector<JobRow>> rows =
+      store_.ListJobs(after, page_size + 1, caller.admin, caller.name);
+  if (!rows.ok()) return ToGrpcStatus(rows.status());
+  if (rows.value().size() > page_size) {
+    rows.value().resize(page_size);
+    response->set_next_page_token(std::to_string(rows.value().back().seq));
+  }
+  for (const JobRow& row : rows.value()) {
+    const StoredJob& job = row.job;
     v1::JobSummary* s = response->add_jobs();
     s->set_job_id(job.id);
     s->set_part_name(job.part_name);
@@ -207,7 +261,8 @@ grpc::Status CoordinatorService::ListJobs(grpc::ServerContext* /*context*/,
     s->set_submitted_unix(job.submitted_unix);
     s->set_finished_unix(job.finished_unix);
     s->set_error(job.error);
-    s->set_client(job.request.client());
+    s->set_client(job.client);
+    s->set_owner(job.owner);
     std::optional<v1::ProgressEvent> live = scheduler_.Progress(job.id);
     s->set_state(live ? live->state() : job.state);
     s->set_q_star(live ? live->q_star() : job.q_star);
@@ -215,10 +270,32 @@ grpc::Status CoordinatorService::ListJobs(grpc::ServerContext* /*context*/,
   return grpc::Status::OK;
 }
 
-grpc::Status CoordinatorService::ListWorkers(grpc::ServerContext* /*context*/,
+grpc::Status CoordinatorService::ListWorkers(grpc::ServerContext* context,
                                              const v1::ListWorkersRequest* /*request*/,
                                              v1::ListWorkersResponse* response) {
+  Caller caller;
+  if (grpc::Status s = options_.auth.Authenticate(*context, &caller); !s.ok()) return s;
   for (v1::WorkerStatus& w : pool_.Status()) *response->add_workers() = std::move(w);
+  return grpc::Status::OK;
+}
+
+grpc::Status CoordinatorService::Delete(grpc::ServerContext* context, const v1::JobRef* request,
+                                        v1::DeleteResponse* response) {
+  if (grpc::Status s = Authorize(*context, request->job_id()); !s.ok()) return s;
+  if (std::optional<v1::ProgressEvent> live = scheduler_.Progress(request->job_id())) {
+    return {grpc::StatusCode::FAILED_PRECONDITION,
+            "job_id: " + request->job_id() + " is still " +
+                (live->state() == v1::JOB_STATE_QUEUED ? "QUEUED" : "RUNNING") +
+                "; cancel it first (tolgrasp cancel " + request->job_id() + ")"};
+  }
+  tolgrasp::Result<std::optional<StoredJob>> stored = store_.LoadJob(request->job_id());
+  if (!stored.ok()) return ToGrpcStatus(stored.status());
+  if (!stored.value()) return NotFound(request->job_id());
+  tolgrasp::Result<bool> deleted = store_.DeleteJob(request->job_id());
+  if (!deleted.ok()) return ToGrpcStatus(deleted.status());
+  if (!deleted.value()) return NotFound(request->job_id());
+  response->set_state(stored.value()->state);
+  log::Event("coordinator", "deleted", {{"job", request->job_id()}});
   return grpc::Status::OK;
 }
 

@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cstdint>
 
+#include "coordinator/auth.h"
 #include "coordinator/job_store.h"
 #include "coordinator/scheduler.h"
 #include "coordinator/worker_pool.h"
@@ -26,6 +27,7 @@ struct ServiceOptions {
   std::uint32_t max_shards = 100'000;               // n of first-k / explicit sync shard count
   std::chrono::milliseconds watch_min_period{100};  // at most ~10 progress events a second
   std::chrono::milliseconds watch_heartbeat{1000};  // an event at least this often
+  Authenticator auth;                               // --tokens (default: off)
 };
 
 class CoordinatorService final : public v1::Coordinator::Service {
@@ -45,6 +47,8 @@ class CoordinatorService final : public v1::Coordinator::Service {
                         v1::ListJobsResponse* response) override;
   grpc::Status ListWorkers(grpc::ServerContext* context, const v1::ListWorkersRequest* request,
                            v1::ListWorkersResponse* response) override;
+  grpc::Status Delete(grpc::ServerContext* context, const v1::JobRef* request,
+                      v1::DeleteResponse* response) override;
 
   // Ends every Watch stream (graceful shutdown).
   void Shutdown() { shutting_down_ = true; }
@@ -52,6 +56,10 @@ class CoordinatorService final : public v1::Coordinator::Service {
  private:
   // Checks mode, shards, first and shard_size against the resolved schedule.
   grpc::Status ValidateCollection(const v1::SubmitRequest& request, const ResolvedJob& job) const;
+
+  // Authenticates the call and checks that the caller may access job `id`: OK, or
+  // UNAUTHENTICATED, NOT_FOUND, PERMISSION_DENIED.
+  grpc::Status Authorize(const grpc::ServerContext& context, const std::string& id) const;
 
   Scheduler& scheduler_;
   JobStore& store_;

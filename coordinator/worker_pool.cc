@@ -8,6 +8,8 @@
 #include <iostream>
 #include <set>
 
+#include "proto/log.h"
+
 namespace tolgrasp::coordinator {
 namespace {
 
@@ -119,7 +121,9 @@ std::shared_ptr<WorkerPool::Worker> WorkerPool::MakeWorker(const std::string& ad
   args.SetInt(GRPC_ARG_MAX_RECONNECT_BACKOFF_MS, kMaxReconnectBackoffMs);
   args.SetInt(GRPC_ARG_MIN_RECONNECT_BACKOFF_MS, kMinReconnectBackoffMs);
   args.SetInt(GRPC_ARG_INITIAL_RECONNECT_BACKOFF_MS, kMinReconnectBackoffMs);
-  worker->channel = grpc::CreateCustomChannel(address, grpc::InsecureChannelCredentials(), args);
+  worker->channel = grpc::CreateCustomChannel(
+      address,
+      options_.credentials ? options_.credentials : grpc::InsecureChannelCredentials(), args);
   worker->stub = v1::Worker::NewStub(worker->channel);
   worker->generic = std::make_unique<grpc::GenericStub>(worker->channel);
   return worker;
@@ -182,7 +186,7 @@ void WorkerPool::Resolve() {
     }
     for (auto& worker : fresh) workers_.push_back(worker);
   }
-  for (auto& worker : fresh) std::cerr << "coordinator: worker " << worker->address << " added\n";
+  for (auto& worker : fresh) log::Event("coordinator", "worker added", {{"worker", worker->address}});
 }
 
 void WorkerPool::ProbeAll() {
@@ -267,12 +271,16 @@ void WorkerPool::ProbeAll() {
         w.version = info.version();
         w.limit = options_.slots_override > 0 ? options_.slots_override : w.threads;
       }
-      if (ok != w.healthy) {
+      const bool healthy = ok && !w.quarantined;
+      if (healthy != w.healthy) {
         changed = true;
-        std::cerr << "coordinator: worker " << w.address << (ok ? " healthy" : " unhealthy")
-                  << "\n";
+        // The probe's error says why (e.g. a TLS handshake refused: not of the cluster's CA).
+        std::string why;
+        if (!probes[i]->status.ok()) why = probes[i]->status.error_message();
+        log::Event("coordinator", healthy ? "worker healthy" : "worker unhealthy",
+                   {{"worker", w.address}, {"error", why}});
       }
-      w.healthy = ok;
+      w.healthy = healthy;
     }
   }
   if (changed && on_change_) on_change_();
@@ -285,7 +293,7 @@ std::shared_ptr<WorkerPool::Worker> WorkerPool::Acquire(const std::vector<std::s
   bool best_avoided = true;
   double best_load = 0;
   for (auto& w : workers_) {
-    if (!w->healthy || w->gone || w->in_flight >= w->limit) continue;
+    if (!w->healthy || w->gone || w->quarantined || w->in_flight >= w->limit) continue;
     const bool avoided = std::find(avoid.begin(), avoid.end(), w->address) != avoid.end();
     if (avoided && strict) continue;
     const double load = static_cast<double>(w->in_flight) / static_cast<double>(w->limit);
@@ -300,7 +308,7 @@ std::shared_ptr<WorkerPool::Worker> WorkerPool::Acquire(const std::vector<std::s
 }
 
 void WorkerPool::Release(const std::shared_ptr<Worker>& worker, Outcome outcome) {
-  bool changed = false;
+  bool changed = false, quarantined = false;
   {
     std::lock_guard lock(mu_);
     --worker->in_flight;
@@ -318,9 +326,19 @@ void WorkerPool::Release(const std::shared_ptr<Worker>& worker, Outcome outcome)
         changed = worker->healthy;
         worker->healthy = false;
         break;
+      case Outcome::kImplausible:
+        ++worker->failed;
+        quarantined = !worker->quarantined;
+        worker->quarantined = true;
+        worker->healthy = false;
+        break;
     }
   }
-  if (changed) std::cerr << "coordinator: worker " << worker->address << " unavailable\n";
+  if (changed) log::Event("coordinator", "worker unavailable", {{"worker", worker->address}});
+  if (quarantined) {
+    log::Event("coordinator", "worker quarantined: it returned impossible counts",
+               {{"worker", worker->address}});
+  }
 }
 
 std::uint32_t WorkerPool::TotalSlots() const {

@@ -38,6 +38,8 @@ struct WorkerPoolOptions {
   std::chrono::milliseconds resolve_interval{5000};
   int max_message_bytes = 64 * 1024 * 1024;
   std::uint32_t slots_override = 0;  // > 0: in-flight limit per worker instead of its threads
+  // Mutual TLS to the workers (proto/tls.h); nullptr: plaintext.
+  std::shared_ptr<grpc::ChannelCredentials> credentials;
 };
 
 // Parses "--workers a:1,b:2,dns:///svc:50051"; errors name "--workers" and the bad item.
@@ -54,11 +56,14 @@ class WorkerPool {
     bool healthy = false;
     bool info_known = false;
     bool gone = false;  // no longer in DNS; dropped once idle
+    // Answered with impossible counts (a broken or hostile worker): never used again.
+    bool quarantined = false;
     std::uint32_t cores = 0, threads = 0, limit = 0, in_flight = 0;
     std::uint64_t done = 0, failed = 0;
     std::string version;
   };
-  enum class Outcome { kOk, kFailed, kUnavailable, kCancelled };
+  // kImplausible: the call succeeded but its counts were impossible (quarantines the worker).
+  enum class Outcome { kOk, kFailed, kUnavailable, kCancelled, kImplausible };
 
   WorkerPool(WorkerPoolOptions options, std::function<void()> on_change);
   ~WorkerPool();

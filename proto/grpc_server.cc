@@ -38,13 +38,16 @@ std::string WithPort(const std::string& address, int port) {
   return host + ":" + std::to_string(port);
 }
 
-std::unique_ptr<grpc::Server> StartGrpcServer(const std::string& listen, grpc::Service* service,
-                                              int max_message_mb, int* port) {
+std::unique_ptr<grpc::Server> StartGrpcServer(
+    const std::string& listen, grpc::Service* service, int max_message_mb, int* port,
+    std::shared_ptr<grpc::ServerCredentials> credentials) {
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
   *port = 0;
-  builder.AddListeningPort(listen, grpc::InsecureServerCredentials(), port);
+  builder.AddListeningPort(listen,
+                           credentials ? std::move(credentials) : grpc::InsecureServerCredentials(),
+                           port);
   builder.SetMaxReceiveMessageSize(max_message_mb * 1024 * 1024);
   builder.SetMaxSendMessageSize(max_message_mb * 1024 * 1024);
   builder.RegisterService(service);

@@ -24,9 +24,11 @@ std::string WithPort(const std::string& address, int port);
 
 // Builds and starts a server on `listen` serving `service` plus grpc.health.v1 and server
 // reflection, with send/receive limits of max_message_mb MiB. Returns nullptr if it cannot
-// listen; *port receives the bound port (useful with port 0).
-std::unique_ptr<grpc::Server> StartGrpcServer(const std::string& listen, grpc::Service* service,
-                                              int max_message_mb, int* port);
+// listen; *port receives the bound port (useful with port 0). `credentials`: TLS or plaintext
+// (proto/tls.h MakeServerCredentials); nullptr means plaintext.
+std::unique_ptr<grpc::Server> StartGrpcServer(
+    const std::string& listen, grpc::Service* service, int max_message_mb, int* port,
+    std::shared_ptr<grpc::ServerCredentials> credentials = nullptr);
 
 // Blocks until `server` has shut down. On SIGINT or SIGTERM (Boost.Asio's signal_set, on its
 // own thread) prints "<program>: signal N, shutting down", calls on_signal (stop accepting and

@@ -54,4 +54,7 @@ if(TOLGRASP_BUILD_SERVICES)
     get_filename_component(name ${source} NAME_WE)
     add_dependencies(${name} tolgrasp tolgrasp-worker tolgrasp-coordinator)
   endforeach()
+  # security_test hashes its bearer tokens the way the tokens file expects (SHA-256).
+  find_package(OpenSSL REQUIRED)
+  target_link_libraries(security_test PRIVATE OpenSSL::Crypto)
 endif()

@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "proto/grpc_server.h"
+#include "proto/tls_flags.h"
 #include "worker/worker_service.h"
 
 namespace {
@@ -25,7 +26,7 @@ constexpr double kDefaultGraceSeconds = 2.0;
 
 int main(int argc, char** argv) {
   CLI::App app{"tolgrasp-worker: stateless gRPC server evaluating Monte Carlo shards"};
-  std::string listen = "0.0.0.0:50051";
+  std::string listen = "127.0.0.1:50051";
   int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   int max_message_mb = 64;
   std::size_t cache_entries = 4;
@@ -50,8 +51,19 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--max-candidates", limits.max_candidates, "largest candidate set accepted")
       ->capture_default_str();
+  tolgrasp::TlsOptions tls;
+  tolgrasp::AddTlsFlags(&app, &tls, /*server=*/true);
   CLI11_PARSE(app, argc, argv);
   listen = tolgrasp::NormalizeListenAddress(listen);
+  // Mutual TLS: only callers holding a certificate of --tls-ca (the coordinator) are served.
+  std::string tls_warning;
+  tolgrasp::Result<std::shared_ptr<grpc::ServerCredentials>> credentials =
+      tolgrasp::MakeServerCredentials(tls, listen, /*require_client_cert=*/true, &tls_warning);
+  if (!credentials.ok()) {
+    std::cerr << "tolgrasp-worker: " << credentials.status().message() << "\n";
+    return 2;
+  }
+  if (!tls_warning.empty()) std::cerr << "tolgrasp-worker: " << tls_warning << std::endl;
 
   tolgrasp::worker::WorkerOptions options;
   options.threads = threads;
@@ -64,13 +76,13 @@ int main(int argc, char** argv) {
 
   int port = 0;
   std::unique_ptr<grpc::Server> server =
-      tolgrasp::StartGrpcServer(listen, &service, max_message_mb, &port);
+      tolgrasp::StartGrpcServer(listen, &service, max_message_mb, &port, credentials.value());
   if (!server) {
     std::cerr << "tolgrasp-worker: cannot listen on " << listen << "\n";
     return 1;
   }
   std::cout << "tolgrasp-worker listening on " << tolgrasp::WithPort(listen, port) << " (threads "
-            << threads << ")" << std::endl;
+            << threads << (tls.enabled() ? ", mutual TLS" : ", plaintext") << ")" << std::endl;
 
   tolgrasp::ServeUntilSignalled(
       *server, "tolgrasp-worker", [&] { service.CancelAll(); }, grace);

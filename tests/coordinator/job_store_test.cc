@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <regex>
 #include <set>
 #include <thread>
 #include <vector>
@@ -45,15 +46,18 @@ StoredJob MakeJob(const std::string& id) {
 }
 
 TEST_F(JobStoreTest, RoundTripsJobsShardsAndResults) {
+  std::string first_id;
   {
     auto store = JobStore::Open(path_);
     ASSERT_TRUE(store.ok()) << store.status().message();
     JobStore& s = *store.value();
     Result<std::string> id = s.NextJobId();
     ASSERT_TRUE(id.ok());
-    EXPECT_EQ(id.value(), "job-000001");
+    // 128 random bits, hex: not guessable, not sequential.
+    EXPECT_TRUE(std::regex_match(id.value(), std::regex("job-[0-9a-f]{32}"))) << id.value();
+    first_id = id.value();
     ASSERT_TRUE(s.InsertJob(MakeJob(id.value())).ok());
-    EXPECT_EQ(s.NextJobId().value(), "job-000002");
+    EXPECT_NE(s.NextJobId().value(), id.value());
     ASSERT_TRUE(s.SetRunning(id.value(), 1001.0).ok());
     // Out of order on purpose: loading sorts by unit, then range begin.
     for (auto [unit, begin] : {std::pair<int, int>{1, 50}, {0, 10}, {1, 0}, {0, 0}}) {
@@ -72,14 +76,14 @@ TEST_F(JobStoreTest, RoundTripsJobsShardsAndResults) {
   auto store = JobStore::Open(path_);  // reopened: everything persisted
   ASSERT_TRUE(store.ok()) << store.status().message();
   JobStore& s = *store.value();
-  Result<std::optional<StoredJob>> job = s.LoadJob("job-000001");
+  Result<std::optional<StoredJob>> job = s.LoadJob(first_id);
   ASSERT_TRUE(job.ok() && job.value().has_value());
   EXPECT_EQ(job.value()->state, v1::JOB_STATE_RUNNING);
   EXPECT_EQ(job.value()->started_unix, 1001.0);
   EXPECT_EQ(job.value()->request.first(), 2u);
   EXPECT_EQ(job.value()->mode, "first-k");
 
-  Result<std::vector<StoredShard>> shards = s.LoadShards("job-000001");
+  Result<std::vector<StoredShard>> shards = s.LoadShards(first_id);
   ASSERT_TRUE(shards.ok());
   ASSERT_EQ(shards.value().size(), 4u);
   const std::vector<std::pair<std::uint64_t, std::uint64_t>> order = {
@@ -91,19 +95,19 @@ TEST_F(JobStoreTest, RoundTripsJobsShardsAndResults) {
     EXPECT_EQ(shards.value()[i].counts.rejected, 1u);
   }
 
-  EXPECT_FALSE(s.LoadResult("job-000001").value().has_value());
+  EXPECT_FALSE(s.LoadResult(first_id).value().has_value());
   v1::PlanResult result;
   result.set_q_star(0.75);
   result.set_part_name("bracket");
-  ASSERT_TRUE(s.StoreResult("job-000001", result, 1002.0).ok());
-  Result<std::optional<v1::PlanResult>> loaded = s.LoadResult("job-000001");
+  ASSERT_TRUE(s.StoreResult(first_id, result, 1002.0).ok());
+  Result<std::optional<v1::PlanResult>> loaded = s.LoadResult(first_id);
   ASSERT_TRUE(loaded.ok() && loaded.value().has_value());
   EXPECT_EQ(loaded.value()->SerializeAsString(), result.SerializeAsString());
-  EXPECT_EQ(s.LoadJob("job-000001").value()->state, v1::JOB_STATE_DONE);
-  EXPECT_EQ(s.LoadJob("job-000001").value()->q_star, 0.75);
+  EXPECT_EQ(s.LoadJob(first_id).value()->state, v1::JOB_STATE_DONE);
+  EXPECT_EQ(s.LoadJob(first_id).value()->q_star, 0.75);
 
-  ASSERT_TRUE(s.SetEnded("job-000001", v1::JOB_STATE_FAILED, 1003.0, "boom").ok());
-  EXPECT_EQ(s.LoadJob("job-000001").value()->error, "boom");
+  ASSERT_TRUE(s.SetEnded(first_id, v1::JOB_STATE_FAILED, 1003.0, "boom").ok());
+  EXPECT_EQ(s.LoadJob(first_id).value()->error, "boom");
   EXPECT_FALSE(s.LoadJob("job-000404").value().has_value());
 }
 
@@ -187,6 +191,50 @@ TEST_F(JobStoreTest, ConcurrentInsertsOfNewJobsNeverShareAnId) {
   for (const auto& list : ids) unique.insert(list.begin(), list.end());
   EXPECT_EQ(unique.size(), static_cast<std::size_t>(kThreads * kPerThread));
   for (const std::string& id : unique) EXPECT_TRUE(store.value()->LoadJob(id).value().has_value()) << id;
+}
+
+// Databases written before authentication get the owner and client columns on open; their
+// jobs keep working and belong to nobody (only an admin sees them).
+TEST_F(JobStoreTest, OldDatabasesAreMigratedAndListedWithoutTheirRequests) {
+  {
+    auto db = Database::Open(path_);
+    ASSERT_TRUE(db.ok());
+    ASSERT_TRUE(db.value()
+                    ->Exec("CREATE TABLE jobs (seq INTEGER PRIMARY KEY AUTOINCREMENT, id TEXT NOT "
+                           "NULL UNIQUE, request BLOB NOT NULL, mode TEXT NOT NULL, state INTEGER "
+                           "NOT NULL, part_name TEXT NOT NULL, submitted REAL NOT NULL, started "
+                           "REAL NOT NULL DEFAULT 0, finished REAL NOT NULL DEFAULT 0, error TEXT "
+                           "NOT NULL DEFAULT '', q_star REAL NOT NULL DEFAULT 0, result BLOB);"
+                           "INSERT INTO jobs (id, request, mode, state, part_name, submitted, "
+                           "finished) VALUES ('job-000001', x'', 'sync', 3, 'old', 1.0, 2.0);")
+                    .ok());
+  }
+  auto store = JobStore::Open(path_);
+  ASSERT_TRUE(store.ok()) << store.status().message();
+  JobStore& s = *store.value();
+  EXPECT_EQ(s.Owner("job-000001").value(), std::optional<std::string>(""));
+  for (int i = 0; i < 5; ++i) {
+    StoredJob job = MakeJob("");
+    job.owner = i % 2 == 0 ? "alice" : "bob";
+    ASSERT_TRUE(s.InsertNewJob(&job).ok());
+  }
+  // Pages of two, everybody's: 6 jobs in submission order, the old one first.
+  std::vector<std::string> seen;
+  std::int64_t after = 0;
+  for (;;) {
+    Result<std::vector<JobRow>> page = s.ListJobs(after, 2, true, "");
+    ASSERT_TRUE(page.ok()) << page.status().message();
+    if (page.value().empty()) break;
+    for (const JobRow& r : page.value()) seen.push_back(r.job.owner);
+    after = page.value().back().seq;
+  }
+  EXPECT_EQ(seen, (std::vector<std::string>{"", "alice", "bob", "alice", "bob", "alice"}));
+  EXPECT_EQ(s.ListJobs(0, 100, false, "bob").value().size(), 2u);
+  // Retention: only jobs that ended before the cutoff go (the old DONE one at t = 2).
+  EXPECT_EQ(s.DeleteEndedBefore(1.5).value(), 0u);
+  EXPECT_EQ(s.DeleteEndedBefore(3.0).value(), 1u);
+  EXPECT_FALSE(s.Owner("job-000001").value().has_value());
+  EXPECT_EQ(s.CountByState().value().at(v1::JOB_STATE_QUEUED), 5u);
 }
 
 }  // namespace

@@ -25,6 +25,9 @@ TEST(CoordinatorRestart, ResumesFromTheDatabaseWithoutRedoingShards) {
              dir);
   ASSERT_EQ(small.exit_code, 0) << small.err;
   const std::uint64_t served_by_small = cluster.TotalServed();
+  const CliResult listed = RunCli({"jobs", "-c", cluster.coordinator()}, dir);
+  ASSERT_EQ(listed.exit_code, 0) << listed.err;
+  const std::string small_id = listed.out.substr(listed.out.find('\n') + 1, 36);  // random id
 
   std::vector<std::string> submit = {"submit"};
   submit.insert(submit.end(), kLongJob.begin(), kLongJob.end());
@@ -70,7 +73,7 @@ TEST(CoordinatorRestart, ResumesFromTheDatabaseWithoutRedoingShards) {
 
   // The job finished before the crash is still served, unchanged.
   ASSERT_EQ(RunCli({"jobs", "-c", cluster.coordinator()}, dir).exit_code, 0);
-  const CliResult old = RunCli({"result", "job-000001", "-c", cluster.coordinator(), "-q", "--out",
+  const CliResult old = RunCli({"result", small_id, "-c", cluster.coordinator(), "-q", "--out",
                                 dir.File("small-after.json")},
                                dir);
   ASSERT_EQ(old.exit_code, 0) << old.err;
