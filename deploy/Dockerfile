@@ -18,6 +18,7 @@ FROM debian:bookworm-slim
 RUN apt-get update -qq \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
       libgrpc++1.51 libgrpc29 libprotobuf32 libsqlite3-0 libcairo2 ca-certificates \
+      libssl3 libprometheus-cpp-core1.0 libprometheus-cpp-pull1.0 \
  && rm -rf /var/lib/apt/lists/*
 COPY --from=build /usr/local/bin/tolgrasp /usr/local/bin/tolgrasp-worker \
      /usr/local/bin/tolgrasp-coordinator /usr/local/bin/
@@ -27,4 +28,4 @@ USER tolgrasp
 WORKDIR /var/lib/tolgrasp
 EXPOSE 50050 50051
 # Default: a worker on all interfaces. The coordinator overrides the command.
-CMD ["tolgrasp-worker", "--listen", "0.0.0.0:50051"]
+CMD ["tolgrasp-worker", "--listen", "0.0.0.0:50051", "--insecure"]

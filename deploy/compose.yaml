@@ -11,7 +11,7 @@ services:
       context: ..
       dockerfile: deploy/Dockerfile
     image: tolgrasp:0.1.0
-    command: ["tolgrasp-worker", "--listen", "0.0.0.0:50051"]
+    command: ["tolgrasp-worker", "--listen", "0.0.0.0:50051", "--insecure"]
     deploy:
       replicas: 2
     stop_grace_period: 5s
@@ -23,6 +23,7 @@ services:
     command:
       - tolgrasp-coordinator
       - --listen=0.0.0.0:50050
+      - --insecure  # plaintext; see docs/operations.md "Security" for TLS and --tokens
       - --workers=dns:///worker:50051
       - --db=/var/lib/tolgrasp/data/coordinator.db
       - --resolve-interval=5

@@ -36,6 +36,7 @@ spec:
           command:
             - tolgrasp-coordinator
             - --listen=0.0.0.0:50050
+            - --insecure  # plaintext; see docs/operations.md "Security" for TLS and --tokens
             - --workers=dns:///tolgrasp-worker.$(POD_NAMESPACE).svc.cluster.local:50051
             - --db=/var/lib/tolgrasp/data/coordinator.db
             - --resolve-interval=5

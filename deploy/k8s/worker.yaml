@@ -21,7 +21,9 @@ spec:
           image: tolgrasp:0.1.0
           # --threads defaults to the cores the process sees; pin it to the CPU request so
           # the coordinator's in-flight limit (from Info) matches what the pod may use.
-          command: ["tolgrasp-worker", "--listen", "0.0.0.0:50051", "--threads", "2"]
+          # --insecure: plaintext inside the cluster network; see docs/operations.md "Security"
+          # for --tls-cert/--tls-key/--tls-ca (mutual TLS with the coordinator).
+          command: ["tolgrasp-worker", "--listen", "0.0.0.0:50051", "--insecure", "--threads", "2"]
           ports:
             - {name: grpc, containerPort: 50051}
           resources:

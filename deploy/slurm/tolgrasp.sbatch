@@ -25,13 +25,13 @@ head_node=$(scontrol show hostnames "$SLURM_JOB_NODELIST" | head -n1)
 
 # Workers: one per node, every CPU of the node. srun keeps them running in the background.
 srun --nodes="$SLURM_JOB_NUM_NODES" --ntasks-per-node=1 --kill-on-bad-exit=0 \
-  bash -c "exec ${bin}tolgrasp-worker --listen 0.0.0.0:$worker_port --threads \${SLURM_CPUS_ON_NODE:-\$(nproc)}" &
+  bash -c "exec ${bin}tolgrasp-worker --listen 0.0.0.0:$worker_port --insecure --threads \${SLURM_CPUS_ON_NODE:-\$(nproc)}" &
 workers_step=$!
 
 worker_list=$(scontrol show hostnames "$SLURM_JOB_NODELIST" | sed "s/\$/:$worker_port/" | paste -sd, -)
 
 # The coordinator runs in this batch step, on the first node.
-"${bin}tolgrasp-coordinator" --listen "0.0.0.0:$coordinator_port" --workers "$worker_list" \
+"${bin}tolgrasp-coordinator" --listen "0.0.0.0:$coordinator_port" --insecure --workers "$worker_list" \
   --db "$db" > coordinator.addr 2> "coordinator-$SLURM_JOB_ID.log" &
 coordinator_pid=$!
 
