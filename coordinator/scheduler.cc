@@ -4,8 +4,10 @@
 #include <cmath>
 #include <iostream>
 
+#include "coordinator/metrics.h"
 #include "coordinator/sharding.h"
 #include "proto/drain.h"
+#include "proto/log.h"
 
 namespace tolgrasp::coordinator {
 namespace {
@@ -194,7 +196,7 @@ void Scheduler::PromoteQueued() {
     if (job.stored.started_unix == 0) job.stored.started_unix = NowUnix();
     job.stored.state = v1::JOB_STATE_RUNNING;
     if (Status s = store_.SetRunning(job.stored.id, job.stored.started_unix); !s.ok()) {
-      std::cerr << "coordinator: " << s.message() << "\n";
+      log::Event("coordinator", "database write failed", {{"job", job.stored.id}, {"error", s.message()}});
     }
     running_.push_back(job.stored.id);
     if (job.tasks.empty()) StartUnit(job);
@@ -353,8 +355,9 @@ Status Scheduler::Restore(const StoredJob& stored) {
     Dispatch(actions);
   }
   Perform(actions);
-  std::cerr << "coordinator: resumed " << stored.id << ": " << units << " units and " << replayed
-            << " shards replayed from the database\n";
+  log::Event("coordinator", "resumed: units and shards replayed from the database",
+             {{"job", stored.id}, {"units", std::to_string(units)},
+              {"shards", std::to_string(replayed)}});
   return Status::Ok();
 }
 
@@ -505,10 +508,13 @@ void Scheduler::DispatchBackups(Actions& actions) {
           pool_.Acquire({task.copies.front()->worker->address}, true);
       if (!worker) return;  // no other worker has a free slot
       task.backed_up = true;
-      std::cerr << "coordinator: " << id << " shard " << RangeText(task.range) << " running "
-                << Seconds(now - task.first_start) << " s on "
-                << task.copies.front()->worker->address << ": backup copy on " << worker->address
-                << "\n";
+      log::Event("coordinator",
+                 "straggler on " + task.copies.front()->worker->address + ": backup copy on " +
+                     worker->address,
+                 {{"job", id},
+                  {"shard", RangeText(task.range)},
+                  {"worker", worker->address},
+                  {"running_seconds", std::to_string(Seconds(now - task.first_start))}});
       Launch(job, t, std::move(worker), true, actions);
     }
   }
@@ -535,6 +541,7 @@ void Scheduler::Launch(Job& job, std::size_t task_index, std::shared_ptr<WorkerP
   }
   task.copies.push_back(call.get());
   calls_.emplace(call.get(), call);
+  metrics::ShardDispatched(backup);
   actions.start.push_back(std::move(call));
 }
 
@@ -562,6 +569,7 @@ void Scheduler::OnCallDone(Call* call, grpc::Status status) {
                        ? it->second.get()
                        : nullptr;
     bool ok = status.ok();
+    bool implausible = false;  // a worker that answers with impossible counts is quarantined
     std::string failure;
     if (ok) {
       const v1::ShardResponse& r = call->response;
@@ -570,13 +578,19 @@ void Scheduler::OnCallDone(Call* call, grpc::Status status) {
                                                        job_ptr->unit.active.size()) &&
                             r.evaluated() == range_size && r.rejected() <= r.evaluated() &&
                             std::all_of(r.successes().begin(), r.successes().end(),
-                                        [&](std::uint64_t n) { return n <= r.evaluated(); });
+                                        [&](std::uint64_t n) {
+                                          // A rejected perturbation is a failure for all.
+                                          return n <= r.evaluated() - r.rejected();
+                                        });
       if (!sizes_ok) {
         ok = false;
-        failure = call->worker->address + ": malformed counts (" +
-                  std::to_string(r.successes_size()) + " successes, " +
-                  std::to_string(r.evaluated()) + " evaluated for a shard of " +
+        failure = call->worker->address + ": implausible counts (" +
+                  std::to_string(r.successes_size()) + " success counts for " +
+                  (job_ptr ? std::to_string(job_ptr->unit.active.size()) : std::string("?")) +
+                  " candidates, " + std::to_string(r.evaluated()) + " evaluated and " +
+                  std::to_string(r.rejected()) + " rejected for a shard of " +
                   std::to_string(range_size) + ")";
+        implausible = true;
       }
     } else {
       failure = call->worker->address + ": " + CodeName(status.error_code()) + ": " +
@@ -593,6 +607,7 @@ void Scheduler::OnCallDone(Call* call, grpc::Status status) {
     if (!ok) {
       outcome = call->cancelled ? WorkerPool::Outcome::kCancelled
                 : draining      ? WorkerPool::Outcome::kDraining
+                : implausible   ? WorkerPool::Outcome::kImplausible
                 : status.error_code() == grpc::StatusCode::UNAVAILABLE
                     ? WorkerPool::Outcome::kUnavailable
                     : WorkerPool::Outcome::kFailed;
@@ -618,6 +633,8 @@ void Scheduler::OnCallDone(Call* call, grpc::Status status) {
           job.unit_counts.Add(counts);
           job.unit_perturbations_done += counts.evaluated;
           job.unit_durations.push_back(Seconds(Clock::now() - call->start));
+          metrics::ShardCompleted(job.unit_durations.back(),
+                                  counts.evaluated * job.unit.active.size());
           ++job.unit_done;
           if (std::find(job.workers_used.begin(), job.workers_used.end(), call->worker->address) ==
               job.workers_used.end()) {
@@ -644,19 +661,27 @@ void Scheduler::OnCallDone(Call* call, grpc::Status status) {
       } else if (task.state == Task::State::kRunning && !call->cancelled) {
         task.failed_on.push_back(call->worker->address);
         task.last_error = failure;
-        std::cerr << "coordinator: " << job.stored.id << " shard " << RangeText(task.range);
+        const char* kind;
+        std::string count;
         if (draining) {
           ++task.requeues;
-          std::cerr << " requeued (not an attempt): " << failure << "\n";
+          kind = "shard requeued (not an attempt)";
         } else if (lost) {
           ++task.losses;
-          std::cerr << " lost (" << task.losses << "/" << options_.max_losses
-                    << ", not an attempt): " << failure << "\n";
+          kind = "shard lost (not an attempt)";
+          count = std::to_string(task.losses) + "/" + std::to_string(options_.max_losses);
         } else {
           ++task.failures;
-          std::cerr << " failed (" << task.failures << "/" << options_.max_attempts
-                    << "): " << failure << "\n";
+          kind = "shard failed";
+          count = std::to_string(task.failures) + "/" + std::to_string(options_.max_attempts);
+          metrics::ShardFailed();
         }
+        log::Event("coordinator",
+                   std::string(kind) + (count.empty() ? "" : " (" + count + ")") + ": " + failure,
+                   {{"job", job.stored.id},
+                    {"shard", RangeText(task.range)},
+                    {"worker", call->worker->address},
+                    {"attempt", std::to_string(task.failures)}});
         const std::string unit_name =
             job.unit.confirmation ? std::string("the confirmation unit")
                                   : "round " + std::to_string(job.unit.round + 1);
@@ -682,6 +707,7 @@ void Scheduler::OnCallDone(Call* call, grpc::Status status) {
                 Clock::now() + RetryDelay(task.failures + task.losses + task.requeues);
             job.pending.push_front(call->task);
             ++job.retried;
+            metrics::ShardRetried();
           }
         }
       }
@@ -734,12 +760,14 @@ void Scheduler::Finish(Job& job) {
   if (Status s = store_.StoreResult(job.stored.id, result, finished); !s.ok()) {
     RememberUnpersisted(job.stored, result, s);
   }
-  std::cerr << "coordinator: " << job.stored.id << " done in " << result.wall_time_seconds()
-            << " s, Q* = " << result.q_star() << "\n";
+  log::Event("coordinator", "done",
+             {{"job", job.stored.id},
+              {"seconds", std::to_string(result.wall_time_seconds())},
+              {"q_star", std::to_string(result.q_star())}});
 }
 
 void Scheduler::Fail(Job& job, const std::string& error, Actions& actions) {
-  std::cerr << "coordinator: " << job.stored.id << " FAILED: " << error << "\n";
+  log::Event("coordinator", "FAILED: " + error, {{"job", job.stored.id}});
   job.stored.state = v1::JOB_STATE_FAILED;
   job.stored.error = error;
   job.stored.finished_unix = NowUnix();
@@ -753,8 +781,9 @@ void Scheduler::Fail(Job& job, const std::string& error, Actions& actions) {
 
 void Scheduler::RememberUnpersisted(const StoredJob& job, std::optional<v1::PlanResult> result,
                                     const Status& write) {
-  std::cerr << "coordinator: " << job.id << ": " << DatabaseWriteError(write)
-            << "; its end is kept in memory and written again every second\n";
+  log::Event("coordinator",
+             DatabaseWriteError(write) + "; its end is kept in memory and written again every second",
+             {{"job", job.id}});
   unpersisted_[job.id] = Unpersisted{job, std::move(result)};
 }
 
@@ -767,7 +796,7 @@ void Scheduler::RetryUnpersisted() {
                          ? store_.StoreResult(job.id, *it->second.result, job.finished_unix)
                          : store_.SetEnded(job.id, job.state, job.finished_unix, job.error);
     if (!s.ok()) return;  // still failing: try again in a second
-    std::cerr << "coordinator: " << job.id << ": its end is stored now\n";
+    log::Event("coordinator", "its end is stored now", {{"job", job.id}});
     it = unpersisted_.erase(it);
   }
 }

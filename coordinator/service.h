@@ -14,6 +14,7 @@
 #include <cstdint>
 
 #include "coordinator/admission.h"
+#include "coordinator/auth.h"
 #include "coordinator/job_store.h"
 #include "coordinator/scheduler.h"
 #include "coordinator/watch_hub.h"
@@ -29,6 +30,7 @@ struct ServiceOptions {
   AdmissionLimits admission;  // shards per unit and per job, message size (admission.h)
   std::chrono::milliseconds watch_min_period{100};  // at most ~10 progress events a second
   std::chrono::milliseconds watch_heartbeat{1000};  // an event at least this often
+  Authenticator auth;                               // --tokens (default: off)
 };
 
 // Watch runs on gRPC's callback API (coordinator/watch_hub.h); the other methods are
@@ -51,6 +53,8 @@ class CoordinatorService final
                         v1::ListJobsResponse* response) override;
   grpc::Status ListWorkers(grpc::ServerContext* context, const v1::ListWorkersRequest* request,
                            v1::ListWorkersResponse* response) override;
+  grpc::Status Delete(grpc::ServerContext* context, const v1::JobRef* request,
+                      v1::DeleteResponse* response) override;
 
   // Ends every Watch stream (graceful shutdown).
   void Shutdown() {
@@ -64,6 +68,10 @@ class CoordinatorService final
   WatchHub::Next NextWatchEvent(const std::string& job_id);
   // Checks mode, shards, first and shard_size against the resolved schedule.
   grpc::Status ValidateCollection(const v1::SubmitRequest& request, const ResolvedJob& job) const;
+
+  // Authenticates the call and checks that the caller may access job `id`: OK, or
+  // UNAUTHENTICATED, NOT_FOUND, PERMISSION_DENIED.
+  grpc::Status Authorize(const grpc::ServerContextBase& context, const std::string& id) const;
 
   Scheduler& scheduler_;
   JobStore& store_;

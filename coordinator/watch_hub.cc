@@ -64,15 +64,18 @@ std::size_t WatchHub::open_streams() const {
   return streams_.size();
 }
 
-grpc::ServerWriteReactor<v1::ProgressEvent>* WatchHub::Open(const std::string& job_id) {
+grpc::ServerWriteReactor<v1::ProgressEvent>* WatchHub::Open(const std::string& job_id,
+                                                          grpc::Status refusal) {
   auto* stream = new Stream(*this, job_id);
   {
     std::lock_guard lock(mu_);
     streams_.insert(stream);  // OnDone removes it
-    if (!stopping_) return stream;
+    if (!stopping_ && refusal.ok()) return stream;
     stream->finished = true;
   }
-  stream->Finish(grpc::Status(grpc::StatusCode::UNAVAILABLE, "the coordinator is shutting down"));
+  stream->Finish(refusal.ok() ? grpc::Status(grpc::StatusCode::UNAVAILABLE,
+                                             "the coordinator is shutting down")
+                              : refusal);
   return stream;
 }
 

@@ -46,8 +46,10 @@ class WatchHub {
   WatchHub(const WatchHub&) = delete;
   WatchHub& operator=(const WatchHub&) = delete;
 
-  // A new stream for `job_id` (what the service's callback Watch returns).
-  grpc::ServerWriteReactor<v1::ProgressEvent>* Open(const std::string& job_id);
+  // A new stream for `job_id` (what the service's callback Watch returns). A non-OK `refusal`
+  // (unauthenticated, another owner's job) ends the stream at once with that status.
+  grpc::ServerWriteReactor<v1::ProgressEvent>* Open(const std::string& job_id,
+                                                    grpc::Status refusal = grpc::Status::OK);
   // Ends every stream (OK) and refuses new ones: graceful shutdown.
   void Shutdown();
   std::size_t open_streams() const;
