@@ -22,15 +22,14 @@ constexpr std::chrono::seconds kReconnectWindow{300};
 
 std::chrono::milliseconds ReconnectDelay(int attempt) {
   static thread_local std::uint64_t state =
-      static_cast<std::uint64_t>(std::chrono::steady_clock::now().time_since_epoch().count()) |
-      1;
+      static_cast<std::uint64_t>(std::chrono::steady_clock::now().time_since_epoch().count()) | 1;
   state ^= state << 13;
   state ^= state >> 7;
   state ^= state << 17;
   const double u = static_cast<double>(state >> 11) * 0x1.0p-53;
-  const double full = std::min<double>(static_cast<double>(kReconnectMax.count()),
-                                       static_cast<double>(kReconnectFirst.count()) *
-                                           std::ldexp(1.0, std::min(attempt, 20)));
+  const double full = std::min<double>(
+      static_cast<double>(kReconnectMax.count()),
+      static_cast<double>(kReconnectFirst.count()) * std::ldexp(1.0, std::min(attempt, 20)));
   return std::chrono::milliseconds(static_cast<std::int64_t>(full * (0.5 + 0.5 * u)));
 }
 constexpr int kMaxMessageBytes = 64 * 1024 * 1024;
@@ -163,7 +162,7 @@ v1::ProgressEvent CoordinatorClient::Watch(const std::string& job_id, bool quiet
   v1::JobRef ref;
   ref.set_job_id(job_id);
   v1::ProgressEvent last;
-  int attempt = 0;  // reconnects since the last event
+  int attempt = 0;    // reconnects since the last event
   bool ever = false;  // an event came: the coordinator exists; losing it later is retried
   auto lost_since = std::chrono::steady_clock::now();
   for (;;) {
@@ -216,8 +215,8 @@ v1::ProgressEvent CoordinatorClient::Watch(const std::string& job_id, bool quiet
     }
     if (attempt == 0 && !status.ok() && !quiet) {
       std::cerr << "\ntolgrasp: lost the coordinator at " << address_ << " ("
-                << status.error_message() << "); reconnecting (or later: tolgrasp watch "
-                << job_id << " -c " << address_ << ")" << std::endl;
+                << status.error_message() << "); reconnecting (or later: tolgrasp watch " << job_id
+                << " -c " << address_ << ")" << std::endl;
     }
     std::this_thread::sleep_for(ReconnectDelay(attempt++));
   }

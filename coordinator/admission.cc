@@ -55,7 +55,8 @@ grpc::Status CheckShardCounts(const v1::SubmitRequest& request, const ScheduleOp
     const std::uint64_t round_end = index + schedule.perturbations_per_round[m];
     const std::string what = "round " + std::to_string(m + 1);
     while (index < round_end) {
-      const std::uint64_t end = blocks ? std::min(round_end, (index / every + 1) * every) : round_end;
+      const std::uint64_t end =
+          blocks ? std::min(round_end, (index / every + 1) * every) : round_end;
       if (grpc::Status s = unit(index, end, what); !s.ok()) return s;
       index = end;
     }

@@ -22,8 +22,8 @@
 namespace tolgrasp::coordinator {
 
 struct AdmissionLimits {
-  std::uint64_t max_shards = 100'000;        // per unit, every mode (--max-shards)
-  std::uint64_t max_job_shards = 1'000'000;  // over the whole job (--max-job-shards)
+  std::uint64_t max_shards = 100'000;                     // per unit, every mode (--max-shards)
+  std::uint64_t max_job_shards = 1'000'000;               // over the whole job (--max-job-shards)
   std::uint64_t max_message_bytes = 64ull * 1024 * 1024;  // (--max-message-mb)
 };
 
@@ -37,8 +37,7 @@ grpc::Status CheckShardCounts(const v1::SubmitRequest& request, const ScheduleOp
 
 // An upper bound on the serialized size of any ShardRequest of this job: the job spec, the
 // largest active list (every candidate, 5 bytes each at most), ids, range and tags.
-std::uint64_t ShardRequestBytesBound(const v1::SubmitRequest& request,
-                                     std::size_t candidates);
+std::uint64_t ShardRequestBytesBound(const v1::SubmitRequest& request, std::size_t candidates);
 grpc::Status CheckMessageSize(const v1::SubmitRequest& request, std::size_t candidates,
                               const AdmissionLimits& limits);
 

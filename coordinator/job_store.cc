@@ -86,10 +86,10 @@ Status CheckMarker(Database& db, const std::string& path) {
     if (name != "jobs" && name != "shards" && name != "sqlite_sequence") foreign = true;
   }
   if (!foreign) return Status::Ok();  // new, or an unmarked tolgrasp database
-  return Status::InvalidArgument(
-      "--db: " + path + " is not a tolgrasp database (application_id " +
-      std::to_string(application_id) + ", tables: " + (names.empty() ? "none" : names) +
-      "); refusing to use it, nothing was changed");
+  return Status::InvalidArgument("--db: " + path + " is not a tolgrasp database (application_id " +
+                                 std::to_string(application_id) +
+                                 ", tables: " + (names.empty() ? "none" : names) +
+                                 "); refusing to use it, nothing was changed");
 }
 
 }  // namespace
@@ -111,8 +111,8 @@ Result<std::unique_ptr<JobStore>> JobStore::Open(const std::string& path) {
                                    "coordinator: " +
                                    s.message());
   }
-  if (Status s = db.value()->Exec("PRAGMA application_id = " + std::to_string(kApplicationId) +
-                                  ";");
+  if (Status s =
+          db.value()->Exec("PRAGMA application_id = " + std::to_string(kApplicationId) + ";");
       !s.ok()) {
     return Status::InvalidArgument("--db: " + path + ": " + s.message());
   }

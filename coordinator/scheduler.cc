@@ -76,10 +76,10 @@ struct Scheduler::Task {
   enum class State { kPending, kRunning, kDone, kDropped };
   IndexRange range;
   State state = State::kPending;
-  std::uint32_t failures = 0;  // of the shard itself: towards max_attempts
-  std::uint32_t losses = 0;    // with its worker (disconnect): towards max_losses
-  std::uint32_t requeues = 0;  // handed back by a draining worker: not counted
-  Clock::time_point not_before{};  // retry backoff: not dispatched before this
+  std::uint32_t failures = 0;          // of the shard itself: towards max_attempts
+  std::uint32_t losses = 0;            // with its worker (disconnect): towards max_losses
+  std::uint32_t requeues = 0;          // handed back by a draining worker: not counted
+  Clock::time_point not_before{};      // retry backoff: not dispatched before this
   std::vector<std::string> failed_on;  // worker addresses, to retry elsewhere
   std::vector<Call*> copies;           // in flight (owned by calls_)
   Clock::time_point first_start;
@@ -472,7 +472,8 @@ void Scheduler::Dispatch(Actions& actions) {
 std::chrono::microseconds Scheduler::RetryDelay(std::uint32_t retry) {
   const double base = std::chrono::duration<double, std::micro>(options_.retry_backoff).count();
   const double cap = std::chrono::duration<double, std::micro>(options_.retry_backoff_max).count();
-  const double delay = std::min(cap, base * std::ldexp(1.0, static_cast<int>(std::min(retry, 30u)) - 1));
+  const double delay =
+      std::min(cap, base * std::ldexp(1.0, static_cast<int>(std::min(retry, 30u)) - 1));
   // xorshift64*: jitter only, no need for quality or a lock of its own.
   jitter_state_ ^= jitter_state_ >> 12;
   jitter_state_ ^= jitter_state_ << 25;
@@ -657,9 +658,9 @@ void Scheduler::OnCallDone(Call* call, grpc::Status status) {
           std::cerr << " failed (" << task.failures << "/" << options_.max_attempts
                     << "): " << failure << "\n";
         }
-        const std::string unit_name =
-            job.unit.confirmation ? std::string("the confirmation unit")
-                                  : "round " + std::to_string(job.unit.round + 1);
+        const std::string unit_name = job.unit.confirmation
+                                          ? std::string("the confirmation unit")
+                                          : "round " + std::to_string(job.unit.round + 1);
         if (status.error_code() == grpc::StatusCode::INVALID_ARGUMENT) {
           Fail(job, "worker rejected shard " + RangeText(task.range) + ": " + failure, actions);
         } else if (task.copies.empty()) {
@@ -743,8 +744,8 @@ void Scheduler::Fail(Job& job, const std::string& error, Actions& actions) {
   job.stored.state = v1::JOB_STATE_FAILED;
   job.stored.error = error;
   job.stored.finished_unix = NowUnix();
-  if (Status s = store_.SetEnded(job.stored.id, v1::JOB_STATE_FAILED, job.stored.finished_unix,
-                                 error);
+  if (Status s =
+          store_.SetEnded(job.stored.id, v1::JOB_STATE_FAILED, job.stored.finished_unix, error);
       !s.ok()) {
     RememberUnpersisted(job.stored, std::nullopt, s);
   }

@@ -15,15 +15,15 @@
 // error status, malformed counts, a missed deadline); a shard lost with its worker
 // (UNAVAILABLE, or cancelled by the worker's side) counts towards max_losses instead, and one
 // the worker handed back because it is draining (proto/drain.h) counts nowhere. When a count
-// reaches its limit the job FAILS naming the shard and the last error. When a sync unit has nothing left to dispatch,
-// a shard running much longer than the unit's typical shard gets a backup copy on another
-// idle worker; the first copy back wins and the other is cancelled.
-// Persistence: every reduced shard is written to the JobStore before it counts, so Restore()
-// can rebuild a job after a crash without evaluating it again. A failed write is never
-// invisible: a shard that cannot be stored FAILS its job with "database write failed: <SQLite's
-// message>", and an end (FAILED, CANCELLED, DONE with its result) that cannot be stored is kept
-// in memory -- what Progress/UnpersistedResult report -- and written again every second
-// until the database accepts it.
+// reaches its limit the job FAILS naming the shard and the last error. When a sync unit has nothing
+// left to dispatch, a shard running much longer than the unit's typical shard gets a backup copy on
+// another idle worker; the first copy back wins and the other is cancelled. Persistence: every
+// reduced shard is written to the JobStore before it counts, so Restore() can rebuild a job after a
+// crash without evaluating it again. A failed write is never invisible: a shard that cannot be
+// stored FAILS its job with "database write failed: <SQLite's message>", and an end (FAILED,
+// CANCELLED, DONE with its result) that cannot be stored is kept in memory -- what
+// Progress/UnpersistedResult report -- and written again every second until the database accepts
+// it.
 //
 // Thread safety: all public methods may be called from any thread; state is guarded by mu_.
 // Add() builds the job and cuts its first unit before taking mu_, so a Submit holds mu_ only
@@ -55,8 +55,8 @@ namespace tolgrasp::coordinator {
 
 struct SchedulerOptions {
   std::uint32_t max_attempts = 3;                 // failures per shard before the job fails
-  std::uint32_t max_losses = 10;  // worker disconnects per shard before the job fails
-  std::chrono::milliseconds retry_backoff{20};       // first retry's delay (x 2 per retry)
+  std::uint32_t max_losses = 10;                // worker disconnects per shard before the job fails
+  std::chrono::milliseconds retry_backoff{20};  // first retry's delay (x 2 per retry)
   std::chrono::milliseconds retry_backoff_max{2000};  // ... capped; each jittered to [1/2, 1]
   std::chrono::milliseconds rpc_timeout{120000};  // deadline of every EvaluateShard call
   std::uint64_t shard_size = 0;                   // sync default; 0: AutoShardSize
@@ -98,8 +98,7 @@ class Scheduler {
 
   // A job accepted and persisted (QUEUED) by the service. REQUIRES: request validated; `slot`
   // from Reserve (consumed).
-  void Add(const StoredJob& job, std::shared_ptr<const ResolvedJob> resolved,
-           Reservation slot);
+  void Add(const StoredJob& job, std::shared_ptr<const ResolvedJob> resolved, Reservation slot);
   // A job found unfinished in the store at startup: replays its persisted shards unit by unit
   // (the same AdaptivePlan transitions as before the crash) and queues only what is missing.
   Status Restore(const StoredJob& job);
@@ -170,7 +169,7 @@ class Scheduler {
   std::vector<std::shared_ptr<Call>> finished_calls_;  // freed by the ticker; guarded by mu_
   bool stopping_ = false;                              // guarded by mu_
   struct Unpersisted {
-    StoredJob job;  // state, error, finished_unix, q_star as they are
+    StoredJob job;                         // state, error, finished_unix, q_star as they are
     std::optional<v1::PlanResult> result;  // DONE
   };
   std::map<std::string, Unpersisted> unpersisted_;  // ended, not yet stored; guarded by mu_

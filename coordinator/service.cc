@@ -135,8 +135,9 @@ grpc::Status CoordinatorService::Submit(grpc::ServerContext* /*context*/,
   if (Status s = store_.InsertNewJob(&job); !s.ok()) {
     // The database refuses writes (disk full, read-only, I/O error): nothing was accepted.
     return {grpc::StatusCode::UNAVAILABLE,
-            DatabaseWriteError(s) + " (new jobs are refused until the coordinator's --db accepts "
-                                    "writes again; retry later)"};
+            DatabaseWriteError(s) +
+                " (new jobs are refused until the coordinator's --db accepts "
+                "writes again; retry later)"};
   }
   std::cerr << "coordinator: accepted " << job.id << " (" << job.mode << ", part '" << job.part_name
             << "', " << resolved->model.candidates.size() << " candidates)"

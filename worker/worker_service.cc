@@ -91,8 +91,9 @@ grpc::Status WorkerService::EvaluateShard(grpc::ServerContext* context,
   }
   // The worker's own limits, on every request and before anything is built or cached: a
   // client-supplied candidate list is as bounded as a generated one.
-  for (const auto& [field, size] : {std::pair<const char*, int>{"candidates", request->candidates_size()},
-                                    std::pair<const char*, int>{"active", request->active_size()}}) {
+  for (const auto& [field, size] :
+       {std::pair<const char*, int>{"candidates", request->candidates_size()},
+        std::pair<const char*, int>{"active", request->active_size()}}) {
     if (static_cast<std::size_t>(size) > options_.limits.max_candidates) {
       return {grpc::StatusCode::RESOURCE_EXHAUSTED,
               std::string(field) + ": " + std::to_string(size) +

@@ -55,8 +55,10 @@ TEST(DatabaseFile, AnUnreadableJobRowFailsThatJobAndTheOthersAreServed) {
   cluster.KillCoordinator();
   // Damage the second job's stored request (what a bad disk block or a hand edit does).
   Sql(dir.File("coordinator.db"), "UPDATE jobs SET request = x'ffffffff0f' WHERE seq = 2;");
-  const std::string damaged = SqlText(dir.File("coordinator.db"), "SELECT id FROM jobs WHERE seq = 2");
-  const std::string first = SqlText(dir.File("coordinator.db"), "SELECT id FROM jobs WHERE seq = 1");
+  const std::string damaged =
+      SqlText(dir.File("coordinator.db"), "SELECT id FROM jobs WHERE seq = 2");
+  const std::string first =
+      SqlText(dir.File("coordinator.db"), "SELECT id FROM jobs WHERE seq = 1");
   ASSERT_FALSE(damaged.empty());
   ASSERT_FALSE(first.empty());
 
@@ -64,9 +66,8 @@ TEST(DatabaseFile, AnUnreadableJobRowFailsThatJobAndTheOthersAreServed) {
   const CliResult bad = RunCli({"result", damaged, "-c", cluster.coordinator(), "-q"}, dir);
   EXPECT_EQ(bad.exit_code, 1);
   EXPECT_NE(bad.err.find(damaged + " FAILED: unreadable"), std::string::npos) << bad.err;
-  const CliResult good = RunCli({"result", first, "-c", cluster.coordinator(), "-q", "--out",
-                                 dir.File("first.json")},
-                                dir);
+  const CliResult good = RunCli(
+      {"result", first, "-c", cluster.coordinator(), "-q", "--out", dir.File("first.json")}, dir);
   EXPECT_EQ(good.exit_code, 0) << good.err;
   const CliResult jobs = RunCli({"jobs", "-c", cluster.coordinator()}, dir);
   EXPECT_EQ(jobs.exit_code, 0) << jobs.err;
@@ -80,12 +81,13 @@ TEST(DatabaseFile, AnUnreadableJobRowFailsThatJobAndTheOthersAreServed) {
 TEST(DatabaseFile, AnotherProgramsSqliteFileIsRefusedUntouched) {
   TempDir dir;
   const std::string path = dir.File("other.db");
-  Sql(path, "CREATE TABLE notes (id INTEGER PRIMARY KEY, text TEXT); "
-            "INSERT INTO notes (text) VALUES ('keep me');");
+  Sql(path,
+      "CREATE TABLE notes (id INTEGER PRIMARY KEY, text TEXT); "
+      "INSERT INTO notes (text) VALUES ('keep me');");
   const std::string bytes = ReadFile(path);
-  Process coordinator({kCoordinatorBin, "--listen", "127.0.0.1:0", "--workers", "127.0.0.1:1",
-                       "--db", path},
-                      dir.File("coordinator.log"));
+  Process coordinator(
+      {kCoordinatorBin, "--listen", "127.0.0.1:0", "--workers", "127.0.0.1:1", "--db", path},
+      dir.File("coordinator.log"));
   ASSERT_TRUE(coordinator.Reap(20s));
   EXPECT_TRUE(WIFEXITED(coordinator.exit_status()) && WEXITSTATUS(coordinator.exit_status()) == 2);
   const std::string log = ReadFile(coordinator.log_path());

@@ -2,9 +2,9 @@
 // (rounds, blocks at global multiples of check_every clipped to the round, the confirmation),
 // each cut as the request asks, and both limits are exact (at the limit: accepted; one over:
 // refused naming the flag). CheckMessageSize's bound is exact at its edge too.
-#include "coordinator/admission.h"
-
 #include <gtest/gtest.h>
+
+#include "coordinator/admission.h"
 
 namespace tolgrasp::coordinator {
 namespace {

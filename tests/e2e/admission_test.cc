@@ -44,9 +44,9 @@ grpc::Status Submit(v1::Coordinator::Stub& stub, const v1::SubmitRequest& reques
 // A coordinator whose only worker never answers: accepted jobs stay unfinished (what --max-jobs
 // counts), and nothing but admission is measured.
 std::unique_ptr<Process> IdleCoordinator(const TempDir& dir, std::vector<std::string> extra = {}) {
-  std::vector<std::string> argv = {kCoordinatorBin, "--listen", "127.0.0.1:0",       "--workers",
-                                   "127.0.0.1:1",   "--db",     dir.File("c.db"),    "--health-interval",
-                                   "5"};
+  std::vector<std::string> argv = {kCoordinatorBin,  "--listen",          "127.0.0.1:0",
+                                   "--workers",      "127.0.0.1:1",       "--db",
+                                   dir.File("c.db"), "--health-interval", "5"};
   argv.insert(argv.end(), extra.begin(), extra.end());
   return std::make_unique<Process>(argv, dir.File("coordinator.log"));
 }
@@ -110,9 +110,9 @@ TEST(Admission, AJobWhoseShardRequestsCannotFitTheMessageLimitIsRefusedAtSubmit)
 
 TEST(Admission, AWorkerRefusesACandidateListOverItsOwnLimit) {
   TempDir dir;
-  Process worker({kWorkerBin, "--listen", "127.0.0.1:0", "--threads", "1", "--max-candidates",
-                  "1000"},
-                 dir.File("worker.log"));
+  Process worker(
+      {kWorkerBin, "--listen", "127.0.0.1:0", "--threads", "1", "--max-candidates", "1000"},
+      dir.File("worker.log"));
   auto stub = v1::Worker::NewStub(
       grpc::CreateChannel(worker.WaitForAddress(), grpc::InsecureChannelCredentials()));
   v1::ShardRequest request;

@@ -283,8 +283,8 @@ class Cluster {
     std::string list;
     for (const std::string& a : worker_addresses_) list += (list.empty() ? "" : ",") + a;
     std::vector<std::string> argv = {
-        kCoordinatorBin, "--listen", listen,              "--workers", list,
-        "--db",          db_,        "--health-interval", "0.2"};
+        kCoordinatorBin,     "--listen", listen, "--workers", list, "--db", db_,
+        "--health-interval", "0.2"};
     argv.insert(argv.end(), coordinator_args_.begin(), coordinator_args_.end());
     coordinator_ = std::make_unique<Process>(
         argv, dir_.File("coordinator-" + std::to_string(++coordinator_starts_) + ".log"));

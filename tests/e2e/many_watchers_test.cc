@@ -39,8 +39,8 @@ TEST(ManyWatchers, FourHundredWatchStreamsDoNotNeedFourHundredThreads) {
   for (int c = 0; c < 8; ++c) {
     grpc::ChannelArguments args;
     args.SetInt("tolgrasp.test_connection", c);
-    stubs.push_back(v1::Coordinator::NewStub(
-        grpc::CreateCustomChannel(cluster.coordinator(), grpc::InsecureChannelCredentials(), args)));
+    stubs.push_back(v1::Coordinator::NewStub(grpc::CreateCustomChannel(
+        cluster.coordinator(), grpc::InsecureChannelCredentials(), args)));
   }
   auto& stub = stubs.front();
   std::atomic<int> open{0}, done_events{0}, with_totals{0}, errors{0};
@@ -107,7 +107,8 @@ TEST(ManyWatchers, FourHundredWatchStreamsDoNotNeedFourHundredThreads) {
 TEST(ManyWatchers, TheCoordinatorAnswersHealthForItsServiceName) {
   TempDir dir;
   Cluster cluster(dir, 1, 1);
-  grpc::GenericStub stub(grpc::CreateChannel(cluster.coordinator(), grpc::InsecureChannelCredentials()));
+  grpc::GenericStub stub(
+      grpc::CreateChannel(cluster.coordinator(), grpc::InsecureChannelCredentials()));
   const std::string name = "tolgrasp.v1.Coordinator";
   std::string request = "\x0a";
   request.push_back(static_cast<char>(name.size()));

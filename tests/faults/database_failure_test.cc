@@ -111,9 +111,9 @@ TEST(DatabaseFailure, DiskFullFailsTheJobVisiblyRefusesSubmitsAndRecovers) {
   ASSERT_GT(disk.Fill("filler"), 0u);
   // The next shard cannot be stored: the job is FAILED with the reason, not RUNNING.
   const std::string reason = "database write failed: database or disk is full";
-  ASSERT_TRUE(WaitUntil([&] { return ResultOf(cluster.coordinator(), job).state() ==
-                                     v1::JOB_STATE_FAILED; },
-                        30s, 50ms))
+  ASSERT_TRUE(WaitUntil(
+      [&] { return ResultOf(cluster.coordinator(), job).state() == v1::JOB_STATE_FAILED; }, 30s,
+      50ms))
       << cluster.coordinator_log();
   EXPECT_EQ(ResultOf(cluster.coordinator(), job).error(), reason);
   const CliResult watched = RunCli({"watch", job, "-c", cluster.coordinator(), "-q"}, dir, 20s);
@@ -169,8 +169,8 @@ TEST(DatabaseFailure, SubmitWaitSurvivesACoordinatorRestart) {
   Cluster cluster(dir, 2, 1);
   std::vector<std::string> argv = {kCliBin, "submit"};
   argv.insert(argv.end(), kLongJob.begin(), kLongJob.end());
-  argv.insert(argv.end(), {"-c", cluster.coordinator(), "--shard-size", "200", "--wait",
-                           "--quiet", "--out", dir.File("remote.json")});
+  argv.insert(argv.end(), {"-c", cluster.coordinator(), "--shard-size", "200", "--wait", "--quiet",
+                           "--out", dir.File("remote.json")});
   Process client(argv, dir.File("client.log"));
   ASSERT_TRUE(WaitUntil([&] { return cluster.TotalServed() >= 10; }, 60s));
   cluster.KillCoordinator();

@@ -48,8 +48,8 @@ int HealthStatus(const std::string& address, const std::string& service) {
 }
 
 v1::ListWorkersResponse Workers(const std::string& coordinator) {
-  auto stub =
-      v1::Coordinator::NewStub(grpc::CreateChannel(coordinator, grpc::InsecureChannelCredentials()));
+  auto stub = v1::Coordinator::NewStub(
+      grpc::CreateChannel(coordinator, grpc::InsecureChannelCredentials()));
   grpc::ClientContext context;
   context.set_deadline(std::chrono::system_clock::now() + 5s);
   v1::ListWorkersResponse response;
@@ -67,8 +67,8 @@ bool Healthy(const std::string& coordinator, const std::string& worker) {
 }
 
 v1::JobState StateOf(const std::string& coordinator, const std::string& job) {
-  auto stub =
-      v1::Coordinator::NewStub(grpc::CreateChannel(coordinator, grpc::InsecureChannelCredentials()));
+  auto stub = v1::Coordinator::NewStub(
+      grpc::CreateChannel(coordinator, grpc::InsecureChannelCredentials()));
   grpc::ClientContext context;
   context.set_deadline(std::chrono::system_clock::now() + 5s);
   v1::JobRef ref;
@@ -86,7 +86,8 @@ TEST(WorkerDrain, SigtermTurnsHealthNotServingAndAnswersShardsDraining) {
   const std::string address = worker.WaitForAddress();
   EXPECT_EQ(HealthStatus(address, ""), 1);
   EXPECT_EQ(HealthStatus(address, "tolgrasp.v1.Worker"), 1);  // the per-service name
-  EXPECT_EQ(HealthStatus(address, "no.such.Service"), -static_cast<int>(grpc::StatusCode::NOT_FOUND));
+  EXPECT_EQ(HealthStatus(address, "no.such.Service"),
+            -static_cast<int>(grpc::StatusCode::NOT_FOUND));
 
   worker.Signal(SIGTERM);
   ASSERT_TRUE(WaitUntil([&] { return HealthStatus(address, "") == 2; }, 3s))
