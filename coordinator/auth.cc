@@ -66,8 +66,7 @@ Result<Authenticator> Authenticator::Load(const std::string& path) {
   return auth;
 }
 
-grpc::Status Authenticator::Authenticate(const grpc::ServerContext& context,
-                                         Caller* caller) const {
+grpc::Status Authenticator::Authenticate(const grpc::ServerContext& context, Caller* caller) const {
   if (!enabled_) {
     *caller = Caller{"", true};
     return grpc::Status::OK;
@@ -82,8 +81,7 @@ grpc::Status Authenticator::Authenticate(const grpc::ServerContext& context,
   const std::string value(it->second.data(), it->second.size());
   constexpr std::string_view kBearer = "Bearer ";
   if (!value.starts_with(kBearer) || value.size() == kBearer.size()) {
-    return {grpc::StatusCode::UNAUTHENTICATED,
-            "authorization: expected 'Bearer TOKEN'"};
+    return {grpc::StatusCode::UNAUTHENTICATED, "authorization: expected 'Bearer TOKEN'"};
   }
   const std::array<std::uint8_t, 32> digest = Sha256(value.substr(kBearer.size()));
   // Every entry is compared, in constant time, whatever matched before.

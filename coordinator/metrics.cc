@@ -11,12 +11,11 @@ namespace {
 
 struct Static {
   std::shared_ptr<prometheus::Registry> registry = std::make_shared<prometheus::Registry>();
-  prometheus::Counter& dispatched =
-      prometheus::BuildCounter()
-          .Name("tolgrasp_shards_dispatched_total")
-          .Help("EvaluateShard calls started, backup copies included")
-          .Register(*registry)
-          .Add({});
+  prometheus::Counter& dispatched = prometheus::BuildCounter()
+                                        .Name("tolgrasp_shards_dispatched_total")
+                                        .Help("EvaluateShard calls started, backup copies included")
+                                        .Register(*registry)
+                                        .Add({});
   prometheus::Counter& completed = prometheus::BuildCounter()
                                        .Name("tolgrasp_shards_completed_total")
                                        .Help("Shard results reduced into a job")
@@ -43,13 +42,14 @@ struct Static {
           .Name("tolgrasp_shard_seconds")
           .Help("Wall time of each reduced shard's EvaluateShard call, seconds")
           .Register(*registry)
-          .Add({}, prometheus::Histogram::BucketBoundaries{0.005, 0.01, 0.025, 0.05, 0.1, 0.25,
-                                                           0.5, 1, 2.5, 5, 10, 30, 60, 120});
+          .Add({}, prometheus::Histogram::BucketBoundaries{0.005, 0.01, 0.025, 0.05, 0.1, 0.25, 0.5,
+                                                           1, 2.5, 5, 10, 30, 60, 120});
   prometheus::Counter& evaluations =
       prometheus::BuildCounter()
           .Name("tolgrasp_grasp_evaluations_total")
-          .Help("Grasp evaluations (candidates x perturbations) reduced; rate() gives "
-                "evaluations per second")
+          .Help(
+              "Grasp evaluations (candidates x perturbations) reduced; rate() gives "
+              "evaluations per second")
           .Register(*registry)
           .Add({});
   prometheus::Histogram& db_seconds =
@@ -94,8 +94,8 @@ class LiveCollectable : public prometheus::Collectable {
   explicit LiveCollectable(Sources sources) : sources_(std::move(sources)) {}
   std::vector<prometheus::MetricFamily> Collect() const override {
     std::vector<prometheus::MetricFamily> out;
-    prometheus::MetricFamily jobs{"tolgrasp_jobs", "Jobs in the database by state",
-                                  prometheus::MetricType::Gauge, {}};
+    prometheus::MetricFamily jobs{
+        "tolgrasp_jobs", "Jobs in the database by state", prometheus::MetricType::Gauge, {}};
     std::map<v1::JobState, std::uint64_t> counts;
     if (sources_.jobs_by_state) counts = sources_.jobs_by_state();
     for (v1::JobState state : {v1::JOB_STATE_QUEUED, v1::JOB_STATE_RUNNING, v1::JOB_STATE_DONE,
@@ -108,10 +108,12 @@ class LiveCollectable : public prometheus::Collectable {
     out.push_back(std::move(jobs));
     prometheus::MetricFamily healthy{"tolgrasp_worker_healthy",
                                      "1 if the worker passes its health checks (dispatchable)",
-                                     prometheus::MetricType::Gauge, {}};
+                                     prometheus::MetricType::Gauge,
+                                     {}};
     prometheus::MetricFamily in_flight{"tolgrasp_worker_in_flight",
                                        "Shards running on the worker",
-                                       prometheus::MetricType::Gauge, {}};
+                                       prometheus::MetricType::Gauge,
+                                       {}};
     if (sources_.workers) {
       for (const v1::WorkerStatus& w : sources_.workers()) {
         prometheus::ClientMetric h;
@@ -160,8 +162,7 @@ Exposition::Exposition(std::unique_ptr<Impl> impl, int port)
     : impl_(std::move(impl)), port_(port) {}
 Exposition::~Exposition() = default;
 
-Result<std::unique_ptr<Exposition>> Exposition::Start(const std::string& listen,
-                                                      Sources sources) {
+Result<std::unique_ptr<Exposition>> Exposition::Start(const std::string& listen, Sources sources) {
   auto impl = std::make_unique<Impl>();
   try {
     impl->exposer = std::make_unique<prometheus::Exposer>(listen, 2);

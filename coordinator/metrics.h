@@ -6,8 +6,8 @@
 //   tolgrasp_shards_dispatched_total          counter   EvaluateShard calls started (backups too)
 //   tolgrasp_shards_completed_total           counter   shard results reduced
 //   tolgrasp_shards_retried_total             counter   shards queued again after a failure
-//   tolgrasp_shards_failed_total              counter   failed attempts (errors, implausible counts)
-//   tolgrasp_shards_backed_up_total           counter   backup copies of stragglers
+//   tolgrasp_shards_failed_total              counter   failed attempts (errors, implausible
+//   counts) tolgrasp_shards_backed_up_total           counter   backup copies of stragglers
 //   tolgrasp_shard_seconds                    histogram wall time of a reduced shard's call
 //   tolgrasp_grasp_evaluations_total          counter   candidate x perturbation evaluations
 //                                                       reduced (rate() = evaluations/s)

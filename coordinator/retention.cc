@@ -8,8 +8,8 @@ namespace tolgrasp::coordinator {
 
 Result<std::chrono::seconds> ParseDuration(const std::string& text, const std::string& flag) {
   const auto bad = [&] {
-    return Status::InvalidArgument(flag + ": expected a duration such as 7d, 12h, 30m, 45s or 0, got '" +
-                                   text + "'");
+    return Status::InvalidArgument(
+        flag + ": expected a duration such as 7d, 12h, 30m, 45s or 0, got '" + text + "'");
   };
   if (text.empty()) return bad();
   std::size_t digits = 0;

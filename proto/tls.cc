@@ -38,9 +38,10 @@ bool IsLoopbackAddress(const std::string& host_port) {
   return host == "localhost" || host == "::1" || host.starts_with("127.");
 }
 
-Result<std::shared_ptr<grpc::ServerCredentials>> MakeServerCredentials(
-    const TlsOptions& options, const std::string& listen, bool require_client_cert,
-    std::string* warning) {
+Result<std::shared_ptr<grpc::ServerCredentials>> MakeServerCredentials(const TlsOptions& options,
+                                                                       const std::string& listen,
+                                                                       bool require_client_cert,
+                                                                       std::string* warning) {
   warning->clear();
   if (!options.enabled()) {
     if (IsLoopbackAddress(listen)) return grpc::InsecureServerCredentials();
@@ -55,7 +56,8 @@ Result<std::shared_ptr<grpc::ServerCredentials>> MakeServerCredentials(
     return grpc::InsecureServerCredentials();
   }
   if (options.insecure) {
-    return Status::InvalidArgument("--insecure: cannot be combined with --tls-cert/--tls-key/--tls-ca");
+    return Status::InvalidArgument(
+        "--insecure: cannot be combined with --tls-cert/--tls-key/--tls-ca");
   }
   if (options.cert.empty() || options.key.empty()) {
     return Status::InvalidArgument(
@@ -81,8 +83,8 @@ Result<std::shared_ptr<grpc::ServerCredentials>> MakeServerCredentials(
   return grpc::SslServerCredentials(ssl);
 }
 
-Result<std::shared_ptr<grpc::ChannelCredentials>> MakeChannelCredentials(
-    const TlsOptions& options, bool require_client_cert) {
+Result<std::shared_ptr<grpc::ChannelCredentials>> MakeChannelCredentials(const TlsOptions& options,
+                                                                         bool require_client_cert) {
   if (!options.enabled()) return grpc::InsecureChannelCredentials();
   if (options.ca.empty()) {
     return Status::InvalidArgument("--tls-ca: needed to verify the server's certificate");

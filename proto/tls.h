@@ -23,9 +23,9 @@
 namespace tolgrasp {
 
 struct TlsOptions {
-  std::string cert;  // PEM file: this process's certificate (chain)
-  std::string key;   // PEM file: its private key
-  std::string ca;    // PEM file: the CA certificates the peer must be signed by
+  std::string cert;       // PEM file: this process's certificate (chain)
+  std::string key;        // PEM file: its private key
+  std::string ca;         // PEM file: the CA certificates the peer must be signed by
   bool insecure = false;  // explicit consent to plaintext on a non-loopback listener
 
   bool enabled() const { return !cert.empty() || !key.empty() || !ca.empty(); }
@@ -38,14 +38,15 @@ bool IsLoopbackAddress(const std::string& host_port);
 // Errors name the flag: missing --tls-key, unreadable file, no TLS on a public address
 // without --insecure, --insecure together with TLS flags. `warning` receives a message to print
 // when plaintext is used on a non-loopback address.
-Result<std::shared_ptr<grpc::ServerCredentials>> MakeServerCredentials(
-    const TlsOptions& options, const std::string& listen, bool require_client_cert,
-    std::string* warning);
+Result<std::shared_ptr<grpc::ServerCredentials>> MakeServerCredentials(const TlsOptions& options,
+                                                                       const std::string& listen,
+                                                                       bool require_client_cert,
+                                                                       std::string* warning);
 
 // Channel credentials: TLS verifying the server against --tls-ca (required when TLS is on),
 // presenting --tls-cert/--tls-key when given; plaintext when no TLS flag is set.
 // require_client_cert: the caller must present a certificate (the coordinator to workers).
-Result<std::shared_ptr<grpc::ChannelCredentials>> MakeChannelCredentials(
-    const TlsOptions& options, bool require_client_cert);
+Result<std::shared_ptr<grpc::ChannelCredentials>> MakeChannelCredentials(const TlsOptions& options,
+                                                                         bool require_client_cert);
 
 }  // namespace tolgrasp

@@ -57,14 +57,14 @@ class OperatedCluster : public ::testing::Test {
         std::vector<std::string>{kWorkerBin, "--listen", "127.0.0.1:0", "--threads", "1"},
         dir_.File("worker.log"));
     worker_address_ = worker_->WaitForAddress();
-    std::vector<std::string> argv = {kCoordinatorBin, "--listen",         "127.0.0.1:0",
-                                     "--workers",     worker_address_,    "--db",
+    std::vector<std::string> argv = {kCoordinatorBin,   "--listen",          "127.0.0.1:0",
+                                     "--workers",       worker_address_,     "--db",
                                      dir_.File("c.db"), "--health-interval", "0.2"};
     argv.insert(argv.end(), extra.begin(), extra.end());
     coordinator_ = std::make_unique<Process>(argv, dir_.File("coordinator.log"));
     address_ = coordinator_->WaitForAddress();
-    stub_ = v1::Coordinator::NewStub(
-        grpc::CreateChannel(address_, grpc::InsecureChannelCredentials()));
+    stub_ =
+        v1::Coordinator::NewStub(grpc::CreateChannel(address_, grpc::InsecureChannelCredentials()));
   }
   std::string Submit(bool wait) {
     std::vector<std::string> args = {"submit"};
@@ -106,8 +106,7 @@ TEST_F(OperatedCluster, MetricsAreScrapedOverHttp) {
   EXPECT_GT(Sample(text, "tolgrasp_grasp_evaluations_total"), 0) << text;
   EXPECT_GE(Sample(text, "tolgrasp_db_write_seconds_count"), 12) << text;  // job, shards, result
   EXPECT_EQ(Sample(text, "tolgrasp_db_write_errors_total"), 0) << text;
-  EXPECT_EQ(Sample(text, "tolgrasp_worker_healthy{worker=\"" + worker_address_ + "\"}"), 1)
-      << text;
+  EXPECT_EQ(Sample(text, "tolgrasp_worker_healthy{worker=\"" + worker_address_ + "\"}"), 1) << text;
   EXPECT_EQ(Sample(text, "tolgrasp_worker_in_flight{worker=\"" + worker_address_ + "\"}"), 0)
       << text;
 }

@@ -30,9 +30,7 @@ std::string Sha256Hex(const std::string& text) {
   return hex;
 }
 
-void WriteFile(const std::string& path, const std::string& text) {
-  std::ofstream(path) << text;
-}
+void WriteFile(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
 
 // scripts/dev-certs into dir/name; returns the directory.
 std::string MakeCerts(const TempDir& dir, const std::string& name) {
@@ -46,8 +44,8 @@ std::string MakeCerts(const TempDir& dir, const std::string& name) {
 }
 
 std::vector<std::string> TlsFlags(const std::string& certs) {
-  return {"--tls-cert", certs + "/node.pem", "--tls-key", certs + "/node.key", "--tls-ca",
-          certs + "/ca.pem"};
+  return {"--tls-cert",        certs + "/node.pem", "--tls-key",
+          certs + "/node.key", "--tls-ca",          certs + "/ca.pem"};
 }
 
 std::unique_ptr<Process> StartWorker(const TempDir& dir, const std::string& name,
@@ -59,9 +57,15 @@ std::unique_ptr<Process> StartWorker(const TempDir& dir, const std::string& name
 
 std::unique_ptr<Process> StartCoordinator(const TempDir& dir, const std::string& workers,
                                           std::vector<std::string> extra = {}) {
-  std::vector<std::string> argv = {kCoordinatorBin, "--listen", "127.0.0.1:0", "--workers",
-                                   workers, "--db", dir.File("coordinator.db"),
-                                   "--health-interval", "0.2"};
+  std::vector<std::string> argv = {kCoordinatorBin,
+                                   "--listen",
+                                   "127.0.0.1:0",
+                                   "--workers",
+                                   workers,
+                                   "--db",
+                                   dir.File("coordinator.db"),
+                                   "--health-interval",
+                                   "0.2"};
   argv.insert(argv.end(), extra.begin(), extra.end());
   return std::make_unique<Process>(argv, dir.File("coordinator.log"));
 }
@@ -180,17 +184,23 @@ TEST(Security, ANonLoopbackListenerNeedsTlsOrInsecure) {
 class TokenCluster : public ::testing::Test {
  protected:
   void SetUp() override {
-    WriteFile(dir_.File("tokens"), "# name sha256 [admin]\n"
-                                   "alice " + Sha256Hex("alice-secret") + "\n"
-                                   "bob " + Sha256Hex("bob-secret") + "\n"
-                                   "root " + Sha256Hex("root-secret") + " admin\n");
+    WriteFile(dir_.File("tokens"),
+              "# name sha256 [admin]\n"
+              "alice " +
+                  Sha256Hex("alice-secret") +
+                  "\n"
+                  "bob " +
+                  Sha256Hex("bob-secret") +
+                  "\n"
+                  "root " +
+                  Sha256Hex("root-secret") + " admin\n");
     for (const char* who : {"alice", "bob", "root"}) {
       WriteFile(dir_.File(std::string(who) + ".token"), std::string(who) + "-secret\n");
     }
     WriteFile(dir_.File("forged.token"), "guess\n");
     worker_ = StartWorker(dir_, "worker");
-    coordinator_ = StartCoordinator(dir_, worker_->WaitForAddress(),
-                                    {"--tokens", dir_.File("tokens")});
+    coordinator_ =
+        StartCoordinator(dir_, worker_->WaitForAddress(), {"--tokens", dir_.File("tokens")});
     address_ = coordinator_->WaitForAddress();
   }
   CliResult As(const std::string& who, std::vector<std::string> args) {
@@ -224,9 +234,8 @@ TEST_F(TokenCluster, AnotherOwnersJobIsPermissionDenied) {
   const std::string job = Trim(submitted.out);
   EXPECT_TRUE(std::regex_match(job, std::regex("job-[0-9a-f]{32}"))) << job;
 
-  for (const std::vector<std::string>& command :
-       std::vector<std::vector<std::string>>{{"result", job}, {"watch", job, "-q"},
-                                             {"cancel", job}, {"delete", job}}) {
+  for (const std::vector<std::string>& command : std::vector<std::vector<std::string>>{
+           {"result", job}, {"watch", job, "-q"}, {"cancel", job}, {"delete", job}}) {
     const CliResult denied = As("bob", command);
     EXPECT_EQ(denied.exit_code, 1) << command[0];
     EXPECT_NE(denied.err.find("permission denied"), std::string::npos)
@@ -259,13 +268,16 @@ TEST_F(TokenCluster, NamesAreEscapedInLogsAndTables) {
   const CliResult a = As("alice", {"submit", dir_.File("evil.json"), "--perturbations", "50",
                                    "--density", "4", "--client", "x\x1b[2Jy"});
   ASSERT_EQ(a.exit_code, 0) << a.err;
-  const CliResult b = As("alice", {"submit", dir_.File("evil.json"), "--perturbations", "50",
-                                   "--density", "4"});
+  const CliResult b =
+      As("alice", {"submit", dir_.File("evil.json"), "--perturbations", "50", "--density", "4"});
   ASSERT_EQ(b.exit_code, 0) << b.err;
   EXPECT_NE(Trim(a.out), Trim(b.out));
 
-  ASSERT_TRUE(WaitUntil([&] { return As("alice", {"watch", Trim(a.out), "-q"}).exit_code == 0; },
-                        60s, 200ms));
+  ASSERT_TRUE(WaitUntil(
+      [&] {
+        return As("alice", {"watch", Trim(a.out), "-q"}).exit_code == 0;
+      },
+      60s, 200ms));
   const std::string log = ReadFile(dir_.File("coordinator.log"));
   EXPECT_EQ(log.find("\ncoordinator: FAILED job=forged"), std::string::npos) << log;
   EXPECT_EQ(log.find('\x1b'), std::string::npos) << log;
@@ -323,8 +335,8 @@ TEST(Security, AWorkerReturningImpossibleCountsFailsItsAttemptAndTheResultStaysC
 
   auto honest = StartWorker(dir, "honest");
   // The hostile worker comes first and has more slots: it is offered shards first.
-  auto coordinator = StartCoordinator(dir, hostile_addr + "," + honest->WaitForAddress(),
-                                      {"--shard-size", "30"});
+  auto coordinator =
+      StartCoordinator(dir, hostile_addr + "," + honest->WaitForAddress(), {"--shard-size", "30"});
   const std::string address = coordinator->WaitForAddress();
   const CliResult run = RunCli(
       With(With({"submit"}, kJob), {"-c", address, "--wait", "-q", "--out", dir.File("r.json")}),
