@@ -17,6 +17,7 @@ const char* ToString(PushFailure failure) {
     case PushFailure::kRotatesAway: return "rotates-away";
     case PushFailure::kSlipsAwayFromCom: return "slips-away-from-com";
     case PushFailure::kFarEndContact: return "far-end-contact";
+    case PushFailure::kFirstContactSlides: return "first-contact-slides";
     case PushFailure::kComNotCovered: return "com-not-covered";
     case PushFailure::kSlipLeavesEdge: return "slip-leaves-edge";
     case PushFailure::kSlipObstructed: return "slip-obstructed";
@@ -207,9 +208,26 @@ SweepHit PivotSweep(std::span<const Vec2> v, const Vec2& q, const Vec2& j, const
 // M3 far-end rule: the jaw's far corner on edge e2 (jaw along g from the pivot) can push the
 // part along the jaw normal without sliding iff e2 is within the friction angle of the jaw:
 // |sin| <= mu |cos| of the angle between them. It then acts as a second support like a vertex.
-bool FarEndCanPushNormally(std::span<const Vec2> v, std::size_t e2, const Vec2& g, double mu) {
+// Rule 2c (default model): a corner pushing along a direction tilted by theta from the
+// contact normal sticks only if tan(theta) < mu strictly; the paper model keeps the inclusive
+// friction-cone test (|sin| <= mu |cos|) as it was.
+bool FarEndCanPushNormally(std::span<const Vec2> v, std::size_t e2, const Vec2& g,
+                           const Gripper& gripper) {
   const Vec2 e_dir = v[Next(e2, v.size())] - v[e2];
-  return std::abs(Cross(g, e_dir)) <= mu * std::abs(g.dot(e_dir));
+  const double sin_abs = std::abs(Cross(g, e_dir)), cos_abs = std::abs(g.dot(e_dir));
+  if (gripper.model == MechanicsModel::kPaper) return sin_abs <= gripper.mu * cos_abs;
+  return sin_abs < gripper.mu * cos_abs;
+}
+
+// Rule 2d (default model): at a two-support end of a corner pivot, jaw 1's corner q still
+// pushes on the contacted edge e, now tilted by the remaining angle theta_f between the final
+// jaw line g (from q towards the second support) and e (along s). With the internal force
+// along the jaw line taken as zero (it is statically indeterminate, so a lower bound cannot
+// count on it) each support carries its share of the push along the jaw normal, and the
+// corner's share lies in e's friction cone iff tan(theta_f) < mu (strict, as 2c).
+bool CornerHoldsAtTwoSupportEnd(const Vec2& g, const Vec2& s, const Gripper& gripper) {
+  if (gripper.model == MechanicsModel::kPaper) return true;
+  return std::abs(Cross(g, s)) < gripper.mu * std::abs(g.dot(s));
 }
 
 // Does any polygon edge meet B = {s0 <= sigma <= s_max, h_min < h <= h_top,
@@ -344,7 +362,14 @@ void PushCornerOnEdge(const PerturbedPart& part, const Grasp& grasp,
   out.stick_lo = out.foot_s - mu * std::max(r, 0.0);
   out.stick_hi = out.foot_s + mu * std::max(r, 0.0);
   if (!(r > kCoverageTol * w)) return Fail(out, PushFailure::kComBehindContact);
-  const bool sticks = std::abs(d) <= mu * r;
+  // M1 with rule 2c: theta is the angle between the push direction a and the contact normal
+  // n_e, equal to the angle between the jaw and e (sin_t, cos_t). The paper: C in the cone
+  // sticks. Default: also tan(theta) < mu, else the contact may slide (limit-surface motion
+  // cone, docs/model.md "Rule 2c") and the slip analysis M5 decides.
+  const bool in_cone = std::abs(d) <= mu * r;
+  const bool sticks =
+      in_cone && (gripper.model == MechanicsModel::kPaper || sin_t < mu * cos_t);
+  out.tilt_slips = in_cone && !sticks;
   if (!(d > 0)) {
     return Fail(out, sticks ? PushFailure::kRotatesAway : PushFailure::kSlipsAwayFromCom);
   }
@@ -359,17 +384,24 @@ void PushCornerOnEdge(const PerturbedPart& part, const Grasp& grasp,
       out.pivot_angle = std::atan2(sin_t, cos_t);
       return AlignOnEdge(part, out, e, q, s, 0.0, 0.0, w, mu, false);
     case SweepHit::Kind::kVertex:
-      out.pivot_angle = std::atan2(hit.y, hit.x);
-      out.second_vertex = static_cast<int>(hit.feature);
-      out.aligned_edge = -1;
-      return AlignOnTwoPoints(part, out, q, part.v_P[hit.feature], w, part_left, w, mu);
     case SweepHit::Kind::kFarEnd: {
       out.pivot_angle = std::atan2(hit.y, hit.x);
-      out.far_end_edge = static_cast<int>(hit.feature);
       out.aligned_edge = -1;
-      const Vec2 p2 = q + hit.x * j + hit.y * a;
-      if (!FarEndCanPushNormally(part.v_P, hit.feature, p2 - q, mu)) {
-        return Fail(out, PushFailure::kFarEndContact);
+      const Vec2 p2 = hit.kind == SweepHit::Kind::kVertex ? part.v_P[hit.feature]
+                                                          : q + hit.x * j + hit.y * a;
+      // Remaining tilt between the final jaw line and e (rule 2d; explanation field).
+      const Vec2 g(hit.x * j + hit.y * a);
+      out.end_tilt = std::atan2(std::abs(Cross(g, s)), std::abs(g.dot(s)));
+      if (hit.kind == SweepHit::Kind::kVertex) {
+        out.second_vertex = static_cast<int>(hit.feature);
+      } else {
+        out.far_end_edge = static_cast<int>(hit.feature);
+        if (!FarEndCanPushNormally(part.v_P, hit.feature, p2 - q, gripper)) {
+          return Fail(out, PushFailure::kFarEndContact);
+        }
+      }
+      if (!CornerHoldsAtTwoSupportEnd(g, s, gripper)) {
+        return Fail(out, PushFailure::kFirstContactSlides);
       }
       return AlignOnTwoPoints(part, out, q, p2, w, part_left, w, mu);
     }
@@ -448,7 +480,7 @@ void PushVertexOnFace(const PerturbedPart& part, const Grasp& grasp,
   if (hit.kind == SweepHit::Kind::kFarEnd) {
     out.far_end_edge = static_cast<int>(hit.feature);
     const Vec2 p2 = q + hit.x * j + hit.y * a;
-    if (!FarEndCanPushNormally(part.v_P, hit.feature, p2 - q, mu)) {
+    if (!FarEndCanPushNormally(part.v_P, hit.feature, p2 - q, gripper)) {
       return Fail(out, PushFailure::kFarEndContact);
     }
     return AlignOnTwoPoints(part, out, q, p2, reach, part_left, w, mu);

@@ -86,6 +86,22 @@
 //    The placement range is exact for this model: the aligned pose is known only to lie in it.
 // M6 Flush first contact: already aligned, no rotation; success iff M4 holds on the flush
 //    section.
+// Rules that differ by model (Gripper::model; docs/model.md "Rule 2c" and "Rule 2d"):
+// M1' (2c) Tilted sticking. theta = the angle between the push direction a and the contact
+//    normal: for a corner on edge e the angle between the jaw and e (sin_t, cos_t of M5);
+//    for a vertex on the face 0 (the normal is the jaw's own). Default: a corner sticks only
+//    if C is in the cone AND tan(theta) < mu (strict); otherwise it may slide (the pusher's
+//    velocity can leave the limit-surface motion cone for tan(theta) > mu (1 + r^2/c^2)) and
+//    M5 decides. Paper: C in the cone sticks. The far-end support of M3 uses the same test:
+//    default tan < mu, paper tan <= mu. Because M2 already requires (C - q).j > 0, i.e.
+//    tan(theta) < D / r <= mu, for a sticking corner, 2c changes only failure reasons
+//    (rotates-away -> slip-not-guaranteed / slips-away-from-com) and exact ties at the far end.
+// M7 (2d) Two-support end of a corner pivot. Jaw 1 rests on its corner q (on e) and a second
+//    support p2; with no internal force along the jaw line each support carries its share of
+//    the push along a, so q's share must lie in e's friction cone: tan(theta_f) < mu with
+//    theta_f the angle left between the final jaw line and e (end_tilt). Default only, else
+//    kFirstContactSlides. theta_f < theta and M2 give tan(theta_f) < mu whenever this point
+//    is reached, so the check is a guard that no push has failed (docs/model.md).
 #pragma once
 
 #include "core/aligned_jaw.h"
@@ -115,7 +131,9 @@ enum class PushFailure {
                        // the foot of C: the contact slides off towards C and the edge lifts
                        // (Fig. 4 left)
   kFarEndContact,      // zero-slip pivot: the jaw's far end meets an edge too steep for
-                       // friction first (M3)
+                       // friction first (M3; default model: tan >= mu, paper: tan > mu)
+  kFirstContactSlides, // default model, rule 2d: a corner pivot ends on two supports with
+                       // the corner tilted from its edge by tan(theta_f) >= mu (M7)
   kComNotCovered,      // aligned, but the foot of C is not strictly inside the support
   kSlipLeavesEdge,     // slip: the sliding corner could run off the aligning edge's end
   kSlipObstructed,     // slip: another feature could touch the jaw before alignment
@@ -142,6 +160,10 @@ struct PushOutcome {
   double stick_lo = 0;      // sticking band of the aligning edge in s: [foot - mu r, foot + mu r]
   double stick_hi = 0;
   double pivot_angle = 0;   // angle (rad) the part turns relative to the jaw until aligned
+  bool tilt_slips = false;  // corner-on-edge: C in the cone but tan(theta) >= mu, so the
+                            // default model ran the slip analysis (rule 2c, M1)
+  double end_tilt = 0;      // corner pivot ending on two supports: angle (rad) left between
+                            // the final jaw line and the contacted edge (rule 2d, M7)
 };
 
 // REQUIRES: contact == FindFirstContact(part.v_P, grasp, gripper.width); gripper valid.

@@ -716,5 +716,152 @@ TEST(PushTest, PivotAngleMatchesSteppedRotationReference) {
                                     " far=" + std::to_string(far_end));
 }
 
+
+// ---- Rules 2c and 2d (issue 7): the rules that differ by model (push.h M1', M7). ----
+
+PushRun EvaluateModel(const PerturbedPart& part, const Grasp& g, double w, double mu,
+                      MechanicsModel model) {
+  PushRun r;
+  r.contact = FindFirstContact(part.v_P, g, w);
+  r.push = Push(part, g, r.contact, Gripper{w, mu, model});
+  return r;
+}
+
+// 2c, tilted sticking. Rectangle, C = (5,2), corner at q = (4,0), jaw tilted 40 deg from e0
+// (theta = angle between the push direction and e0's normal = 40 deg), w = 4, mu = 0.7.
+// D = 1 <= mu r = 1.4: C is in the cone. tan 40 = 0.839 >= 0.7.
+//  - paper: sticks; push line (C - q).j = cos 40 - 2 sin 40 = -0.52 < 0: rotates-away.
+//  - default: tilted beyond atan(mu): may slide, so M5: sigma_hi = max(0, 1 - 1.4) = 0, entry
+//    offset min(1, 1.4) = 1, 1 cos 40 = 0.77 > 2 sin 40 = 1.29 fails: slip-not-guaranteed.
+// Both fail: the verdicts agree, the reasons differ (the theorem of docs/model.md "Rule 2c").
+TEST(PushRule2c, TiltedStickingCornerRunsSlipAnalysisInDefaultModel) {
+  const PerturbedPart part = MakePart(kRect, kRectC);
+  const Grasp g = CornerGrasp({4, 0}, Dir(-40 * kDeg));
+  const PushRun paper = EvaluateModel(part, g, 4.0, 0.7, MechanicsModel::kPaper);
+  const PushRun def = EvaluateModel(part, g, 4.0, 0.7, MechanicsModel::kDefault);
+  ASSERT_EQ(paper.contact.kind, FirstContact::Kind::kCornerOnEdge);
+  EXPECT_EQ(paper.push.failure, PushFailure::kRotatesAway) << ToString(paper.push.failure);
+  EXPECT_FALSE(paper.push.tilt_slips);
+  EXPECT_EQ(def.push.failure, PushFailure::kSlipNotGuaranteed) << ToString(def.push.failure);
+  EXPECT_TRUE(def.push.tilt_slips);
+  EXPECT_TRUE(def.push.slip);
+  // The same jaw at 30 deg (tan 0.577 < 0.7) is not tilted beyond the cone: both models stick
+  // and both fail the push line ((1,2).j = 0.866 - 1 < 0) with rotates-away.
+  const Grasp g30 = CornerGrasp({4, 0}, Dir(-30 * kDeg));
+  for (const MechanicsModel m : {MechanicsModel::kPaper, MechanicsModel::kDefault}) {
+    const PushRun r = EvaluateModel(part, g30, 4.0, 0.7, m);
+    EXPECT_EQ(r.push.failure, PushFailure::kRotatesAway) << ToString(r.push.failure);
+    EXPECT_FALSE(r.push.tilt_slips);
+  }
+  // Foot of C behind the jaw body (q = (6,0): D = -1, |D| <= 1.4) at 40 deg: the paper sticks
+  // and rotates away; the default slides, away from C.
+  const Grasp gb = CornerGrasp({6, 0}, Dir(-40 * kDeg));
+  EXPECT_EQ(EvaluateModel(part, gb, 4.0, 0.7, MechanicsModel::kPaper).push.failure,
+            PushFailure::kRotatesAway);
+  EXPECT_EQ(EvaluateModel(part, gb, 4.0, 0.7, MechanicsModel::kDefault).push.failure,
+            PushFailure::kSlipsAwayFromCom);
+}
+
+// 2c at a steep but admissible tilt: C = (5,2), q = (3.2,0), tilt 40 deg, mu = 1, w = 4.
+// D = 1.8 <= 2 in the cone, tan 40 = 0.839 < 1: sticks in both models; push line
+// 1.8 cos 40 - 2 sin 40 = 0.093 > 0; the pivot (reach 4: (10,0) is 6.8 away) lays e0 flush,
+// jaw on [3.2, 7.2], foot 5 inside: success in both, zero-slip.
+TEST(PushRule2c, SteepTiltBelowFrictionAngleSticksInBothModels) {
+  const PerturbedPart part = MakePart(kRect, kRectC);
+  const Grasp g = CornerGrasp({3.2, 0}, Dir(-40 * kDeg));
+  for (const MechanicsModel m : {MechanicsModel::kPaper, MechanicsModel::kDefault}) {
+    const PushRun r = EvaluateModel(part, g, 4.0, 1.0, m);
+    ASSERT_TRUE(r.push.ok) << ToString(r.push.failure);
+    EXPECT_FALSE(r.push.slip);
+    EXPECT_FALSE(r.push.tilt_slips);
+    EXPECT_NEAR(r.push.jaw.t_lo, 3.2, kTol);
+    EXPECT_NEAR(r.push.pivot_angle, 40 * kDeg, 1e-12);
+  }
+}
+
+// 2d, two-support ends. SecondVertexContactOnNonConvexPart's push (kDip, C = (2.5,2), q = (1,0),
+// tilt 10 deg, mu = 1) ends on q and v2 = (4,-0.3): the final jaw line (3,-0.3) is
+// atan(0.1) = 5.71 deg from e0, tan = 0.1 < 1, so the corner's share of the push lies in e0's
+// cone: success in both models. FarEndContact's push (q = (1,0), w = 3, mu = 0.7) ends on q and
+// p2 = (3.961,-0.481) on e1: 9.22 deg left between jaw and e0, tan = 0.162 < 0.7: success.
+// With mu = 0.2 and C = (1.38,2): tan 10 = 0.176 < D / r = 0.19 <= 0.2 sticks, and at the end
+// 0.162 < 0.2 still holds at q; the far corner on e1 (tan 0.312 > 0.2) fails as before.
+TEST(PushRule2d, CornerAtTwoSupportEndIsWithinItsCone) {
+  const PerturbedPart dip = MakePart(kDip, {2.5, 2});
+  for (const MechanicsModel m : {MechanicsModel::kPaper, MechanicsModel::kDefault}) {
+    const PushRun r = EvaluateModel(dip, CornerGrasp({1, 0}, Dir(-10 * kDeg)), 4.0, 1.0, m);
+    ASSERT_TRUE(r.push.ok) << ToString(r.push.failure);
+    EXPECT_EQ(r.push.second_vertex, 2);
+    EXPECT_NEAR(r.push.end_tilt, std::atan(0.1), 1e-12);
+    EXPECT_NEAR(r.push.end_tilt + r.push.pivot_angle, 10 * kDeg, 1e-12);
+  }
+  const std::vector<Vec2> v = {{0, 0}, {3, 0}, {5, -1}, {6, -1}, {6, 4}, {0, 4}};
+  const double t = (-8 + std::sqrt(164.0)) / 10;
+  const Vec2 p2 = Vec2(3, 0) + t * Vec2(2, -1);
+  const double tilt = std::atan2(-p2.y(), p2.x() - 1);
+  EXPECT_NEAR(tilt, 9.22 * kDeg, 0.01 * kDeg);
+  for (const MechanicsModel m : {MechanicsModel::kPaper, MechanicsModel::kDefault}) {
+    const PushRun r =
+        EvaluateModel(MakePart(v, {2, 2}), CornerGrasp({1, 0}, Dir(-10 * kDeg)), 3.0, 0.7, m);
+    ASSERT_TRUE(r.push.ok) << ToString(r.push.failure);
+    EXPECT_EQ(r.push.far_end_edge, 1);
+    EXPECT_NEAR(r.push.end_tilt, tilt, 1e-12);
+    const PushRun s =
+        EvaluateModel(MakePart(v, {1.38, 2}), CornerGrasp({1, 0}, Dir(-10 * kDeg)), 3.0, 0.2, m);
+    EXPECT_EQ(s.push.failure, PushFailure::kFarEndContact) << ToString(s.push.failure);
+    EXPECT_NEAR(s.push.end_tilt, tilt, 1e-12);
+    EXPECT_LT(std::tan(s.push.end_tilt), 0.2);
+  }
+}
+
+// The theorem behind 2c and 2d on random parts and grasps (push_test's RandomCase, 20,000):
+//  - both models give the same verdict and the same aligned jaw on every case;
+//  - where they differ (tilt_slips: C in the cone, tan(theta) >= mu) the paper's reason is
+//    rotates-away and the default's slip-not-guaranteed or slips-away-from-com;
+//  - every corner pivot that ends on two supports has end_tilt < the start tilt and
+//    tan(end_tilt) < mu, so first-contact-slides never fires.
+// If M2 (the push-line vote) changed, these would fail and the rules would start to matter.
+TEST(PushRule2c, ModelsAgreeOnEveryVerdictOnRandomCases) {
+  std::mt19937_64 rng(27182);
+  int tilt_slips = 0, two_support_corner = 0, ok = 0;
+  for (int trial = 0; trial < 20000; ++trial) {
+    const Case c = RandomCase(rng);
+    const PushRun p = EvaluateModel(c.part, c.grasp, c.w, c.mu, MechanicsModel::kPaper);
+    const PushRun d = EvaluateModel(c.part, c.grasp, c.w, c.mu, MechanicsModel::kDefault);
+    SCOPED_TRACE("trial " + std::to_string(trial));
+    ASSERT_EQ(p.push.ok, d.push.ok) << ToString(p.push.failure) << " vs "
+                                    << ToString(d.push.failure);
+    EXPECT_FALSE(p.push.tilt_slips);
+    EXPECT_NE(d.push.failure, PushFailure::kFirstContactSlides);
+    if (d.push.tilt_slips) {
+      ++tilt_slips;
+      EXPECT_EQ(p.push.failure, PushFailure::kRotatesAway);
+      EXPECT_TRUE(d.push.failure == PushFailure::kSlipNotGuaranteed ||
+                  d.push.failure == PushFailure::kSlipsAwayFromCom)
+          << ToString(d.push.failure);
+    } else {
+      EXPECT_EQ(p.push.failure, d.push.failure);
+    }
+    if (p.push.ok) {
+      ++ok;
+      EXPECT_EQ(p.push.jaw.o_P, d.push.jaw.o_P);
+      EXPECT_EQ(p.push.jaw.u_P, d.push.jaw.u_P);
+      EXPECT_EQ(p.push.jaw.t_lo, d.push.jaw.t_lo);
+      EXPECT_EQ(p.push.jaw.t_hi, d.push.jaw.t_hi);
+    }
+    if (d.contact.kind == FirstContact::Kind::kCornerOnEdge && !d.push.slip &&
+        (d.push.second_vertex >= 0 || d.push.far_end_edge >= 0)) {
+      ++two_support_corner;
+      EXPECT_GT(d.push.end_tilt, 0.0);
+      EXPECT_LT(std::tan(d.push.end_tilt), c.mu);
+    }
+  }
+  EXPECT_GT(tilt_slips, 50);
+  EXPECT_GT(two_support_corner, 20);
+  EXPECT_GT(ok, 500);
+  RecordProperty("tilt_slips", tilt_slips);
+  RecordProperty("two_support_corner", two_support_corner);
+}
+
 }  // namespace
 }  // namespace tolgrasp
