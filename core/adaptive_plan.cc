@@ -307,10 +307,12 @@ double AdaptivePlan::q_star() const {
 }
 
 std::vector<double> AdaptivePlan::LowerBounds() const {
+  // Memoised by (successes, trials): candidates share a few trial counts, so this computes
+  // at most a few times N + 1 distinct bounds, each identical to ClopperPearsonLower's.
   std::vector<double> q_lower(num_candidates_);
+  ClopperPearsonCache cache(schedule_.confidence);
   for (std::size_t i = 0; i < num_candidates_; ++i) {
-    q_lower[i] =
-        ClopperPearsonLower(tallies_[i].successes, tallies_[i].trials, schedule_.confidence);
+    q_lower[i] = cache.Lower(tallies_[i].successes, tallies_[i].trials);
   }
   return q_lower;
 }

@@ -41,8 +41,19 @@ struct CandidateParams {
   double reachable_width = 0;
 };
 
+// The limit applies to what is evaluated: the candidates kept after the reachability filter
+// (a 40-vertex part with reachability loses ~2/3 of its raw poses; a limit on raw poses capped
+// it near 70,000 real candidates). Raw poses cost one f_C on S_0 each and are not stored, so
+// they get their own, looser guard on generation time only.
+inline constexpr std::size_t kRawPosesPerCandidate = 16;
 struct CandidateLimits {
-  std::size_t max_candidates = 200000;
+  std::size_t max_candidates = 200000;  // candidates kept (after the reachability filter)
+  // Poses examined before the reachability filter; 0 means kRawPosesPerCandidate *
+  // max_candidates. Exceeding it is RESOURCE_EXHAUSTED naming "candidates" and this limit.
+  std::size_t max_raw_poses = 0;
+  std::size_t RawPoseLimit() const {
+    return max_raw_poses > 0 ? max_raw_poses : kRawPosesPerCandidate * max_candidates;
+  }
 };
 
 // `count` angles evenly spaced over [-range, range] radians (count odd, so 0 is included;
@@ -52,7 +63,13 @@ std::vector<double> EvenAngles(int count, double range);
 // The filtered shape S_C as vertex indices into S_0 (a CCW subsequence of its vertices), per
 // the polygon RDP extension: open at each edge, RDP with distance d (part units), close, keep
 // the result with the fewest vertices (ties: smaller max deviation, then lower edge index).
+// Each opening's farthest-point scans are answered by branch and bound on a bounding-box tree
+// (O(log n) typical per split instead of O(n)): 4,096 vertices in milliseconds instead of
+// ~0.5 s (docs/results.md).
 std::vector<int> FilterPolygonRdp(const Polygon& outline, double d);
+// The same filter by plain linear scans (the implementation before issue 9), the reference
+// FilterPolygonRdp is tested against for identical output (tests/core/candidates_test.cc).
+std::vector<int> FilterPolygonRdpReference(const Polygon& outline, double d);
 
 // All candidate grasps, in a deterministic order (by S_C edge, contact point, angle, then side
 // +1 before -1). The model (docs/model.md repeats it):
@@ -74,7 +91,9 @@ std::vector<int> FilterPolygonRdp(const Polygon& outline, double d);
 //     width): the reachability rule is f_C itself on the nominal part. With 0 they are kept,
 //     and f_C reports whatever they really hit first on every perturbation.
 // Errors name "candidates.density", "candidates.angles[i]", "candidates.filter" and the value,
-// or RESOURCE_EXHAUSTED naming "candidates" and the limit.
+// or RESOURCE_EXHAUSTED naming "candidates", the limit and the count: the exact number of
+// reachable candidates when more than max_candidates are kept, or the raw poses (at least)
+// when more than limits.RawPoseLimit() would be examined.
 Result<std::vector<Grasp>> GenerateCandidates(const Part& part, const CandidateParams& params,
                                               const CandidateLimits& limits = {});
 

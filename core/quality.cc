@@ -89,4 +89,35 @@ double ClopperPearsonLower(std::uint64_t successes, std::uint64_t trials, double
   return lo;
 }
 
+double ClopperPearsonCache::Lower(std::uint64_t successes, std::uint64_t trials) {
+  // The cases the direct computation answers without a bisection cost nothing to recompute.
+  if (successes == 0 || trials == 0 || successes >= trials) {
+    return ClopperPearsonLower(successes, trials, confidence_);
+  }
+  if (trials <= kDenseTrials) {
+    std::size_t k = last_;
+    if (k >= trials_.size() || trials_[k] != trials) {
+      k = 0;
+      while (k < trials_.size() && trials_[k] != trials) ++k;
+    }
+    last_ = k;
+    if (k == trials_.size()) {
+      trials_.push_back(trials);
+      values_.emplace_back(static_cast<std::size_t>(trials) + 1,
+                           std::numeric_limits<double>::quiet_NaN());
+    }
+    double& value = values_[k][static_cast<std::size_t>(successes)];
+    if (std::isnan(value)) {
+      value = ClopperPearsonLower(successes, trials, confidence_);
+      ++computed_;
+    }
+    return value;
+  }
+  auto& row = sparse_[trials];
+  const auto it = row.find(successes);
+  if (it != row.end()) return it->second;
+  ++computed_;
+  return row.emplace(successes, ClopperPearsonLower(successes, trials, confidence_)).first->second;
+}
+
 }  // namespace tolgrasp

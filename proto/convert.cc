@@ -467,20 +467,26 @@ Result<CandidateParams> ResolveCandidateParams(v1::CandidateOptions* c, const Jo
                    Num(c->density()));
   }
   // The longest edge alone gets round(density * len / mean_len) >= density - 0.5 points.
-  if (c->density() - 0.5 > static_cast<double>(limits.max_candidates)) {
+  // (Raw poses, before the reachability filter: the candidate limit itself applies to the
+  // reachable ones, GenerateCandidates.)
+  const std::size_t raw_limit = kRawPosesPerCandidate * limits.max_candidates;
+  if (c->density() - 0.5 > static_cast<double>(raw_limit)) {
     return Exhausted("candidates.density",
-                     "would exceed the limit of " + std::to_string(limits.max_candidates) +
-                         " candidates",
+                     "would exceed the limit of " + std::to_string(raw_limit) +
+                         " poses examined (" + std::to_string(kRawPosesPerCandidate) +
+                         " x the candidate limit " + std::to_string(limits.max_candidates) + ")",
                      Num(c->density()));
   }
   params.density = c->density();
   params.both_sides_at_zero = c->both_sides_at_zero();
 
   if (c->angles_size() > 0) {
-    if (static_cast<std::size_t>(c->angles_size()) > limits.max_candidates) {
+    if (static_cast<std::size_t>(c->angles_size()) > raw_limit) {
       return Exhausted("candidates.angles",
-                       "would exceed the limit of " + std::to_string(limits.max_candidates) +
-                           " candidates",
+                       "would exceed the limit of " + std::to_string(raw_limit) +
+                           " poses examined (" + std::to_string(kRawPosesPerCandidate) +
+                           " x the candidate limit " + std::to_string(limits.max_candidates) +
+                           ")",
                        std::to_string(c->angles_size()) + " angles");
     }
     std::map<double, int> seen;
@@ -505,10 +511,12 @@ Result<CandidateParams> ResolveCandidateParams(v1::CandidateOptions* c, const Jo
       return Invalid("candidates.angle_count", "must be odd and >= 1 (so 0 degrees is included)",
                      Num(c->angle_count()));
     }
-    if (c->angle_count() > limits.max_candidates) {
+    if (c->angle_count() > raw_limit) {
       return Exhausted("candidates.angle_count",
-                       "would exceed the limit of " + std::to_string(limits.max_candidates) +
-                           " candidates",
+                       "would exceed the limit of " + std::to_string(raw_limit) +
+                           " poses examined (" + std::to_string(kRawPosesPerCandidate) +
+                           " x the candidate limit " + std::to_string(limits.max_candidates) +
+                           ")",
                        Num(c->angle_count()));
     }
   }

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <random>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -334,6 +335,123 @@ TEST(CandidatesTest, TooManyCandidatesIsResourceExhausted) {
   EXPECT_TRUE(GenerateCandidates(part, params, limits).ok());
   params.density = 1e300;  // must not overflow into a small count
   EXPECT_EQ(GenerateCandidates(part, params).status().code(), Status::Code::kResourceExhausted);
+}
+
+
+// Issue 9 section 5: the candidate limit applies to the candidates kept after the
+// reachability filter (what is evaluated), not to the raw poses. A U-channel whose slot hides
+// many contact points: raw R poses, K < R reachable. max_candidates = K succeeds (before, R > K
+// failed); K - 1 fails naming the exact count K and the limit; the raw-pose guard names its own.
+TEST(CandidatesTest, LimitAppliesToReachableCandidates) {
+  const Part part =
+      MustPart({{0, 0}, {10, 0}, {10, 8}, {7, 8}, {7, 2}, {3, 2}, {3, 8}, {0, 8}});
+  CandidateParams params;
+  params.angles = EvenAngles(5, 15 * kDeg);
+  params.density = 6;
+  const std::size_t raw = GenerateCandidates(part, params).value().size();
+  params.reachable_width = 2.0;
+  const std::size_t reachable = GenerateCandidates(part, params).value().size();
+  ASSERT_LT(reachable, raw);
+  ASSERT_GT(reachable, 10u);
+  CandidateLimits limits;
+  limits.max_candidates = reachable;
+  Result<std::vector<Grasp>> ok = GenerateCandidates(part, params, limits);
+  ASSERT_TRUE(ok.ok()) << ok.status().message();
+  EXPECT_EQ(ok->size(), reachable);
+  limits.max_candidates = reachable - 1;
+  Result<std::vector<Grasp>> over = GenerateCandidates(part, params, limits);
+  ASSERT_FALSE(over.ok());
+  EXPECT_EQ(over.status().code(), Status::Code::kResourceExhausted);
+  EXPECT_THAT(over.status().message(),
+              HasSubstr(std::to_string(reachable) + " reachable candidate grasps exceed the "
+                        "limit of " + std::to_string(reachable - 1)));
+  // The raw-pose guard (default 16 x the limit) counts poses before the filter.
+  limits.max_candidates = reachable;
+  limits.max_raw_poses = raw - 1;
+  Result<std::vector<Grasp>> raw_over = GenerateCandidates(part, params, limits);
+  ASSERT_FALSE(raw_over.ok());
+  EXPECT_EQ(raw_over.status().code(), Status::Code::kResourceExhausted);
+  EXPECT_THAT(raw_over.status().message(),
+              HasSubstr(std::to_string(raw) + " or more poses to examine"));
+  EXPECT_THAT(raw_over.status().message(), HasSubstr("limit of " + std::to_string(raw - 1)));
+  limits.max_raw_poses = raw;
+  EXPECT_TRUE(GenerateCandidates(part, params, limits).ok());
+  EXPECT_EQ(CandidateLimits{}.RawPoseLimit(), 16u * 200000u);
+}
+
+
+// Issue 9 section 5: FilterPolygonRdp (bounding-box branch and bound) gives exactly the
+// reference's (linear scans) vertex list on random star-shaped outlines of 3-250 vertices
+// (smooth, noisy, and with exact integer coordinates where distances tie) and several d, and on
+// the example-like shapes with their many exact ties.
+std::vector<Vec2> RandomStar(std::mt19937_64& rng, std::size_t n, int style) {
+  std::uniform_real_distribution<double> unit(0, 1);
+  std::vector<Vec2> v;
+  const double phase = unit(rng) * 6.28;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double ang = 2 * std::numbers::pi * static_cast<double>(i) / static_cast<double>(n);
+    double rad = 10 + 3 * std::sin(3 * ang + phase) + (style == 1 ? 2 * unit(rng) : 0.3 * unit(rng));
+    Vec2 p(rad * std::cos(ang), rad * std::sin(ang));
+    if (style == 2) p = Vec2(std::round(4 * p.x()), std::round(4 * p.y()));
+    v.push_back(p);
+  }
+  return v;
+}
+
+TEST(CandidatesTest, FastRdpMatchesReferenceOnRandomOutlines) {
+  std::mt19937_64 rng(90210);
+  int compared = 0, nontrivial = 0;
+  for (int trial = 0; trial < 150; ++trial) {
+    const int style = trial % 3;
+    const std::size_t n = 3 + static_cast<std::size_t>(rng() % 250);
+    Result<Polygon> poly = Polygon::Make(RandomStar(rng, n, style));
+    if (!poly.ok()) continue;  // rounding made a repeated or self-touching outline
+    for (const double frac : {0.0, 0.01, 0.09, 0.3}) {
+      const double d = frac * poly->MaxRadius();
+      const std::vector<int> fast = FilterPolygonRdp(*poly, d);
+      const std::vector<int> ref = FilterPolygonRdpReference(*poly, d);
+      ASSERT_EQ(fast, ref) << "trial " << trial << " n " << poly->size() << " d " << d;
+      ++compared;
+      if (fast.size() < poly->size()) ++nontrivial;
+    }
+  }
+  EXPECT_GT(compared, 500);
+  EXPECT_GT(nontrivial, 300);
+}
+
+// One large traced-style outline (2,048 vertices: the reference takes ~0.1 s).
+TEST(CandidatesTest, FastRdpMatchesReferenceOnLargeOutline) {
+  std::mt19937_64 rng(4096);
+  const Polygon poly = Polygon::Make(RandomStar(rng, 2048, 0)).value();
+  for (const double frac : {0.01, 0.09}) {
+    const double d = frac * poly.MaxRadius();
+    const std::vector<int> fast = FilterPolygonRdp(poly, d);
+    EXPECT_LT(fast.size(), poly.size() / 2);
+    EXPECT_EQ(fast, FilterPolygonRdpReference(poly, d)) << "d " << d;
+  }
+}
+
+TEST(CandidatesTest, FastRdpMatchesReferenceOnTiedShapes) {
+  // Axis-aligned brackets and a regular polygon: many vertices at exactly equal distances.
+  const std::vector<std::vector<Vec2>> shapes = {
+      {{0, 0}, {10, 0}, {10, 2}, {2, 2}, {2, 10}, {0, 10}},
+      {{0, 0}, {10, 0}, {10, 8}, {7, 8}, {7, 2}, {3, 2}, {3, 8}, {0, 8}},
+      {{0, 0}, {4, 0}, {4, 1}, {6, 1}, {6, 0}, {10, 0}, {10, 4}, {0, 4}},
+  };
+  std::vector<Vec2> regular;
+  for (int i = 0; i < 64; ++i) {
+    regular.emplace_back(std::cos(2 * std::numbers::pi * i / 64), std::sin(2 * std::numbers::pi * i / 64));
+  }
+  std::vector<std::vector<Vec2>> all = shapes;
+  all.push_back(regular);
+  for (const auto& v : all) {
+    const Polygon poly = Polygon::Make(v).value();
+    for (double frac = 0.0; frac < 1.0; frac += 0.01) {
+      const double d = frac * poly.MaxRadius();
+      ASSERT_EQ(FilterPolygonRdp(poly, d), FilterPolygonRdpReference(poly, d))
+          << poly.size() << " vertices, d " << d;
+    }
+  }
 }
 
 }  // namespace

@@ -1,6 +1,11 @@
 #include "core/quality.h"
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
+#include <random>
+#include <set>
+#include <utility>
 
 #include <gtest/gtest.h>
 
@@ -83,6 +88,43 @@ TEST(QualityTest, ClopperPearsonLargeSampleMatchesNormalApproximation) {
     const double p = ClopperPearsonLower(x, 40, 0.95);
     EXPECT_GE(p, previous);
     previous = p;
+  }
+}
+
+
+// Issue 9 section 5: ClopperPearsonCache returns the direct computation's value bit for bit, on
+// the edges (0, 1, n - 1, n successes), on random (successes, trials) pairs in random order with
+// repeats, for dense and sparse trial counts, and computes each distinct pair once.
+TEST(QualityTest, ClopperPearsonCacheIsBitIdentical) {
+  std::mt19937_64 rng(31337);
+  for (const double confidence : {0.95, 0.99, 0.8}) {
+    ClopperPearsonCache cache(confidence);
+    for (const std::uint64_t n : {1ull, 2ull, 3ull, 20ull, 500ull, 65536ull, 65537ull, 2000000ull}) {
+      for (const std::uint64_t s : {std::uint64_t{0}, std::uint64_t{1}, n - 1, n}) {
+        const double direct = ClopperPearsonLower(s, n, confidence);
+        EXPECT_EQ(std::bit_cast<std::uint64_t>(cache.Lower(s, n)),
+                  std::bit_cast<std::uint64_t>(direct)) << s << "/" << n;
+        EXPECT_EQ(std::bit_cast<std::uint64_t>(cache.Lower(s, n)),
+                  std::bit_cast<std::uint64_t>(direct)) << s << "/" << n << " (cached)";
+      }
+    }
+    // Out of the preconditions: the same 0.
+    EXPECT_EQ(cache.Lower(5, 4), ClopperPearsonLower(5, 4, confidence));
+    EXPECT_EQ(cache.Lower(0, 0), 0.0);
+    const std::uint64_t trial_counts[] = {20, 500, 480, 100000};
+    std::size_t asked_distinct = 0;
+    std::set<std::pair<std::uint64_t, std::uint64_t>> seen;
+    for (int i = 0; i < 4000; ++i) {
+      const std::uint64_t n = trial_counts[rng() % 4];
+      const std::uint64_t s = n < 1000 ? rng() % (n + 1) : rng() % 50 + n / 2;
+      const double direct = ClopperPearsonLower(s, n, confidence);
+      ASSERT_EQ(std::bit_cast<std::uint64_t>(cache.Lower(s, n)),
+                std::bit_cast<std::uint64_t>(direct)) << s << "/" << n;
+      if (s > 0 && s < n && seen.emplace(s, n).second) ++asked_distinct;
+    }
+    // The edge pairs above with 0 < s < n: 1 and n - 1 for n >= 3 (n = 2: the one value 1).
+    EXPECT_LE(cache.computed(), asked_distinct + 2 * 6 + 1);
+    EXPECT_GE(cache.computed(), asked_distinct);
   }
 }
 
