@@ -64,5 +64,7 @@ bool IsTerminal(v1::JobState state);
 // registered by AddRemoteCommands.
 void AddClusterCommand(CLI::App& app);
 void AddBenchCommand(CLI::App& app);
+// tolgrasp health (client/health_command.cc), registered by AddRemoteCommands.
+void AddHealthCommand(CLI::App& app);
 
 }  // namespace tolgrasp::cli

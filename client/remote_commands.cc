@@ -203,6 +203,7 @@ void AddRemoteCommands(CLI::App& app) {
   }
   AddClusterCommand(app);
   AddBenchCommand(app);
+  AddHealthCommand(app);
 }
 
 }  // namespace tolgrasp::cli

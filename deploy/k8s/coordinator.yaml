@@ -1,4 +1,5 @@
-# Coordinator: one replica with its SQLite database on a PersistentVolumeClaim. UNTESTED.
+# Coordinator: one replica with its SQLite database on a PersistentVolumeClaim. Validated by
+# deploy/test/k8s-validate.sh (ctest -L k8s) against the Kubernetes API schema.
 # Exactly one coordinator may use a database (it is opened with an exclusive lock), hence
 # replicas: 1 and the Recreate strategy (the old pod releases the volume before the new one
 # starts). A restarted pod resumes every unfinished job from the database.
@@ -26,7 +27,8 @@ spec:
       labels: {app.kubernetes.io/name: tolgrasp, app.kubernetes.io/component: coordinator}
     spec:
       terminationGracePeriodSeconds: 15
-      securityContext: {fsGroup: 999}
+      # The image's user tolgrasp (uid/gid 999); fsGroup makes the volume writable by it.
+      securityContext: {runAsNonRoot: true, runAsUser: 999, runAsGroup: 999, fsGroup: 999}
       containers:
         - name: coordinator
           image: tolgrasp:0.1.0
@@ -44,6 +46,7 @@ spec:
             - {name: grpc, containerPort: 50050}
           volumeMounts:
             - {name: data, mountPath: /var/lib/tolgrasp/data}
+          securityContext: {allowPrivilegeEscalation: false}
           resources:
             requests: {cpu: "1", memory: 256Mi}
             limits: {memory: 2Gi}
