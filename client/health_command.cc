@@ -46,7 +46,10 @@ void RunHealth(const HealthFlags& flags) {
   context.set_deadline(std::chrono::system_clock::now() +
                        std::chrono::milliseconds(static_cast<long>(flags.timeout_seconds * 1000)));
   context.set_wait_for_ready(true);  // a server still starting is waited for, up to the deadline
-  grpc::ByteBuffer request, response;  // HealthCheckRequest{service=""} is zero bytes
+  // HealthCheckRequest{service=""} is zero bytes, but a ByteBuffer must hold a slice to be a
+  // valid message (a default one makes gRPC abort with "API misuse").
+  grpc::Slice empty;
+  grpc::ByteBuffer request(&empty, 1), response;
   std::mutex mu;
   std::condition_variable cv;
   bool done = false;

@@ -5,6 +5,7 @@
 #   tests/coordinator/  the coordinator's sharding and SQLite store (links its library)
 #   tests/e2e/    real processes and gRPC servers on loopback (need TOLGRASP_BUILD_SERVICES)
 #   tests/import/ DXF import: pure geometry, and drawings written by ezdxf at test time
+#   tests/deploy/ the deployment scripts deploy/test/*.sh (container, Slurm, k8s, .deb)
 # Each gtest case becomes its own ctest entry with a timeout, so no test can hang the suite.
 
 # Debian's interpreter, where python3-ezdxf (scripts/setup) is installed: the DXF fixtures are
@@ -54,4 +55,6 @@ if(TOLGRASP_BUILD_SERVICES)
     get_filename_component(name ${source} NAME_WE)
     add_dependencies(${name} tolgrasp tolgrasp-worker tolgrasp-coordinator)
   endforeach()
+  # deploy/test/*.sh as ctest tests (labels deploy + container/slurm/k8s/deb).
+  add_subdirectory(deploy)
 endif()

@@ -5,7 +5,8 @@
 # then a second job during which one worker container is killed, still identical. Also checks
 # the image: non-root (uid 999), every library the programs load is present (ldd), no
 # compiler, the HEALTHCHECK (`podman healthcheck run`) healthy for workers and coordinator, and
-# the coordinator's database created on a named volume (the compose.yaml ownership fix).
+# the coordinator's database created on a named volume (the compose.yaml ownership fix); then
+# deploy/compose.yaml itself with podman-compose (2 workers via dns:///worker, loopback port).
 #   deploy/test/container-e2e.sh BUILD_DIR      (ctest -L container; ~2 min, see operations.md)
 set -euo pipefail
 source "$(dirname "$0")/common.sh"
@@ -28,12 +29,16 @@ cleanup() {
   for c in "${containers[@]}"; do podman rm -f -t 0 "$c" > /dev/null 2>&1 || true; done
   podman network rm -f "$net" > /dev/null 2>&1 || true
   podman volume rm -f "$run_id-data" > /dev/null 2>&1 || true
+  if [ -n "${compose_up:-}" ]; then
+    podman-compose -p "$run_id" -f "$repo_root/deploy/compose.yaml" down -v > /dev/null 2>&1 || true
+  fi
   rm -rf "$work"
 }
 trap cleanup EXIT
 fail() { echo "FAIL: $*"; for c in "${containers[@]}"; do echo "--- logs of $c"; podman logs "$c" 2>&1 | tail -20; done; exit 1; }
 
 podman network create "$net" > /dev/null
+# Workers run with a read-only root file system, as deploy/k8s/worker.yaml has them.
 # podman (without systemd) cannot schedule its periodic health checks and says so on stderr
 # at every start; the checks are run explicitly below with `podman healthcheck run`.
 start() {  # NAME ARGS... : a detached container on the test network
@@ -45,7 +50,8 @@ start() {  # NAME ARGS... : a detached container on the test network
 healthy() {  # CONTAINER : waits (bounded) until its HEALTHCHECK passes
   local i
   for i in $(seq 1 30); do
-    [ "$(podman healthcheck run "$1" 2>> "$work/podman.log")" = "healthy" ] && return 0
+    # Exit 0 (and no output) when healthy; "unhealthy" and exit 1 otherwise.
+    podman healthcheck run "$1" >> "$work/podman.log" 2>&1 && return 0
     sleep 1
   done
   return 1
@@ -61,7 +67,7 @@ fi
 
 log "three workers and a coordinator"
 for w in w1 w2 w3; do
-  start "$run_id-$w" "$tag" tolgrasp-worker --listen 0.0.0.0:50051 --threads 1
+  start "$run_id-$w" --read-only "$tag" tolgrasp-worker --listen 0.0.0.0:50051 --threads 1
 done
 port=$(free_port)
 podman volume create "$run_id-data" > /dev/null
@@ -89,7 +95,7 @@ job1=(--perturbations 3000 --seed 11)
 python3 "$deploy_test_dir/same_result.py" "$work/local1.json" "$work/cluster1.json" || fail "job 1 differs"
 
 log "job 2: worker w2 killed mid-job"
-job2=(--perturbations 40000 --seed 12)
+job2=(--perturbations 200000 --density 4 --seed 12)
 "$cli" plan "$part" "${job2[@]}" --threads 2 --quiet --out "$work/local2.json"
 id=$("$cli" submit "$part" "${job2[@]}" --shards 40 -c "$coordinator" --quiet)
 # Kill once the job has started, and check it is still running when the worker is gone.
@@ -97,7 +103,7 @@ for i in $(seq 1 100); do
   "$cli" jobs -c "$coordinator" | grep -q "^$id .*RUNNING" && break
   sleep 0.1
 done
-sleep 1
+sleep 0.5
 podman kill "$run_id-w2" > /dev/null
 state=$("$cli" jobs -c "$coordinator" | awk -v id="$id" '$1 == id {print $2}')
 [ "$state" = "RUNNING" ] || fail "job 2 was $state, not RUNNING, when w2 was killed (make it longer)"
@@ -105,4 +111,31 @@ state=$("$cli" jobs -c "$coordinator" | awk -v id="$id" '$1 == id {print $2}')
 "$cli" result "$id" -c "$coordinator" --quiet --out "$work/cluster2.json"
 python3 "$deploy_test_dir/same_result.py" "$work/local2.json" "$work/cluster2.json" || fail "job 2 differs"
 "$cli" workers -c "$coordinator" | grep -q DOWN || fail "the coordinator did not notice w2 is gone"
+
+# deploy/compose.yaml with podman-compose: two worker replicas found by the coordinator through
+# the service name (dns:///worker), the port published on 127.0.0.1, the named volume.
+if command -v podman-compose > /dev/null 2>&1; then
+  log "compose.yaml with podman-compose"
+  compose_port=$(free_port)
+  compose_up=1
+  TOLGRASP_IMAGE="localhost/$tag" TOLGRASP_PORT="$compose_port" \
+    podman-compose -p "$run_id" -f "$repo_root/deploy/compose.yaml" up -d > "$work/compose.log" 2>&1 \
+    || { tail -20 "$work/compose.log"; fail "podman-compose up failed"; }
+  containers+=("${run_id}_coordinator_1" "${run_id}_worker_1" "${run_id}_worker_2")
+  for i in $(seq 1 40); do
+    up=$("$cli" workers -c "127.0.0.1:$compose_port" 2>/dev/null | grep -c healthy || true)
+    [ "$up" = "2" ] && break
+    sleep 0.5
+  done
+  [ "$up" = "2" ] || fail "the compose coordinator sees $up of 2 workers through dns:///worker"
+  published=$(podman port "${run_id}_coordinator_1" | sed -n 's|^50050/tcp -> ||p')
+  [ "$published" = "127.0.0.1:$compose_port" ] || fail "compose publishes the coordinator on '$published', not 127.0.0.1 only"
+  "$cli" submit "$part" "${job1[@]}" -c "127.0.0.1:$compose_port" --wait --quiet --out "$work/compose1.json" \
+    || fail "the compose job failed"
+  python3 "$deploy_test_dir/same_result.py" "$work/local1.json" "$work/compose1.json" || fail "the compose job differs"
+  [ "$(podman exec "${run_id}_coordinator_1" stat -c %u /var/lib/tolgrasp/data/coordinator.db)" = "999" ] \
+    || fail "the compose coordinator's database is not its own"
+else
+  echo "note: podman-compose not installed: deploy/compose.yaml not run (scripts/setup --deploy installs it)"
+fi
 log "PASS"

@@ -1,0 +1,15 @@
+# cmake -DTOLGRASP=... -DWORKER=... -DCOORDINATOR=... -DOUT=dir -DCOMMANDS="plan;..." -P write_help.cmake
+# Writes OUT/<program>.txt and OUT/tolgrasp-<command>.txt from the programs' own --help.
+file(MAKE_DIRECTORY ${OUT})
+function(write_help file)
+  execute_process(COMMAND ${ARGN} --help OUTPUT_FILE ${OUT}/${file}.txt RESULT_VARIABLE rc)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "${ARGN} --help failed (${rc})")
+  endif()
+endfunction()
+write_help(tolgrasp ${TOLGRASP})
+write_help(tolgrasp-worker ${WORKER})
+write_help(tolgrasp-coordinator ${COORDINATOR})
+foreach(command ${COMMANDS})
+  write_help(tolgrasp-${command} ${TOLGRASP} ${command})
+endforeach()
