@@ -31,6 +31,7 @@ cleanup() {
   podman volume rm -f "$run_id-data" > /dev/null 2>&1 || true
   if [ -n "${compose_up:-}" ]; then
     podman-compose -p "$run_id" -f "$repo_root/deploy/compose.yaml" down -v > /dev/null 2>&1 || true
+    podman network rm -f "${run_id}_default" > /dev/null 2>&1 || true
   fi
   rm -rf "$work"
 }

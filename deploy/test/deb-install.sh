@@ -42,7 +42,8 @@ for lib in libc6 libstdc++6 libgrpc++1.51 libprotobuf32 libsqlite3-0 libcairo2; 
   echo "$depends" | grep -q "\b$lib\b" || fail "Depends lacks $lib"
 done
 if echo "$depends" | grep -q -- "-dev\b"; then fail "Depends names a -dev package"; fi
-dpkg-deb -c "$deb" | grep -q '\./usr/bin/tolgrasp-worker$' || fail "the .deb has no /usr/bin/tolgrasp-worker"
+dpkg-deb -c "$deb" > "$work/contents"
+grep -q '\./usr/bin/tolgrasp-worker$' "$work/contents" || fail "the .deb has no /usr/bin/tolgrasp-worker"
 
 log "apt-get install the .deb in a fresh debian:bookworm container"
 part=/usr/share/doc/tolgrasp/examples/parts/l_bracket.json
