@@ -17,10 +17,10 @@ require_cmd podman python3
   || skip "no Debian base image cached in $cache_dir (run deploy/test/base-image.sh once, ~10 min, or scripts/test --slow)"
 "$deploy_test_dir/base-image.sh" > /dev/null
 cli="$build_dir/client/tolgrasp"
-tag="tolgrasp:test"
+run_id="tolgrasp-e2e-$$"
+tag="tolgrasp:test-$$"   # per run; the layers below the binaries stay cached by podman
 "$deploy_test_dir/build-image.sh" "$build_dir" "$tag"
 
-run_id="tolgrasp-e2e-$$"
 work=$(mktemp -d "/tmp/$run_id.XXXXXX")
 net="$run_id"
 containers=()
@@ -28,6 +28,7 @@ cleanup() {
   local c
   for c in "${containers[@]}"; do podman rm -f -t 0 "$c" > /dev/null 2>&1 || true; done
   podman network rm -f "$net" > /dev/null 2>&1 || true
+  podman rmi -f "$tag" > /dev/null 2>&1 || true
   podman volume rm -f "$run_id-data" > /dev/null 2>&1 || true
   if [ -n "${compose_up:-}" ]; then
     podman-compose -p "$run_id" -f "$repo_root/deploy/compose.yaml" down -v > /dev/null 2>&1 || true

@@ -4,7 +4,7 @@
 # (proctrack/linuxproc, task/none, no accounting, free ports: nothing of the machine's own
 # Slurm or munge is used or changed). Submits the batch script with `sbatch --wait` and checks:
 # the job ends COMPLETED, its result is identical to a local `tolgrasp plan`, the worker step
-# was given every CPU of the allocation (-c and --threads), files are per job (two batches from
+# was given the allocation's CPUs (every CPU of the node, or -c 1 when asked) as --threads, files are per job (two batches from
 # one directory do not clash), the shutdown is clean (no "error:" lines in the job's log), and
 # nothing of the job is left running.
 #   deploy/test/slurm-e2e.sh BUILD_DIR      (ctest -L slurm; ~30-40 s)
@@ -113,20 +113,21 @@ TOLGRASP_OUT="$work/submit/a.json" sbatch --wait --nodes=1 --time=5 --parsable \
 a=$!
 # The second batch queues behind the first (--exclusive) and reuses the same directory.
 sleep 1
-TOLGRASP_OUT="$work/submit/b.json" sbatch --wait --nodes=1 --time=5 --parsable \
+# It asks for one CPU per task (-c 1): its worker must get --threads 1.
+TOLGRASP_OUT="$work/submit/b.json" sbatch --wait --nodes=1 --cpus-per-task=1 --time=5 --parsable \
   "$repo_root/deploy/slurm/tolgrasp.sbatch" "$part" "${job[@]}" > b.id 2> b.err &
 b=$!
 wait "$a" || fail "batch a failed: $(cat a.err)"
 wait "$b" || fail "batch b failed: $(cat b.err)"
 for x in a b; do
   id=$(cut -d';' -f1 < "$x.id")
+  want=$cpus; [ "$x" = "b" ] && want=1
   log="$work/submit/tolgrasp-$id.log"
   [ -f "$log" ] || fail "no job log $log"
   python3 "$deploy_test_dir/same_result.py" "$work/local.json" "$work/submit/$x.json" \
     || fail "batch $x differs from the local plan"
   if grep -iE "error|killed" "$log"; then fail "noise in the log of job $id (shutdown not clean)"; fi
-  grep -q "threads $cpus" "$work/submit/tolgrasp-$id-worker.log" 2>/dev/null \
-    || grep -q "(threads $cpus)" "$log" || fail "the worker of job $id did not get $cpus threads"
+  grep -q "listening on .*(threads $want)" "$log" || fail "the worker of job $id did not get $want threads"
 done
 # Per-job files only: nothing shared between batches is left in the submit directory.
 leftover=$(ls "$work/submit" | grep -vE '^(a|b)\.(id|err|json)$|^tolgrasp-[0-9]+(-coordinator)?\.log$' || true)
