@@ -20,6 +20,12 @@ for b in client/tolgrasp worker/tolgrasp-worker coordinator/tolgrasp-coordinator
   install -m 0755 -s "$build_dir/$b" "$ctx/prebuilt/"
 done
 cp -r "$repo_root/examples" "$ctx/examples"
+# The runtime stage without binaries keeps a tag of its own, so its layers (the apt-get of the
+# runtime libraries) stay cached when per-run images are removed.
+log "podman build --target runtime-base -t tolgrasp:runtime-base"
+podman build --format docker --network host --target runtime-base -t tolgrasp:runtime-base \
+  -f "$repo_root/deploy/Dockerfile" "$ctx" > "$ctx/build.log" 2>&1 \
+  || { tail -30 "$ctx/build.log" >&2; exit 1; }
 log "podman build --target prebuilt -t $tag"
 podman build --format docker --network host --target prebuilt -t "$tag" \
   -f "$repo_root/deploy/Dockerfile" "$ctx" > "$ctx/build.log" 2>&1 \
