@@ -1,7 +1,8 @@
 # tolgrasp container image: one image with all three programs (tolgrasp, tolgrasp-worker,
 # tolgrasp-coordinator); compose.yaml and k8s/ pick the program with the command.
 # Tested by deploy/test/container-e2e.sh (ctest -L container), which builds the `prebuilt`
-# target; the default target is the full multi-stage build. From the repository root:
+# target (runtime-base + host binaries). The `build` stage of the default target is NOT run by
+# the tests: compiling inside it takes ~20+ min on 2 cores. From the repository root:
 #   podman build --format docker -f deploy/Dockerfile -t tolgrasp:0.1.0 .     # or docker build
 # Targets:
 #   build     Debian 12 with the build tools (scripts/setup); compiles the three programs.

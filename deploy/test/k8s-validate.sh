@@ -13,7 +13,8 @@ src="$deploy_test_dir/k8s-validator"
 key=$(cat "$src/package.json" | md5sum | cut -c1-12)
 tool="$cache_dir/k8s-validator-$key"
 if [ ! -d "$tool/node_modules/kubernetes-models" ] || [ ! -d "$tool/node_modules/typescript" ]; then
-  mkdir -p "$tool"
+  mkdir -p "$tool" 2> /dev/null || skip "cannot write the cache $cache_dir (set TOLGRASP_CACHE_DIR)"
+  export npm_config_cache="$tool/.npm"   # npm's own cache too: no writable HOME needed
   cp "$src/package.json" "$tool/"
   log "npm install (kubernetes-models, yaml, typescript) into $tool"
   if ! npm install --prefix "$tool" --no-audit --no-fund --no-package-lock --silent > "$tool/npm.log" 2>&1; then
