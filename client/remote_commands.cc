@@ -223,6 +223,7 @@ void AddRemoteCommands(CLI::App& app) {
   }
   AddClusterCommand(app);
   AddBenchCommand(app);
+  AddHealthCommand(app);
 }
 
 }  // namespace tolgrasp::cli

@@ -70,6 +70,11 @@ void ServeUntilSignalled(grpc::Server& server, const std::string& program,
   });
   std::thread signal_thread([&] { io.run(); });
   server.Wait();
+  // Shutting down already: a second SIGINT/SIGTERM (srun, a supervisor that repeats its signal,
+  // an impatient Ctrl-C) must not kill the process half-way through its clean exit. Ignored
+  // before the signal_set goes away, which would put back the default (terminating) action.
+  std::signal(SIGINT, SIG_IGN);
+  std::signal(SIGTERM, SIG_IGN);
   io.stop();
   signal_thread.join();
 }

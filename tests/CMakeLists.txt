@@ -6,6 +6,7 @@
 #   tests/e2e/    real processes and gRPC servers on loopback (need TOLGRASP_BUILD_SERVICES)
 #   tests/faults/ the same, for the slow failure-model tests (label `faults`)
 #   tests/import/ DXF import: pure geometry, and drawings written by ezdxf at test time
+#   tests/deploy/ the deployment scripts deploy/test/*.sh (container, Slurm, k8s, .deb)
 # Each gtest case becomes its own ctest entry with a timeout, so no test can hang the suite.
 
 # Debian's interpreter, where python3-ezdxf (scripts/setup) is installed: the DXF fixtures are
@@ -68,4 +69,6 @@ if(TOLGRASP_BUILD_SERVICES)
   # security_test hashes its bearer tokens the way the tokens file expects (SHA-256).
   find_package(OpenSSL REQUIRED)
   target_link_libraries(security_test PRIVATE OpenSSL::Crypto)
+  # deploy/test/*.sh as ctest tests (labels deploy + container/slurm/k8s/deb).
+  add_subdirectory(deploy)
 endif()
