@@ -39,6 +39,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 add_subdirectory(core)
+add_subdirectory(sim)
 if(TOLGRASP_BUILD_SERVICES)
   find_package(Protobuf REQUIRED)
   find_package(gRPC CONFIG REQUIRED)

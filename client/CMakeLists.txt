@@ -5,6 +5,6 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 file(GLOB client_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 add_executable(tolgrasp ${client_sources})
-target_link_libraries(tolgrasp PRIVATE tolgrasp_analysis tolgrasp_proto tolgrasp_dxf tolgrasp_import tolgrasp_core CLI11::CLI11 PkgConfig::CAIRO
+target_link_libraries(tolgrasp PRIVATE tolgrasp_analysis tolgrasp_proto tolgrasp_dxf tolgrasp_import tolgrasp_sim tolgrasp_core CLI11::CLI11 PkgConfig::CAIRO
   gRPC::grpc++)
 tolgrasp_warnings(tolgrasp)

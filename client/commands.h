@@ -28,5 +28,7 @@ void AddRemoteCommands(CLI::App& app);
 void AddStudyCommands(CLI::App& app);
 // import: a DXF drawing -> a part file (client/import_command.cc, import/).
 void AddImportCommand(CLI::App& app);
+// validate: the model against a MuJoCo simulation (client/validate_command.cc, sim/).
+void AddValidateCommand(CLI::App& app);
 
 }  // namespace tolgrasp::cli

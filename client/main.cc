@@ -38,6 +38,7 @@ int main(int argc, char** argv) {
     tolgrasp::cli::AddRemoteCommands(app);
     tolgrasp::cli::AddStudyCommands(app);
     tolgrasp::cli::AddImportCommand(app);
+    tolgrasp::cli::AddValidateCommand(app);
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);

@@ -34,6 +34,8 @@ function(tolgrasp_test_folder folder label timeout)
 endfunction()
 
 tolgrasp_test_folder(core core 300 tolgrasp_core)
+# tests/sim/: MuJoCo calibration of the physics-engine validation (label sim, ~10-30 s).
+tolgrasp_test_folder(sim sim 600 tolgrasp_sim tolgrasp_core)
 if(TARGET tolgrasp_proto)
   tolgrasp_test_folder(proto proto 300 tolgrasp_proto tolgrasp_core)
   # cli_test runs the built CLI binary.
