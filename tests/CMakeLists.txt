@@ -38,6 +38,10 @@ tolgrasp_test_folder(core core 300 tolgrasp_core)
 tolgrasp_test_folder(sim sim 600 tolgrasp_sim tolgrasp_core)
 if(TARGET tolgrasp_proto)
   tolgrasp_test_folder(proto proto 300 tolgrasp_proto tolgrasp_core)
+  # validate_cli_test (tests/sim) and cli_test run the built CLI binary.
+  if(TARGET tolgrasp AND TARGET validate_cli_test)
+    add_dependencies(validate_cli_test tolgrasp)
+  endif()
   # cli_test runs the built CLI binary.
   if(TARGET tolgrasp AND TARGET cli_test)
     add_dependencies(cli_test tolgrasp)
