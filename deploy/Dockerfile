@@ -32,7 +32,7 @@ FROM debian:bookworm-slim AS runtime-base
 RUN apt-get update -qq \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
       libgrpc++1.51 libgrpc29 libprotobuf32 libsqlite3-0 libcairo2 libdxflib3 \
-      libssl3 libprometheus-cpp-core1.0 libprometheus-cpp-pull1.0 ca-certificates \
+      libssl3 libprometheus-cpp-core1.0 libprometheus-cpp-pull1.0 libmujoco2.2.2 ca-certificates \
  && rm -rf /var/lib/apt/lists/* /var/cache/apt/*.bin
 # A fixed uid/gid so volumes can be prepared for it (k8s fsGroup: 999). The data directory
 # exists and belongs to tolgrasp, so a named volume mounted there starts out writable by it.
