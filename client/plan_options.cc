@@ -109,6 +109,25 @@ void AddJobFlags(CLI::App* command, JobFlags* flags) {
                       "500; 0 disables)");
   command->add_option("--confirm-top", flags->confirm_top,
                       "K: candidates confirmed, by selection rank, g* first (default 5)");
+  command->add_option("--schedule", flags->schedule,
+                      "Selection schedule: rounds (the paper's --rounds / --keep-fraction, "
+                      "default), thompson or lucb (bandits: docs/model.md)");
+  command->add_option("--batch", flags->bandit_batch,
+                      "Bandit: candidates evaluated per step (default 8)");
+  command->add_option("--block", flags->bandit_block,
+                      "Bandit: perturbations per candidate per step after the warm-up "
+                      "(default 10)");
+  command->add_option("--warmup", flags->bandit_initial,
+                      "Bandit: every candidate is first evaluated on perturbations [0, W) "
+                      "(default 2)");
+  command->add_option("--delta", flags->bandit_delta,
+                      "Bandit stopping rule: stop when g* is epsilon-best with probability >= "
+                      "1 - delta (default 0.05)");
+  command->add_option("--epsilon", flags->bandit_epsilon,
+                      "Bandit stopping rule: tolerance on Q, absolute (default 0.02)");
+  command->add_option("--max-evaluations", flags->bandit_max_evaluations,
+                      "Bandit: stop the selection after this many grasp evaluations (default "
+                      "0: no budget but N)");
   command->add_flag("--verbose", flags->verbose,
                     "Notes on stderr about what was done to the inputs (closing duplicate "
                     "dropped, collinear vertices merged, DXF holes ignored)");
@@ -289,6 +308,34 @@ v1::JobSpec BuildJobSpec(const JobFlags& flags) {
   if (flags.confirm_top) {
     spec.mutable_confirmation()->set_top(uint32_flag(
         *flags.confirm_top, "confirmation.top", 1, "must be >= 1 candidate (--confirm-top)"));
+  }
+  const bool bandit_flag = flags.bandit_batch || flags.bandit_block || flags.bandit_initial ||
+                           flags.bandit_delta || flags.bandit_epsilon ||
+                           flags.bandit_max_evaluations;
+  if (!flags.schedule.empty() || bandit_flag) {
+    v1::BanditSchedule* bandit = spec.mutable_bandit();
+    if (!flags.schedule.empty()) bandit->set_schedule(flags.schedule);
+    if (flags.bandit_batch) {
+      bandit->set_batch(uint32_flag(*flags.bandit_batch, "bandit.batch", 1,
+                                    "must be >= 1 candidate (--batch)"));
+    }
+    if (flags.bandit_block) {
+      bandit->set_block(uint32_flag(*flags.bandit_block, "bandit.block", 1,
+                                    "must be >= 1 perturbation (--block)"));
+    }
+    if (flags.bandit_initial) {
+      bandit->set_initial(uint32_flag(*flags.bandit_initial, "bandit.initial", 1,
+                                      "must be >= 1 perturbation (--warmup)"));
+    }
+    if (flags.bandit_delta) bandit->set_delta(*flags.bandit_delta);
+    if (flags.bandit_epsilon) bandit->set_epsilon(*flags.bandit_epsilon);
+    if (flags.bandit_max_evaluations) bandit->set_max_evaluations(*flags.bandit_max_evaluations);
+    if (bandit_flag && bandit->schedule() != "thompson" && bandit->schedule() != "lucb") {
+      throw UsageError("--schedule: --batch, --block, --warmup, --delta, --epsilon and "
+                       "--max-evaluations need --schedule thompson or lucb, got " +
+                       (bandit->schedule().empty() ? std::string("no --schedule")
+                                                   : "\"" + bandit->schedule() + "\""));
+    }
   }
   if (flags.trace) spec.set_trace(true);
   if (flags.verbose) {

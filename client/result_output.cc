@@ -102,9 +102,16 @@ void PrintResultTable(std::ostream& out, const v1::PlanResult& result, std::size
   }
   out << "candidates " << result.candidates_size() << ", perturbations "
       << result.perturbations_evaluated() << " (rejected as unphysical "
-      << result.perturbations_rejected() << "), rounds " << result.rounds()
-      << (result.converged_early() ? " (converged early)" : "") << ", seed " << result.seed()
-      << "\n";
+      << result.perturbations_rejected() << "), ";
+  if (result.has_bandit()) {
+    out << result.bandit().schedule() << " steps " << result.bandit().steps()
+        << (result.bandit().stopped_confident()
+                ? " (stopped: g* is epsilon-best with probability >= 1 - delta)"
+                : " (budget or N ran out before the stopping rule held)");
+  } else {
+    out << "rounds " << result.rounds() << (result.converged_early() ? " (converged early)" : "");
+  }
+  out << ", seed " << result.seed() << "\n";
   if (result.boundary_candidates() > 0) {
     out << "boundary " << result.boundary_candidates()
         << " candidates sit on a closure or push boundary of the untoleranced part (within "

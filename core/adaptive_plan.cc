@@ -90,6 +90,20 @@ Status ValidateSchedule(const ScheduleOptions& schedule) {
                                      FormatDouble(c.tolerance));
     }
   }
+  if (schedule.bandit.kind != ScheduleKind::kRounds) {
+    if (Status s = ValidateBandit(schedule.bandit); !s.ok()) return s;
+    if (rounds.size() != 1) {
+      return Status::InvalidArgument(
+          std::string("perturbations_per_round: the bandit schedule ") +
+          ScheduleKindName(schedule.bandit.kind) + " takes one entry (N), got " +
+          std::to_string(rounds.size()) + " rounds");
+    }
+    if (c.enabled) {
+      return Status::InvalidArgument(
+          std::string("convergence.enabled: cannot be combined with the bandit schedule ") +
+          ScheduleKindName(schedule.bandit.kind) + " (it has its own stopping rule), got true");
+    }
+  }
   const ConfirmationOptions& confirm = schedule.confirmation;
   if (confirm.perturbations > 0) {
     if (confirm.top == 0) return Status::InvalidArgument("confirmation.top: must be >= 1, got 0");
@@ -106,7 +120,8 @@ std::uint64_t PerturbationIndexEnd(const ScheduleOptions& schedule) {
   const auto& rounds = schedule.perturbations_per_round;
   const std::uint64_t n = std::accumulate(rounds.begin(), rounds.end(), std::uint64_t{0});
   // A plan can be confirmed only if it is adaptive or may stop early.
-  const bool may_confirm = rounds.size() > 1 || schedule.convergence.enabled;
+  const bool may_confirm = rounds.size() > 1 || schedule.convergence.enabled ||
+                           schedule.bandit.kind != ScheduleKind::kRounds;
   return n + (may_confirm ? schedule.confirmation.perturbations : 0);
 }
 
@@ -122,15 +137,19 @@ AdaptivePlan::AdaptivePlan(std::size_t num_candidates, ScheduleOptions schedule)
   tallies_.resize(num_candidates);
   active_.resize(num_candidates);
   std::iota(active_.begin(), active_.end(), std::uint32_t{0});
+  if (schedule_.bandit.kind != ScheduleKind::kRounds) {
+    bandit_.emplace(num_candidates, perturbations_total(), schedule_.bandit, schedule_.tie_seed);
+  }
 }
 
 bool AdaptivePlan::selection_done() const {
+  if (bandit_) return bandit_->done();
   return converged_ || round_ >= schedule_.perturbations_per_round.size();
 }
 
 bool AdaptivePlan::Confirms() const {
   return schedule_.confirmation.perturbations > 0 &&
-         (schedule_.perturbations_per_round.size() > 1 || converged_);
+         (schedule_.perturbations_per_round.size() > 1 || converged_ || bandit_);
 }
 
 bool AdaptivePlan::done() const {
@@ -141,11 +160,19 @@ WorkUnit AdaptivePlan::Next() const {
   if (done()) throw std::logic_error("AdaptivePlan::Next: the plan is done");
   WorkUnit unit;
   if (selection_done()) {
-    unit.round = static_cast<std::uint32_t>(schedule_.perturbations_per_round.size());
+    unit.round = bandit_ ? bandit_->steps()
+                         : static_cast<std::uint32_t>(schedule_.perturbations_per_round.size());
     unit.range.begin = perturbations_total();
     unit.range.end = unit.range.begin + schedule_.confirmation.perturbations;
     unit.active = confirmation_active_;
     unit.confirmation = true;
+    return unit;
+  }
+  if (bandit_) {
+    const BanditUnit& b = bandit_->Next();
+    unit.round = b.step;
+    unit.range = IndexRange{b.begin, b.end};
+    unit.active = b.active;
     return unit;
   }
   unit.round = round_;
@@ -184,6 +211,19 @@ void AdaptivePlan::Complete(const ShardCounts& counts) {
     // Held out: never folded into the tallies that rank and select.
     confirmation_counts_ = counts;
     confirmation_done_ = true;
+    return;
+  }
+  if (bandit_) {
+    const std::size_t points = bandit_->points().size();
+    bandit_->Complete(counts);
+    if (schedule_.trace && bandit_->points().size() > points) {
+      const BanditPoint& p = bandit_->points().back();
+      const std::uint64_t s = bandit_->successes()[p.leader], t = bandit_->trials()[p.leader];
+      trace_.push_back(TracePoint{p.perturbations, QualityEstimate(s, t),
+                                  ClopperPearsonLower(s, t, schedule_.confidence), p.leader,
+                                  p.chosen});
+    }
+    if (selection_done() && Confirms()) FixConfirmation();
     return;
   }
   for (std::size_t i = 0; i < active_.size(); ++i) {
@@ -226,13 +266,15 @@ void AdaptivePlan::Complete(const ShardCounts& counts) {
     done_in_round_ = 0;
   }
   if (schedule_.trace) RecordTracePoint();
-  if (selection_done() && Confirms()) {
-    // Fixed here, once: the top candidates by the final selection rank, ascending.
-    const std::vector<std::uint32_t> order = RankOrder(LowerBounds());
-    const std::size_t k = std::min<std::size_t>(schedule_.confirmation.top, order.size());
-    confirmation_active_.assign(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(k));
-    std::sort(confirmation_active_.begin(), confirmation_active_.end());
-  }
+  if (selection_done() && Confirms()) FixConfirmation();
+}
+
+void AdaptivePlan::FixConfirmation() {
+  // Fixed here, once: the top candidates by the final selection rank, ascending.
+  const std::vector<std::uint32_t> order = RankOrder(LowerBounds());
+  const std::size_t k = std::min<std::size_t>(schedule_.confirmation.top, order.size());
+  confirmation_active_.assign(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(k));
+  std::sort(confirmation_active_.begin(), confirmation_active_.end());
 }
 
 void AdaptivePlan::RecordTracePoint() {
@@ -294,11 +336,19 @@ std::uint64_t AdaptivePlan::perturbations_total() const {
   return std::accumulate(rounds.begin(), rounds.end(), std::uint64_t{0});
 }
 
-std::uint64_t AdaptivePlan::perturbations_done() const { return next_index_; }
+std::uint64_t AdaptivePlan::perturbations_done() const {
+  return bandit_ ? bandit_->frontier() : next_index_;
+}
 
-std::size_t AdaptivePlan::active_count() const { return active_.size(); }
+std::size_t AdaptivePlan::active_count() const {
+  return bandit_ ? bandit_->pullable() : active_.size();
+}
 
 double AdaptivePlan::q_star() const {
+  if (bandit_) {
+    const std::uint32_t g = bandit_->Leader();
+    return QualityEstimate(bandit_->successes()[g], bandit_->trials()[g]);
+  }
   double best = 0;
   for (std::uint32_t i : active_) {
     best = std::max(best, QualityEstimate(tallies_[i].successes, tallies_[i].trials));
@@ -308,6 +358,13 @@ double AdaptivePlan::q_star() const {
 
 std::vector<double> AdaptivePlan::LowerBounds() const {
   std::vector<double> q_lower(num_candidates_);
+  if (bandit_) {
+    for (std::size_t i = 0; i < num_candidates_; ++i) {
+      q_lower[i] = ClopperPearsonLower(bandit_->successes()[i], bandit_->trials()[i],
+                                       schedule_.confidence);
+    }
+    return q_lower;
+  }
   for (std::size_t i = 0; i < num_candidates_; ++i) {
     q_lower[i] =
         ClopperPearsonLower(tallies_[i].successes, tallies_[i].trials, schedule_.confidence);
@@ -316,6 +373,7 @@ std::vector<double> AdaptivePlan::LowerBounds() const {
 }
 
 std::vector<std::uint32_t> AdaptivePlan::RankOrder(const std::vector<double>& q_lower) const {
+  if (bandit_) return bandit_->RankOrder();
   // Survivors first (eliminated_round -1 sorts as "latest"), later-eliminated before earlier;
   // within a group by Q (exact), then the lower bound, then index.
   std::vector<std::uint32_t> order(num_candidates_);
@@ -339,9 +397,15 @@ PlanSummary AdaptivePlan::Summarize() const {
   PlanSummary summary;
   const std::size_t n = num_candidates_;
   summary.tallies = tallies_;
+  if (bandit_) {
+    for (std::size_t i = 0; i < n; ++i) {
+      summary.tallies[i].successes = bandit_->successes()[i];
+      summary.tallies[i].trials = bandit_->trials()[i];
+    }
+  }
   summary.q.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
-    summary.q[i] = QualityEstimate(tallies_[i].successes, tallies_[i].trials);
+    summary.q[i] = QualityEstimate(summary.tallies[i].successes, summary.tallies[i].trials);
   }
   summary.q_lower = LowerBounds();
   const std::vector<std::uint32_t> order = RankOrder(summary.q_lower);
@@ -360,6 +424,23 @@ PlanSummary AdaptivePlan::Summarize() const {
                     (static_cast<double>(perturbations_total()) * static_cast<double>(n));
   summary.rounds = round_ + (done_in_round_ > 0 ? 1u : 0u);
   summary.converged_early = converged_;
+  if (bandit_) {
+    summary.evaluations = bandit_->evaluations();
+    summary.valid_evaluations = bandit_->valid_evaluations();
+    summary.perturbations_evaluated = bandit_->frontier_evaluated();
+    summary.perturbations_rejected = bandit_->frontier_rejected();
+    summary.eta_hat = static_cast<double>(summary.evaluations) /
+                      (static_cast<double>(perturbations_total()) * static_cast<double>(n));
+    summary.rounds = bandit_->steps();
+    summary.bandit = true;
+    summary.pulls = bandit_->pulls();
+    summary.bandit_lower = bandit_->lower();
+    summary.bandit_upper = bandit_->upper();
+    summary.stopped_confident = bandit_->stopped_confident();
+    summary.leader_lower = bandit_->leader_lower();
+    summary.challenger_upper = bandit_->challenger_upper();
+    summary.bandit_points = bandit_->points();
+  }
 
   if (selection_done() && Confirms()) {
     summary.confirmation_range.begin = perturbations_total();

@@ -47,6 +47,13 @@
 //     evaluated perturbations (degenerate first-k) confirms nothing: q_star stays the
 //     selection's and `confirmed` is false. Non-adaptive plans that ran to N get no such unit:
 //     their Q* is the max over candidates of estimates on the same data (biased upwards).
+//   - Bandit schedules (bandit.kind thompson or lucb, core/bandit_schedule.h): the selection
+//     is a BanditSelection on N = perturbations_per_round[0] (exactly one entry; convergence
+//     must be off). WorkUnit.round is then the bandit step (0 = the warm-up of every
+//     candidate), candidates have unequal trials, the rank and g* are the bandit's (largest
+//     anytime lower bound first), no candidate is ever eliminated (eliminated_round -1), and
+//     the confirmation unit always follows (when C > 0), on [N, N + C) as above.
+//     perturbations_evaluated / _rejected count the distinct indices [0, frontier) once.
 // Preconditions are checked: violating one throws std::invalid_argument / std::logic_error
 // naming the values. Not thread-safe; drive it from one thread.
 #pragma once
@@ -55,6 +62,7 @@
 #include <optional>
 #include <vector>
 
+#include "core/bandit_schedule.h"
 #include "core/shard.h"
 #include "core/status.h"
 
@@ -81,6 +89,7 @@ struct ScheduleOptions {
   double confidence = 0.95;
   bool trace = false;  // record Q* and g* after every block of convergence.check_every
   ConfirmationOptions confirmation;
+  BanditOptions bandit;  // kind kRounds (default): the rounds above
 };
 
 // Errors name "perturbations_per_round[i]", "keep_fraction", "convergence.window",
@@ -156,6 +165,15 @@ struct PlanSummary {
   // Perturbations after which g* never changed again: the first point's count of the final
   // run of points whose best equals the last point's; 0 without a trace.
   std::uint64_t trace_settled_at = 0;
+  // Bandit schedules only (schedule.bandit.kind != kRounds); empty / false otherwise.
+  bool bandit = false;
+  std::vector<std::uint32_t> pulls;   // per candidate: units it was evaluated in
+  std::vector<double> bandit_lower;   // per candidate: the anytime bounds of the stopping rule
+  std::vector<double> bandit_upper;
+  bool stopped_confident = false;     // the stopping rule held (else budget or N ran out)
+  double leader_lower = 0;            // L_g and max_{a != g} U_a after the last step
+  double challenger_upper = 0;
+  std::vector<BanditPoint> bandit_points;  // one per step (evaluations, frontier, leader)
 };
 
 class AdaptivePlan {
@@ -184,6 +202,7 @@ class AdaptivePlan {
  private:
   void Eliminate();  // the cut after round round_ (REQUIRES: not the last round)
   bool Confirms() const;  // a confirmation unit follows this (finished) selection
+  void FixConfirmation();  // picks the confirmed candidates once the selection is done
   // Every candidate in summary-rank order, given the lower bounds of all candidates.
   std::vector<std::uint32_t> RankOrder(const std::vector<double>& q_lower) const;
   std::vector<double> LowerBounds() const;
@@ -205,6 +224,7 @@ class AdaptivePlan {
   std::vector<std::uint32_t> confirmation_active_;
   ShardCounts confirmation_counts_;
   bool confirmation_done_ = false;
+  std::optional<BanditSelection> bandit_;  // set for a bandit schedule
 };
 
 }  // namespace tolgrasp

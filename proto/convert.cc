@@ -645,6 +645,62 @@ Result<ScheduleOptions> ResolveSchedule(v1::JobSpec* spec, const JobLimits& limi
   schedule.confirmation.perturbations = confirm->perturbations();
   schedule.confirmation.top = confirm->top();
 
+  // Bandit schedules: the message is only touched when given, so a rounds job's result is
+  // unchanged.
+  if (spec->has_bandit()) {
+    v1::BanditSchedule* bandit = spec->mutable_bandit();
+    const std::string& name = bandit->schedule();
+    if (name.empty() || name == "rounds") {
+      bandit->set_schedule("rounds");
+    } else if (name == "thompson" || name == "lucb") {
+      BanditOptions& options = schedule.bandit;
+      options.kind = name == "thompson" ? ScheduleKind::kThompson : ScheduleKind::kLucb;
+      const BanditOptions bandit_defaults;
+      if (!bandit->has_batch()) bandit->set_batch(bandit_defaults.batch);
+      if (!bandit->has_block()) bandit->set_block(static_cast<std::uint32_t>(bandit_defaults.block));
+      if (!bandit->has_initial()) bandit->set_initial(static_cast<std::uint32_t>(bandit_defaults.initial));
+      if (!bandit->has_delta()) bandit->set_delta(bandit_defaults.delta);
+      if (!bandit->has_epsilon()) bandit->set_epsilon(bandit_defaults.epsilon);
+      if (!bandit->has_max_evaluations()) bandit->set_max_evaluations(bandit_defaults.max_evaluations);
+      if (bandit->batch() < 1) return Invalid("bandit.batch", "must be >= 1 candidate", Num(bandit->batch()));
+      if (bandit->block() < 1) {
+        return Invalid("bandit.block", "must be >= 1 perturbation", Num(bandit->block()));
+      }
+      if (bandit->initial() < 1) {
+        return Invalid("bandit.initial", "must be >= 1 perturbation (every candidate's warm-up)",
+                       Num(bandit->initial()));
+      }
+      if (!std::isfinite(bandit->delta()) || bandit->delta() <= 0 || bandit->delta() >= 1) {
+        return Invalid("bandit.delta", "must be in (0, 1) (error probability of the stop)",
+                       Num(bandit->delta()));
+      }
+      if (!std::isfinite(bandit->epsilon()) || bandit->epsilon() < 0 || bandit->epsilon() >= 1) {
+        return Invalid("bandit.epsilon", "must be in [0, 1) (tolerance on Q of the stop)",
+                       Num(bandit->epsilon()));
+      }
+      if (schedule.perturbations_per_round.size() != 1) {
+        return Invalid("perturbations_per_round",
+                       "must be absent with bandit.schedule " + name +
+                           " (N is `perturbations`; the bandit makes its own steps)",
+                       std::to_string(schedule.perturbations_per_round.size()) + " rounds");
+      }
+      if (conv->enabled()) {
+        return Invalid("convergence.enabled",
+                       "cannot be combined with bandit.schedule " + name +
+                           " (it has its own stopping rule)",
+                       "true");
+      }
+      options.batch = bandit->batch();
+      options.block = bandit->block();
+      options.initial = bandit->initial();
+      options.delta = bandit->delta();
+      options.epsilon = bandit->epsilon();
+      options.max_evaluations = bandit->max_evaluations();
+    } else {
+      return Invalid("bandit.schedule", "must be rounds, thompson or lucb", "\"" + name + "\"");
+    }
+  }
+
   Status status = ValidateSchedule(schedule);
   if (!status.ok()) return status;
   return schedule;
@@ -946,6 +1002,29 @@ v1::PlanResult MakePlanResult(const ResolvedJob& job, const PlanSummary& summary
     point->set_active(p.active);
   }
   result.set_settled_at(summary.trace_settled_at);
+  if (summary.bandit) {
+    for (std::size_t i = 0; i < n && i < summary.pulls.size(); ++i) {
+      v1::CandidateResult* c = result.mutable_candidates(static_cast<int>(i));
+      c->set_pulls(summary.pulls[i]);
+      c->set_bandit_lower(summary.bandit_lower[i]);
+      c->set_bandit_upper(summary.bandit_upper[i]);
+    }
+    v1::BanditReport* report = result.mutable_bandit();
+    report->set_schedule(job.spec.bandit().schedule());
+    report->set_steps(summary.rounds);
+    report->set_stopped_confident(summary.stopped_confident);
+    report->set_leader_lower(summary.leader_lower);
+    report->set_challenger_upper(summary.challenger_upper);
+    if (job.spec.trace()) {
+      for (const BanditPoint& p : summary.bandit_points) {
+        v1::BanditStep* step = report->add_steps_trace();
+        step->set_evaluations(p.evaluations);
+        step->set_perturbations(p.perturbations);
+        step->set_leader(p.leader);
+        step->set_chosen(p.chosen);
+      }
+    }
+  }
   result.set_evaluations(summary.evaluations);
   result.set_valid_evaluations(summary.valid_evaluations);
   result.set_perturbations_evaluated(summary.perturbations_evaluated);

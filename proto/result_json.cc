@@ -193,6 +193,12 @@ void WriteCandidate(JsonWriter& w, const v1::CandidateResult& c) {
   w.Double(c.confirmation_q_lower());
   w.Key(&first, kInline, "boundary");
   w.Bool(c.boundary());
+  w.Key(&first, kInline, "pulls");
+  w.Int(c.pulls());
+  w.Key(&first, kInline, "bandit_lower");
+  w.Double(c.bandit_lower());
+  w.Key(&first, kInline, "bandit_upper");
+  w.Double(c.bandit_upper());
   w.Char('}');
 }
 
@@ -219,6 +225,20 @@ void WriteTracePoint(JsonWriter& w, const v1::TracePoint& p) {
   w.Int(p.best());
   w.Key(&first, kInline, "active");
   w.Int(p.active());
+  w.Char('}');
+}
+
+void WriteBanditStep(JsonWriter& w, const v1::BanditStep& p) {
+  bool first = true;
+  w.Char('{');
+  w.Key(&first, kInline, "evaluations");
+  w.U64(p.evaluations());
+  w.Key(&first, kInline, "perturbations");
+  w.U64(p.perturbations());
+  w.Key(&first, kInline, "leader");
+  w.Int(p.leader());
+  w.Key(&first, kInline, "chosen");
+  w.Int(p.chosen());
   w.Char('}');
 }
 
@@ -370,6 +390,26 @@ void WriteResultJson(const v1::PlanResult& r, std::ostream& out) {
   w.Double(r.valid_evaluations_per_second());
   w.Key(&first, kTop, "confirmation_valid_evaluations");
   w.U64(r.confirmation_valid_evaluations());
+  if (r.has_bandit()) {
+    const v1::BanditReport& b = r.bandit();
+    w.Key(&first, kTop, "bandit");
+    bool inner = true;
+    constexpr std::string_view kBandit = ",\n    ";
+    w.Raw("{\n    ");
+    w.Key(&inner, kBandit, "schedule");
+    w.String(b.schedule());
+    w.Key(&inner, kBandit, "steps");
+    w.Int(b.steps());
+    w.Key(&inner, kBandit, "stopped_confident");
+    w.Bool(b.stopped_confident());
+    w.Key(&inner, kBandit, "leader_lower");
+    w.Double(b.leader_lower());
+    w.Key(&inner, kBandit, "challenger_upper");
+    w.Double(b.challenger_upper());
+    w.Key(&inner, kBandit, "steps_trace");
+    WriteList(w, b.steps_trace(), "      ", WriteBanditStep);
+    w.Raw("\n  }");
+  }
   w.Raw("\n}\n");
 }
 
