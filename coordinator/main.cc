@@ -221,7 +221,13 @@ int main(int argc, char** argv) {
     if (job.unreadable_unmarked) {
       std::cerr << "tolgrasp-coordinator: " << job.id << ": " << job.error << "; marked FAILED\n";
       if (tolgrasp::Status s = store.value()->SetEnded(job.id, tolgrasp::v1::JOB_STATE_FAILED,
-                                                       job.finished_unix, job.error);
+                                                       job.finished_unix > 0
+                                                           ? job.finished_unix
+                                                           : std::chrono::duration<double>(
+                                                                 std::chrono::system_clock::now()
+                                                                     .time_since_epoch())
+                                                                 .count(),  // --retain ages it
+                                                       job.error);
           !s.ok()) {
         std::cerr << "tolgrasp-coordinator: " << job.id << ": " << s.message() << "\n";
       }

@@ -606,9 +606,11 @@ void Scheduler::OnCallDone(Call* call, grpc::Status status) {
                        status.error_code() == grpc::StatusCode::CANCELLED);
     WorkerPool::Outcome outcome = WorkerPool::Outcome::kOk;
     if (!ok) {
-      outcome = call->cancelled ? WorkerPool::Outcome::kCancelled
+      // Implausible first: a cancelled copy (a losing backup) that answered with impossible
+      // counts still quarantines its worker.
+      outcome = implausible     ? WorkerPool::Outcome::kImplausible
+                : call->cancelled ? WorkerPool::Outcome::kCancelled
                 : draining      ? WorkerPool::Outcome::kDraining
-                : implausible   ? WorkerPool::Outcome::kImplausible
                 : status.error_code() == grpc::StatusCode::UNAVAILABLE
                     ? WorkerPool::Outcome::kUnavailable
                     : WorkerPool::Outcome::kFailed;
@@ -664,10 +666,12 @@ void Scheduler::OnCallDone(Call* call, grpc::Status status) {
         task.last_error = failure;
         const char* kind;
         std::string count;
-        if (draining) {
+        if (draining && task.requeues < options_.max_losses) {
+          // Handed back by a draining worker: not the shard's fault. Bounded all the same (by
+          // --max-losses), so a worker that always claims to drain cannot stall a job forever.
           ++task.requeues;
           kind = "shard requeued (not an attempt)";
-        } else if (lost) {
+        } else if (lost || draining) {
           ++task.losses;
           kind = "shard lost (not an attempt)";
           count = std::to_string(task.losses) + "/" + std::to_string(options_.max_losses);

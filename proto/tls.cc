@@ -1,5 +1,7 @@
 #include "proto/tls.h"
 
+#include <arpa/inet.h>
+
 #include <fstream>
 #include <sstream>
 
@@ -35,7 +37,10 @@ std::string HostOf(const std::string& host_port) {
 
 bool IsLoopbackAddress(const std::string& host_port) {
   const std::string host = HostOf(host_port);
-  return host == "localhost" || host == "::1" || host.starts_with("127.");
+  if (host == "localhost" || host == "::1") return true;
+  // 127.0.0.0/8, as a numeric dotted quad only: "127.example.com" is a name, not loopback.
+  unsigned char octets[4];
+  return inet_pton(AF_INET, host.c_str(), octets) == 1 && octets[0] == 127;
 }
 
 Result<std::shared_ptr<grpc::ServerCredentials>> MakeServerCredentials(const TlsOptions& options,
