@@ -112,6 +112,11 @@ CoordinatorClient::CoordinatorClient(const RemoteFlags& flags)
   if (!credentials.ok()) throw UsageError(credentials.status().message());
   tls_ = flags.tls.enabled();
   if (!flags.token_file.empty()) token_ = ReadToken(flags.token_file);
+  if (!token_.empty() && !tls_ && !IsLoopbackAddress(address_)) {
+    // A bearer token in plaintext can be read off the network and replayed.
+    throw UsageError("--token-file: refusing to send a bearer token without TLS to " + address_ +
+                     " (not a loopback address); pass --tls-ca to connect with TLS");
+  }
   grpc::ChannelArguments args;
   args.SetMaxReceiveMessageSize(kMaxMessageBytes);
   args.SetMaxSendMessageSize(kMaxMessageBytes);

@@ -35,6 +35,15 @@ v1::ProgressEvent EventFor(const StoredJob& job) {
 constexpr std::uint32_t kDefaultPageSize = 1000;
 constexpr std::uint32_t kMaxPageSize = 10000;
 
+// A failure of the job store as clients see it: UNAVAILABLE with SQLite's own message and
+// never the SQL text (issue 8: no SQL in client errors); other statuses as they are.
+grpc::Status StoreStatus(const Status& status, bool write) {
+  if (!status.message().starts_with("sqlite: ")) return ToGrpcStatus(status);
+  std::string message = DatabaseWriteError(status);
+  if (!write) message.replace(0, std::string("database write").size(), "database read");
+  return {grpc::StatusCode::UNAVAILABLE, message};
+}
+
 }  // namespace
 
 grpc::Status CoordinatorService::Authorize(const grpc::ServerContextBase& context,
@@ -42,7 +51,7 @@ grpc::Status CoordinatorService::Authorize(const grpc::ServerContextBase& contex
   Caller caller;
   if (grpc::Status s = options_.auth.Authenticate(context, &caller); !s.ok()) return s;
   tolgrasp::Result<std::optional<std::string>> owner = store_.Owner(id);
-  if (!owner.ok()) return ToGrpcStatus(owner.status());
+  if (!owner.ok()) return StoreStatus(owner.status(), /*write=*/false);
   if (!owner.value()) return NotFound(id);
   if (!Authenticator::MayAccess(caller, *owner.value())) {
     return {grpc::StatusCode::PERMISSION_DENIED,
@@ -183,7 +192,7 @@ grpc::ServerWriteReactor<v1::ProgressEvent>* CoordinatorService::Watch(
 WatchHub::Next CoordinatorService::NextWatchEvent(const std::string& job_id) {
   if (std::optional<v1::ProgressEvent> event = scheduler_.Progress(job_id)) return {event, {}};
   tolgrasp::Result<std::optional<StoredJob>> stored = store_.LoadJob(job_id);
-  if (!stored.ok()) return {std::nullopt, ToGrpcStatus(stored.status())};
+  if (!stored.ok()) return {std::nullopt, StoreStatus(stored.status(), /*write=*/false)};
   if (!stored.value()) return {std::nullopt, NotFound(job_id)};
   // Finished (or ended while we looked): the outcome; a DONE event carries the totals.
   v1::ProgressEvent last = EventFor(*stored.value());
@@ -203,7 +212,7 @@ grpc::Status CoordinatorService::Result(grpc::ServerContext* context, const v1::
                                         v1::ResultResponse* response) {
   if (grpc::Status s = Authorize(*context, request->job_id()); !s.ok()) return s;
   tolgrasp::Result<std::optional<StoredJob>> stored = store_.LoadJob(request->job_id());
-  if (!stored.ok()) return ToGrpcStatus(stored.status());
+  if (!stored.ok()) return StoreStatus(stored.status(), /*write=*/false);
   if (!stored.value()) return NotFound(request->job_id());
   const StoredJob& job = *stored.value();
   std::optional<v1::ProgressEvent> live = scheduler_.Progress(job.id);
@@ -216,12 +225,12 @@ grpc::Status CoordinatorService::Result(grpc::ServerContext* context, const v1::
       *response->mutable_result() = std::move(*unstored);
     } else {
       tolgrasp::Result<std::optional<v1::PlanResult>> result = store_.LoadResult(job.id);
-      if (!result.ok()) return ToGrpcStatus(result.status());
+      if (!result.ok()) return StoreStatus(result.status(), /*write=*/false);
       if (result.value()) *response->mutable_result() = std::move(*result.value());
     }
   }
   tolgrasp::Result<std::vector<StoredShard>> shards = store_.LoadShards(job.id);
-  if (!shards.ok()) return ToGrpcStatus(shards.status());
+  if (!shards.ok()) return StoreStatus(shards.status(), /*write=*/false);
   for (const StoredShard& s : shards.value()) {
     v1::ShardTiming* timing = response->add_shards();
     timing->set_unit(static_cast<std::uint32_t>(s.unit));
@@ -242,7 +251,7 @@ grpc::Status CoordinatorService::Cancel(grpc::ServerContext* context, const v1::
     return grpc::Status::OK;
   }
   tolgrasp::Result<std::optional<StoredJob>> stored = store_.LoadJob(request->job_id());
-  if (!stored.ok()) return ToGrpcStatus(stored.status());
+  if (!stored.ok()) return StoreStatus(stored.status(), /*write=*/false);
   if (!stored.value()) return NotFound(request->job_id());
   response->set_state(stored.value()->state);  // already ended: cancelling changes nothing
   return grpc::Status::OK;
@@ -271,7 +280,7 @@ grpc::Status CoordinatorService::ListJobs(grpc::ServerContext* context,
   // One row more than the page tells whether another page follows.
   tolgrasp::Result<std::vector<JobRow>> rows =
       store_.ListJobs(after, page_size + 1, caller.admin, caller.name);
-  if (!rows.ok()) return ToGrpcStatus(rows.status());
+  if (!rows.ok()) return StoreStatus(rows.status(), /*write=*/false);
   if (rows.value().size() > page_size) {
     rows.value().resize(page_size);
     response->set_next_page_token(std::to_string(rows.value().back().seq));
@@ -313,10 +322,10 @@ grpc::Status CoordinatorService::Delete(grpc::ServerContext* context, const v1::
                 "; cancel it first (tolgrasp cancel " + request->job_id() + ")"};
   }
   tolgrasp::Result<std::optional<StoredJob>> stored = store_.LoadJob(request->job_id());
-  if (!stored.ok()) return ToGrpcStatus(stored.status());
+  if (!stored.ok()) return StoreStatus(stored.status(), /*write=*/false);
   if (!stored.value()) return NotFound(request->job_id());
   tolgrasp::Result<bool> deleted = store_.DeleteJob(request->job_id());
-  if (!deleted.ok()) return ToGrpcStatus(deleted.status());
+  if (!deleted.ok()) return StoreStatus(deleted.status(), /*write=*/true);
   if (!deleted.value()) return NotFound(request->job_id());
   response->set_state(stored.value()->state);
   log::Event("coordinator", "deleted", {{"job", request->job_id()}});
