@@ -673,8 +673,9 @@ void Scheduler::OnCallDone(Call* call, grpc::Status status) {
           kind = "shard requeued (not an attempt)";
         } else if (lost || draining) {
           ++task.losses;
-          kind = "shard lost (not an attempt)";
-          count = std::to_string(task.losses) + "/" + std::to_string(options_.max_losses);
+          kind = "shard lost";
+          count = std::to_string(task.losses) + "/" + std::to_string(options_.max_losses) +
+                  ", not an attempt";
         } else {
           ++task.failures;
           kind = "shard failed";

@@ -127,7 +127,7 @@ for x in a b; do
   python3 "$deploy_test_dir/same_result.py" "$work/local.json" "$work/submit/$x.json" \
     || fail "batch $x differs from the local plan"
   if grep -iE "error|killed" "$log"; then fail "noise in the log of job $id (shutdown not clean)"; fi
-  grep -q "listening on .*(threads $want)" "$log" || fail "the worker of job $id did not get $want threads"
+  grep -Eq "listening on .*\(threads $want[,)]" "$log" || fail "the worker of job $id did not get $want threads"
 done
 # Per-job files only: nothing shared between batches is left in the submit directory.
 leftover=$(ls "$work/submit" | grep -vE '^(a|b)\.(id|err|json)$|^tolgrasp-[0-9]+(-coordinator)?\.log$' || true)

@@ -137,7 +137,7 @@ TEST(DatabaseFailure, DiskFullFailsTheJobVisiblyRefusesSubmitsAndRecovers) {
       << cluster.coordinator_log();
   ASSERT_TRUE(WaitUntil(
       [&] {
-        return cluster.coordinator_log().find(job + ": its end is stored now") != std::string::npos;
+        return cluster.coordinator_log().find("its end is stored now job=" + job) != std::string::npos;
       },
       10s))
       << cluster.coordinator_log();
