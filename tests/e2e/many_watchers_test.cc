@@ -3,7 +3,6 @@
 // from /proc/PID/status) instead of growing by one per stream; every stream gets its events
 // and the job's DONE event, which carries the totals. The per-service health name
 // tolgrasp.v1.Coordinator answers SERVING.
-#include <grpcpp/generic/generic_stub.h>
 
 #include <atomic>
 
@@ -107,35 +106,9 @@ TEST(ManyWatchers, FourHundredWatchStreamsDoNotNeedFourHundredThreads) {
 TEST(ManyWatchers, TheCoordinatorAnswersHealthForItsServiceName) {
   TempDir dir;
   Cluster cluster(dir, 1, 1);
-  grpc::GenericStub stub(
-      grpc::CreateChannel(cluster.coordinator(), grpc::InsecureChannelCredentials()));
-  const std::string name = "tolgrasp.v1.Coordinator";
-  std::string request = "\x0a";
-  request.push_back(static_cast<char>(name.size()));
-  request += name;
-  grpc::Slice slice(request);
-  grpc::ByteBuffer in(&slice, 1), out;
-  grpc::ClientContext context;
-  context.set_deadline(std::chrono::system_clock::now() + 5s);
-  std::mutex mu;
-  std::condition_variable cv;
-  bool done = false;
-  grpc::Status status;
-  stub.UnaryCall(&context, "/grpc.health.v1.Health/Check", grpc::StubOptions(), &in, &out,
-                 [&](grpc::Status s) {
-                   std::lock_guard lock(mu);
-                   status = std::move(s);
-                   done = true;
-                   cv.notify_all();
-                 });
-  std::unique_lock lock(mu);
-  cv.wait(lock, [&] { return done; });
-  ASSERT_TRUE(status.ok()) << status.error_message();
-  std::vector<grpc::Slice> slices;
-  std::string bytes;
-  ASSERT_TRUE(out.Dump(&slices).ok());
-  for (const auto& s : slices) bytes.append(reinterpret_cast<const char*>(s.begin()), s.size());
-  EXPECT_EQ(bytes, std::string("\x08\x01", 2));  // SERVING
+  EXPECT_EQ(HealthStatus(cluster.coordinator(), "tolgrasp.v1.Coordinator"), 1);  // SERVING
+  EXPECT_EQ(HealthStatus(cluster.coordinator(), "tolgrasp.v1.NoSuchService"),
+            -static_cast<int>(grpc::StatusCode::NOT_FOUND));
 }
 
 }  // namespace

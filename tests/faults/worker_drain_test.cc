@@ -3,49 +3,11 @@
 // draining" for new and stopped shards); the coordinator takes it out of the pool at once and
 // requeues its shards elsewhere without counting an attempt, so a rolling restart of every
 // worker, twice, during a job leaves the job DONE and bit-identical to `tolgrasp plan`.
-#include <grpcpp/generic/generic_stub.h>
-
 #include "proto/drain.h"
 #include "tests/e2e/cluster_harness.h"
 
 namespace tolgrasp::e2e {
 namespace {
-
-// grpc.health.v1.Health/Check for `service` by hand (no health proto in the build): returns
-// 1 SERVING, 2 NOT_SERVING, -code on an RPC error (NOT_FOUND: service name not registered).
-int HealthStatus(const std::string& address, const std::string& service) {
-  grpc::GenericStub stub(grpc::CreateChannel(address, grpc::InsecureChannelCredentials()));
-  grpc::ClientContext context;
-  context.set_deadline(std::chrono::system_clock::now() + 5s);
-  std::string request;
-  if (!service.empty()) {  // HealthCheckRequest{service = 1}
-    request.push_back('\x0a');
-    request.push_back(static_cast<char>(service.size()));
-    request += service;
-  }
-  grpc::Slice slice(request);
-  grpc::ByteBuffer in(&slice, 1), out;
-  std::mutex mu;
-  std::condition_variable cv;
-  bool done = false;
-  grpc::Status status;
-  stub.UnaryCall(&context, "/grpc.health.v1.Health/Check", grpc::StubOptions(), &in, &out,
-                 [&](grpc::Status s) {
-                   std::lock_guard lock(mu);
-                   status = std::move(s);
-                   done = true;
-                   cv.notify_all();
-                 });
-  std::unique_lock lock(mu);
-  cv.wait(lock, [&] { return done; });
-  if (!status.ok()) return -static_cast<int>(status.error_code());
-  std::vector<grpc::Slice> slices;
-  std::string bytes;
-  if (out.Dump(&slices).ok()) {
-    for (const auto& s : slices) bytes.append(reinterpret_cast<const char*>(s.begin()), s.size());
-  }
-  return bytes.size() == 2 && bytes[0] == '\x08' ? bytes[1] : 0;  // {status = 1}; "" = UNKNOWN
-}
 
 v1::ListWorkersResponse Workers(const std::string& coordinator) {
   auto stub = v1::Coordinator::NewStub(
