@@ -6,7 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <regex>
+#include <string_view>
 #include <sstream>
 #include <string>
 
@@ -30,15 +30,33 @@ int RunCli(const std::string& args, const std::string& err_path) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
+// The first `"name": N` (or `"name": "N"`, proto JSON's 64-bit form) in `json`; -1 if absent.
+// (Plain string search: GCC 12's <regex> trips -Wmaybe-uninitialized in the sanitizer build.)
 long Field(const std::string& json, const std::string& name) {
-  std::smatch m;
-  const std::regex re("\"" + name + "\": \"?([0-9]+)");
-  EXPECT_TRUE(std::regex_search(json, m, re)) << name;
-  return m.empty() ? -1 : std::stol(m[1]);
+  const std::string key = "\"" + name + "\": ";
+  std::size_t at = json.find(key);
+  EXPECT_NE(at, std::string::npos) << name;
+  if (at == std::string::npos) return -1;
+  at += key.size();
+  if (at < json.size() && json[at] == '"') ++at;
+  std::size_t end = at;
+  while (end < json.size() && json[end] >= '0' && json[end] <= '9') ++end;
+  EXPECT_GT(end, at) << name;
+  return end > at ? std::stol(json.substr(at, end - at)) : -1;
 }
 
-std::string WithoutWallTime(const std::string& json) {
-  return std::regex_replace(json, std::regex("\"wall_time_seconds\": [0-9.e+-]+"), "");
+// `json` without its "wall_time_seconds" values (the only field that differs run to run).
+std::string WithoutWallTime(std::string json) {
+  const std::string key = "\"wall_time_seconds\": ";
+  for (std::size_t at = json.find(key); at != std::string::npos; at = json.find(key, at)) {
+    std::size_t end = at + key.size();
+    while (end < json.size() && std::string_view("0123456789.e+-").find(json[end]) !=
+                                    std::string_view::npos) {
+      ++end;
+    }
+    json.erase(at, end - at);
+  }
+  return json;
 }
 
 TEST(ValidateCli, CountsAddUpAndThreadsDoNotMatter) {
