@@ -49,8 +49,10 @@ int main(int argc, char** argv) {
   app.add_option("--listen", listen, "address to listen on, HOST:PORT (port 0: pick a free one)")
       ->capture_default_str();
   app.add_option("--workers", workers,
-                 "comma-separated worker addresses host:port, or dns:///name:port (every "
-                 "address it resolves to is a worker; re-resolved every --resolve-interval)")
+                 "comma-separated worker addresses host:port, dns:///name:port (every "
+                 "address it resolves to is a worker) or file:PATH (a file of host:port lines, "
+                 "or a directory of such files, one per worker); dns: and file: targets are "
+                 "re-read every --resolve-interval")
       ->required();
   app.add_option("--db", db_path, "SQLite file for jobs, shards and results (created if missing)")
       ->required();
@@ -78,7 +80,7 @@ int main(int argc, char** argv) {
   app.add_option("--health-timeout", health_timeout, "deadline of a health probe, seconds")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  app.add_option("--resolve-interval", resolve_interval, "seconds between DNS re-resolutions")
+  app.add_option("--resolve-interval", resolve_interval, "seconds between re-reads of dns:/// and file: worker targets")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   app.add_option("--worker-slots", worker_slots,

@@ -5,6 +5,8 @@
 #include <sys/socket.h>
 
 #include <algorithm>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <set>
 
@@ -14,6 +16,7 @@ namespace tolgrasp::coordinator {
 namespace {
 
 constexpr std::string_view kDnsPrefix = "dns:///";
+constexpr std::string_view kFilePrefix = "file:";
 // Reconnect backoff for worker channels: gRPC's default grows to 120 s, which would keep a
 // restarted worker idle for minutes; 1 s caps the delay before it is used again.
 constexpr int kMaxReconnectBackoffMs = 1000;
@@ -62,6 +65,52 @@ std::vector<std::string> ResolveDns(const std::string& name_port) {
   return {addresses.begin(), addresses.end()};
 }
 
+// The workers a file: target names now. PATH is a file of "host:port" lines, or a directory
+// whose regular files each hold such lines (one file per worker: how a Slurm job array's tasks
+// register, each adding its own file and removing it when it ends). Blank lines and '#'
+// comments are skipped; a malformed line, or a file or directory that cannot be read, names
+// nothing (logged), so the workers it named leave the pool as if they had left DNS.
+std::vector<std::string> ResolveFile(const std::string& path) {
+  namespace fs = std::filesystem;
+  std::vector<fs::path> files;
+  std::error_code error;
+  if (fs::is_directory(path, error)) {
+    for (const auto& entry : fs::directory_iterator(path, error)) {
+      // Dot files are the writers' temporaries (written, then renamed into place).
+      if (entry.is_regular_file(error) && !entry.path().filename().string().starts_with(".")) {
+        files.push_back(entry.path());
+      }
+    }
+  } else {
+    files.emplace_back(path);
+  }
+  std::set<std::string> addresses;
+  for (const fs::path& file : files) {
+    std::ifstream in(file);
+    if (!in) {
+      log::Event("coordinator", "worker list unreadable", {{"file", file.string()}});
+      continue;
+    }
+    std::string line;
+    while (std::getline(in, line)) {
+      const std::size_t hash = line.find('#');
+      if (hash != std::string::npos) line.resize(hash);
+      const auto not_space = [](char c) { return c != ' ' && c != '\t' && c != '\r'; };
+      line.erase(line.begin(), std::find_if(line.begin(), line.end(), not_space));
+      line.erase(std::find_if(line.rbegin(), line.rend(), not_space).base(), line.end());
+      if (line.empty()) continue;
+      std::string host, port;
+      if (!SplitHostPort(line, &host, &port)) {
+        log::Event("coordinator", "worker list line is not host:port",
+                   {{"file", file.string()}, {"line", line}});
+        continue;
+      }
+      addresses.insert(line);
+    }
+  }
+  return {addresses.begin(), addresses.end()};
+}
+
 // Waits for a set of asynchronous callbacks.
 class Latch {
  public:
@@ -94,10 +143,17 @@ Result<std::vector<std::string>> ParseWorkerTargets(const std::string& list) {
     if (item.empty()) continue;
     std::string host, port;
     std::string_view hp = item;
+    if (hp.starts_with(kFilePrefix)) {
+      if (hp.size() == kFilePrefix.size()) {
+        return Status::InvalidArgument("--workers: file: needs a path, got '" + item + "'");
+      }
+      targets.push_back(item);
+      continue;
+    }
     if (hp.starts_with(kDnsPrefix)) hp.remove_prefix(kDnsPrefix.size());
     if (!SplitHostPort(hp, &host, &port)) {
-      return Status::InvalidArgument("--workers: expected host:port or dns:///name:port, got '" +
-                                     item + "'");
+      return Status::InvalidArgument(
+          "--workers: expected host:port, dns:///name:port or file:PATH, got '" + item + "'");
     }
     targets.push_back(item);
   }
@@ -165,6 +221,10 @@ void WorkerPool::Resolve() {
   for (const std::string& target : options_.targets) {
     if (target.starts_with(kDnsPrefix)) {
       for (std::string& address : ResolveDns(target.substr(kDnsPrefix.size()))) {
+        wanted.insert(std::move(address));
+      }
+    } else if (target.starts_with(kFilePrefix)) {
+      for (std::string& address : ResolveFile(target.substr(kFilePrefix.size()))) {
         wanted.insert(std::move(address));
       }
     } else {

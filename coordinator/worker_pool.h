@@ -2,7 +2,9 @@
 // grpc.health.v1 probe (with a deadline) per worker, the worker's Info (version, threads) and
 // the per-worker in-flight limit derived from it. Addresses come from a static list and/or
 // dns:///name:port targets, which are re-resolved periodically (getaddrinfo; every address is
-// one worker) so pods behind a Kubernetes headless service join and leave.
+// one worker) so pods behind a Kubernetes headless service join and leave, and/or file:PATH
+// targets (a file of host:port lines, or a directory of such files, one per worker), re-read
+// as often, so workers that register themselves (a Slurm job array's tasks) join and leave.
 //
 // A worker is dispatchable when its last probe (or last call) succeeded. A call that fails
 // with UNAVAILABLE (connection lost, or the worker draining: proto/drain.h) marks it
@@ -33,7 +35,7 @@ namespace tolgrasp::coordinator {
 namespace v1 = ::tolgrasp::v1;
 
 struct WorkerPoolOptions {
-  std::vector<std::string> targets;  // "host:port" or "dns:///name:port"
+  std::vector<std::string> targets;  // "host:port", "dns:///name:port" or "file:PATH"
   std::chrono::milliseconds health_interval{1000};
   std::chrono::milliseconds health_timeout{1000};
   std::chrono::milliseconds resolve_interval{5000};
@@ -43,7 +45,8 @@ struct WorkerPoolOptions {
   std::shared_ptr<grpc::ChannelCredentials> credentials;
 };
 
-// Parses "--workers a:1,b:2,dns:///svc:50051"; errors name "--workers" and the bad item.
+// Parses "--workers a:1,b:2,dns:///svc:50051,file:/run/workers"; errors name "--workers" and
+// the bad item.
 Result<std::vector<std::string>> ParseWorkerTargets(const std::string& list);
 
 class WorkerPool {
