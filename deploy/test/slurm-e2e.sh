@@ -52,7 +52,10 @@ for _ in $(seq 1 50); do [ -S "$socket" ] && break; sleep 0.1; done
 [ -S "$socket" ] || fail "munged did not start"
 
 host=$(hostname -s)
-cpus=$(nproc)
+# The node offers at least 4 CPUs (SlurmdParameters=config_overrides lets it claim more than the
+# machine has), so the job-array phase fits: a coordinator batch (-c 1) and two worker tasks
+# (-c 1 each) at once on a 2-core machine.
+cpus=$(( $(nproc) < 4 ? 4 : $(nproc) ))
 ctld_port=$(free_port); slurmd_port=$(free_port)
 export SLURM_CONF="$work/slurm.conf"
 cat > "$SLURM_CONF" <<CONF
@@ -80,6 +83,7 @@ SchedulerType=sched/builtin
 SelectType=select/cons_tres
 SelectTypeParameters=CR_CPU
 ReturnToService=2
+SlurmdParameters=config_overrides
 SlurmdTimeout=30
 InactiveLimit=0
 KillWait=10
@@ -134,4 +138,44 @@ leftover=$(ls "$work/submit" | grep -vE '^(a|b)\.(id|err|json)$|^tolgrasp-[0-9]+
 [ -z "$leftover" ] || fail "files left in the submit directory: $leftover"
 # Nothing of the jobs is still running.
 if pgrep -f "$work/bin/tolgrasp-" > /dev/null; then fail "tolgrasp processes still running after the jobs"; fi
+
+log "job-array variant: a coordinator batch, then workers as an array of 2 tasks that register"
+run="$work/run"; mkdir -p "$run"
+cd "$work/submit"
+cjob=$(sbatch --parsable --time=5 "$repo_root/deploy/slurm/tolgrasp-coordinator.sbatch" "$run")
+for _ in $(seq 1 100); do [ -s "$run/coordinator.addr" ] && break; sleep 0.2; done
+[ -s "$run/coordinator.addr" ] || fail "the coordinator batch wrote no address"
+coordinator=$(cat "$run/coordinator.addr")
+wjob=$(sbatch --parsable --time=5 --array=1-2 --cpus-per-task=1 \
+  "$repo_root/deploy/slurm/tolgrasp-workers.sbatch" "$run")
+for _ in $(seq 1 150); do
+  up=$("$cli" workers -c "$coordinator" 2>/dev/null | grep -c healthy || true)
+  [ "$up" = "2" ] && break
+  sleep 0.2
+done
+[ "$up" = "2" ] || fail "the coordinator sees $up of the array's 2 workers"
+[ "$(ls "$run/workers" | wc -l)" = "2" ] || fail "registrations: $(ls -A "$run/workers")"
+"$cli" submit "$part" "${job[@]}" -c "$coordinator" --wait --quiet --out "$work/submit/array.json" \
+  || fail "the job on the array's workers failed"
+python3 "$deploy_test_dir/same_result.py" "$work/local.json" "$work/submit/array.json" \
+  || fail "the array's result differs from the local plan"
+# Scale down: one task cancelled (it drains and deregisters), the coordinator lets it go.
+scancel "${wjob}_1"
+for _ in $(seq 1 150); do
+  up=$("$cli" workers -c "$coordinator" 2>/dev/null | grep -c healthy || true)
+  [ "$up" = "1" ] && [ ! -e "$run/workers/${wjob}_1" ] && break
+  sleep 0.2
+done
+[ "$up" = "1" ] || fail "after scancel of task 1 the coordinator sees $up workers"
+[ ! -e "$run/workers/${wjob}_1" ] || fail "task 1 did not deregister"
+scancel "$wjob"
+scancel "$cjob"
+for _ in $(seq 1 150); do
+  [ -z "$(squeue -h -j "$cjob,$wjob" 2>/dev/null)" ] && break
+  sleep 0.2
+done
+[ -z "$(squeue -h -j "$cjob,$wjob" 2>/dev/null)" ] || fail "array or coordinator batch still queued: $(squeue -h -j "$cjob,$wjob")"
+[ -z "$(ls -A "$run/workers")" ] || fail "registrations left: $(ls -A "$run/workers")"
+[ ! -e "$run/coordinator.addr" ] || fail "coordinator.addr left after the coordinator batch ended"
+if pgrep -f "$work/bin/tolgrasp-" > /dev/null; then fail "tolgrasp processes still running after the array"; fi
 log "PASS"
