@@ -15,6 +15,7 @@ add_library(tolgrasp_coordinator_lib STATIC
   retention.cc
   scheduler.cc
   service.cc
+  shard_counts_codec.cc
   sharding.cc
   sqlite.cc
   watch_hub.cc

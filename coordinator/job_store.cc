@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "coordinator/metrics.h"
+#include "coordinator/shard_counts_codec.h"
 
 namespace tolgrasp::coordinator {
 namespace {
@@ -53,14 +54,6 @@ CREATE TABLE IF NOT EXISTS shards (
   PRIMARY KEY (job, unit, range_begin)
 );
 )sql";
-
-std::string EncodeCounts(const ShardCounts& counts) {
-  v1::ShardResponse message;
-  message.mutable_successes()->Assign(counts.successes.begin(), counts.successes.end());
-  message.set_evaluated(counts.evaluated);
-  message.set_rejected(counts.rejected);
-  return message.SerializeAsString();
-}
 
 }  // namespace
 
@@ -287,8 +280,13 @@ Status JobStore::SetEnded(const std::string& id, v1::JobState state, double fini
 }
 
 Status JobStore::InsertShard(const std::string& id, const StoredShard& shard) {
+  return InsertShards({ShardRow{id, shard}});
+}
+
+Status JobStore::InsertShards(const std::vector<ShardRow>& rows) {
   std::lock_guard lock(mu_);
   const WriteTimer timer;
+  if (rows.empty()) return timer.Done(Status::Ok());
   if (!insert_shard_) {
     Result<Statement> st = db_->Prepare(
         "INSERT OR REPLACE INTO shards (job, unit, round, range_begin, range_end, counts, "
@@ -296,16 +294,31 @@ Status JobStore::InsertShard(const std::string& id, const StoredShard& shard) {
     if (!st.ok()) return st.status();
     insert_shard_.emplace(std::move(st).value());
   }
+  if (Status s = db_->Exec("BEGIN"); !s.ok()) return timer.Done(s);
+  for (const ShardRow& row : rows) {
+    const StoredShard& shard = row.shard;
+    insert_shard_->Reset();
+    const Status s = insert_shard_->Bind(1, row.job)
+                         .Bind(2, static_cast<std::int64_t>(shard.unit))
+                         .Bind(3, static_cast<std::int64_t>(shard.round))
+                         .Bind(4, static_cast<std::int64_t>(shard.range.begin))
+                         .Bind(5, static_cast<std::int64_t>(shard.range.end))
+                         .BindBlob(6, EncodeShardCounts(shard.counts))
+                         .Bind(7, shard.worker)
+                         .Bind(8, shard.compute_seconds)
+                         .Run();
+    if (!s.ok()) {
+      insert_shard_->Reset();
+      (void)db_->Exec("ROLLBACK");
+      return timer.Done(s);
+    }
+  }
   insert_shard_->Reset();
-  return timer.Done(insert_shard_->Bind(1, id)
-      .Bind(2, static_cast<std::int64_t>(shard.unit))
-      .Bind(3, static_cast<std::int64_t>(shard.round))
-      .Bind(4, static_cast<std::int64_t>(shard.range.begin))
-      .Bind(5, static_cast<std::int64_t>(shard.range.end))
-      .BindBlob(6, EncodeCounts(shard.counts))
-      .Bind(7, shard.worker)
-      .Bind(8, shard.compute_seconds)
-      .Run());
+  if (Status s = db_->Exec("COMMIT"); !s.ok()) {
+    (void)db_->Exec("ROLLBACK");
+    return timer.Done(s);
+  }
+  return timer.Done(Status::Ok());
 }
 
 Status JobStore::StoreResult(const std::string& id, const v1::PlanResult& result,
@@ -489,13 +502,13 @@ Result<std::vector<StoredShard>> JobStore::LoadShards(const std::string& id) {
     shard.unit = static_cast<std::uint64_t>(q.Int(0));
     shard.round = static_cast<std::uint32_t>(q.Int(1));
     shard.range = {static_cast<std::uint64_t>(q.Int(2)), static_cast<std::uint64_t>(q.Int(3))};
-    v1::ShardResponse counts;
-    if (!counts.ParseFromString(q.Blob(4))) {
-      return Status::Internal("database: job " + id + " has unreadable shard counts");
+    // Either layout: rows written before the compact one still restore.
+    Result<ShardCounts> counts = DecodeShardCounts(q.Blob(4));
+    if (!counts.ok()) {
+      return Status::Internal("database: job " + id + " has unreadable shard counts: " +
+                              counts.status().message());
     }
-    shard.counts.successes.assign(counts.successes().begin(), counts.successes().end());
-    shard.counts.evaluated = counts.evaluated();
-    shard.counts.rejected = counts.rejected();
+    shard.counts = std::move(counts).value();
     shard.worker = q.Text(5);
     shard.compute_seconds = q.Real(6);
     shards.push_back(std::move(shard));

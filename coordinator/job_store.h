@@ -70,6 +70,12 @@ struct StoredShard {
   double compute_seconds = 0;
 };
 
+// A shard of the job `job`, for a batch write.
+struct ShardRow {
+  std::string job;
+  StoredShard shard;
+};
+
 // "database write failed: <SQLite's own message>" (e.g. "database or disk is full"), without
 // the SQL: what clients are told when a write of the store fails.
 std::string DatabaseWriteError(const Status& status);
@@ -92,6 +98,9 @@ class JobStore {
   Status SetEnded(const std::string& id, v1::JobState state, double finished_unix,
                   const std::string& error);
   Status InsertShard(const std::string& id, const StoredShard& shard);
+  // Every row in one transaction: all are stored or none (the scheduler's group commit: one
+  // commit per tick instead of one per shard).
+  Status InsertShards(const std::vector<ShardRow>& rows);
   // DONE with its result, in one transaction.
   Status StoreResult(const std::string& id, const v1::PlanResult& result, double finished_unix);
 

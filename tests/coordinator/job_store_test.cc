@@ -2,6 +2,7 @@
 // order, results), state changes persist across reopening, and a second opener of a database in
 // use is refused with a message naming --db.
 #include "coordinator/job_store.h"
+#include "coordinator/shard_counts_codec.h"
 
 #include <google/protobuf/util/message_differencer.h>
 #include <gtest/gtest.h>
@@ -235,6 +236,57 @@ TEST_F(JobStoreTest, OldDatabasesAreMigratedAndListedWithoutTheirRequests) {
   EXPECT_EQ(s.DeleteEndedBefore(3.0).value(), 1u);
   EXPECT_FALSE(s.Owner("job-000001").value().has_value());
   EXPECT_EQ(s.CountByState().value().at(v1::JOB_STATE_QUEUED), 5u);
+}
+
+// Databases written before the compact shard-count layout hold serialized ShardResponse rows:
+// one job with rows of both layouts loads every shard with its exact counts, and what is written
+// now is the compact layout.
+TEST_F(JobStoreTest, LegacyShardCountRowsStillLoad) {
+  const auto shard = [](std::uint64_t begin, std::vector<std::uint64_t> successes) {
+    StoredShard s;
+    s.range = {begin, begin + 10};
+    s.counts.successes = std::move(successes);
+    s.counts.evaluated = 10;
+    s.counts.rejected = 2;
+    s.worker = "w:1";
+    s.compute_seconds = 0.5;
+    return s;
+  };
+  const StoredShard compact = shard(0, {0, 0, 8, 3, 8, 0});
+  const StoredShard legacy = shard(10, {8, 1, 0, 0, 0, 7});
+  {
+    auto store = JobStore::Open(path_);
+    ASSERT_TRUE(store.ok()) << store.status().message();
+    ASSERT_TRUE(store.value()->InsertJob(MakeJob("job-mixed")).ok());
+    ASSERT_TRUE(store.value()->InsertShard("job-mixed", compact).ok());
+  }
+  {
+    // The row an earlier version wrote, as it wrote it.
+    auto db = Database::Open(path_);
+    ASSERT_TRUE(db.ok()) << db.status().message();
+    Result<Statement> st = db.value()->Prepare(
+        "INSERT INTO shards (job, unit, round, range_begin, range_end, counts, worker, "
+        "compute_seconds) VALUES ('job-mixed', 0, 0, 10, 20, ?, 'w:1', 0.5)");
+    ASSERT_TRUE(st.ok()) << st.status().message();
+    ASSERT_TRUE(st.value().BindBlob(1, EncodeShardCountsLegacy(legacy.counts)).Run().ok());
+    Result<Statement> stored =
+        db.value()->Prepare("SELECT counts FROM shards WHERE range_begin = 0");
+    ASSERT_TRUE(stored.ok());
+    ASSERT_TRUE(stored.value().Step().value());
+    EXPECT_EQ(stored.value().Blob(0), EncodeShardCounts(compact.counts));
+  }
+  auto store = JobStore::Open(path_);
+  ASSERT_TRUE(store.ok()) << store.status().message();
+  Result<std::vector<StoredShard>> shards = store.value()->LoadShards("job-mixed");
+  ASSERT_TRUE(shards.ok()) << shards.status().message();
+  ASSERT_EQ(shards->size(), 2u);
+  for (std::size_t i = 0; i < 2; ++i) {
+    const StoredShard& want = i == 0 ? compact : legacy;
+    EXPECT_EQ(shards.value()[i].range.begin, want.range.begin);
+    EXPECT_EQ(shards.value()[i].counts.successes, want.counts.successes);
+    EXPECT_EQ(shards.value()[i].counts.evaluated, 10u);
+    EXPECT_EQ(shards.value()[i].counts.rejected, 2u);
+  }
 }
 
 }  // namespace
