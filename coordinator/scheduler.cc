@@ -3,10 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <unordered_set>
 
 #include "coordinator/metrics.h"
 #include "coordinator/sharding.h"
 #include "proto/drain.h"
+#include "proto/job_digest.h"
 #include "proto/log.h"
 
 namespace tolgrasp::coordinator {
@@ -53,6 +55,10 @@ std::string CodeName(grpc::StatusCode code) {
   }
 }
 
+// Reduced shards buffered before a group commit is forced between ticks: bounds the memory and
+// the length of one transaction (a few ms) at high completion rates.
+constexpr std::size_t kMaxUnstoredShards = 1024;
+
 ShardCounts Zero(std::size_t active) {
   ShardCounts counts;
   counts.successes.assign(active, 0);
@@ -83,6 +89,7 @@ struct Scheduler::Task {
   std::uint32_t requeues = 0;          // handed back by a draining worker: not counted
   Clock::time_point not_before{};      // retry backoff: not dispatched before this
   std::vector<std::string> failed_on;  // worker addresses, to retry elsewhere
+  std::uint32_t spec_resends = 0;      // sent again with the spec after "job unknown"
   std::vector<Call*> copies;           // in flight (owned by calls_)
   Clock::time_point first_start;
   bool backed_up = false;
@@ -96,17 +103,23 @@ struct Scheduler::Job {
         plan(resolved->model.candidates.size(), resolved->schedule),
         first_k(stored.request.mode() == v1::COLLECTION_MODE_FIRST_K),
         n(stored.request.shards()),
-        k(stored.request.first()) {}
+        k(stored.request.first()),
+        job_hash(JobDigest(stored.request.job())) {}
 
   StoredJob stored;
   std::shared_ptr<const ResolvedJob> resolved;
   AdaptivePlan plan;
   const bool first_k;
   const std::uint32_t n, k;  // first-k: shards per unit, shards reduced per unit
+  // The job's name on the wire (ShardRequest.job_hash): shards carry it instead of the spec
+  // once a worker has been sent the spec (docs/operations.md "Shards name their job").
+  const std::string job_hash;
+  std::unordered_set<std::string> spec_sent;  // worker addresses that were sent the spec
+  std::unordered_set<std::string> spec_always;  // ... that need it on every shard (older ones)
 
   std::uint64_t unit_index = 0;  // units completed so far = index of the current one
   WorkUnit unit;
-  v1::ShardRequest unit_request;  // job + active list of the current unit, range unset
+  v1::ShardRequest unit_request;  // job id, job_hash and active list of the unit; no spec
   std::vector<Task> tasks;
   std::deque<std::size_t> pending;
   std::uint32_t needed = 0;  // shards to reduce before the unit is complete
@@ -224,7 +237,7 @@ void Scheduler::StartUnit(Job& job, const std::vector<const StoredShard*>& done)
   job.unit = job.plan.Next();
   job.unit_request.Clear();
   job.unit_request.set_job_id(job.stored.id);
-  *job.unit_request.mutable_job() = job.stored.request.job();
+  job.unit_request.set_job_hash(job.job_hash);
   // An empty active list means all candidates: round 0 of a dense set would otherwise carry
   // every index in every shard.
   if (job.unit.active.size() != job.resolved->model.candidates.size()) {
@@ -529,7 +542,13 @@ void Scheduler::Launch(Job& job, std::size_t task_index, std::shared_ptr<WorkerP
   call->unit = job.unit_index;
   call->task = task_index;
   call->worker = std::move(worker);
+  // The name, the range and the active list: O(active), never O(part). The whole spec goes
+  // only to a worker not yet sent it for this job (or that said it lost it: OnCallDone).
   call->request = job.unit_request;
+  if (job.spec_always.contains(call->worker->address) ||
+      job.spec_sent.insert(call->worker->address).second) {
+    *call->request.mutable_job() = job.stored.request.job();
+  }
   call->request.set_shard(next_shard_id_++);
   call->request.mutable_range()->set_begin(task.range.begin);
   call->request.mutable_range()->set_end(task.range.end);
@@ -601,6 +620,18 @@ void Scheduler::OnCallDone(Call* call, grpc::Status status) {
     // the call cancelled from the worker's side) is the infrastructure's; anything else is
     // the shard's own failure.
     const bool draining = !ok && IsDrainingStatus(status);
+    // The worker does not hold the job the shard names (restarted, evicted): the shard goes
+    // again with the spec, counted nowhere. Only for a shard sent without it, so a worker
+    // cannot keep a shard bouncing.
+    // A worker of an earlier version ignores the name and answers such a shard "job: missing":
+    // it gets the spec with every shard of the job.
+    const bool needs_spec_always = !ok && !call->cancelled && !call->request.has_job() &&
+                                   status.error_code() == grpc::StatusCode::INVALID_ARGUMENT &&
+                                   status.error_message().starts_with("job: missing");
+    const bool job_unknown = needs_spec_always ||
+                             (!ok && !call->cancelled && !call->request.has_job() &&
+                              status.error_code() == grpc::StatusCode::FAILED_PRECONDITION &&
+                              status.error_message().starts_with("job unknown: "));
     const bool lost = !ok && !draining && !call->cancelled &&
                       (status.error_code() == grpc::StatusCode::UNAVAILABLE ||
                        status.error_code() == grpc::StatusCode::CANCELLED);
@@ -611,6 +642,7 @@ void Scheduler::OnCallDone(Call* call, grpc::Status status) {
       outcome = implausible     ? WorkerPool::Outcome::kImplausible
                 : call->cancelled ? WorkerPool::Outcome::kCancelled
                 : draining      ? WorkerPool::Outcome::kDraining
+                : job_unknown   ? WorkerPool::Outcome::kJobUnknown
                 : status.error_code() == grpc::StatusCode::UNAVAILABLE
                     ? WorkerPool::Outcome::kUnavailable
                     : WorkerPool::Outcome::kFailed;
@@ -627,39 +659,59 @@ void Scheduler::OnCallDone(Call* call, grpc::Status status) {
         counts.successes.assign(r.successes().begin(), r.successes().end());
         counts.evaluated = r.evaluated();
         counts.rejected = r.rejected();
-        const StoredShard stored{job.unit_index, job.unit.round,        task.range,
-                                 counts,         call->worker->address, r.compute_seconds()};
-        if (Status s = store_.InsertShard(job.stored.id, stored); !s.ok()) {
-          Fail(job, DatabaseWriteError(s), actions);
-        } else {
-          task.state = Task::State::kDone;
-          job.unit_counts.Add(counts);
-          job.unit_perturbations_done += counts.evaluated;
-          job.unit_durations.push_back(Seconds(Clock::now() - call->start));
-          metrics::ShardCompleted(job.unit_durations.back(),
-                                  counts.evaluated * job.unit.active.size());
-          ++job.unit_done;
-          if (std::find(job.workers_used.begin(), job.workers_used.end(), call->worker->address) ==
-              job.workers_used.end()) {
-            job.workers_used.push_back(call->worker->address);
-          }
-          if (job.first_k) job.used.push_back(task.range);
-          for (Call* other : task.copies) {  // the losing backup copy
-            other->cancelled = true;
-            actions.cancel.push_back(calls_.at(other));
-          }
-          if (job.unit_done >= job.needed) {
-            for (Task& rest : job.tasks) {  // first-k: the n - k others
-              if (rest.state == Task::State::kDone) continue;
-              rest.state = Task::State::kDropped;
-              for (Call* c : rest.copies) {
-                c->cancelled = true;
-                actions.cancel.push_back(calls_.at(c));
-              }
+        // Buffered for the next group commit (StoreShards); the unit cannot complete before it.
+        unstored_.push_back(ShardRow{job.stored.id, StoredShard{job.unit_index, job.unit.round,
+                                                                task.range, counts,
+                                                                call->worker->address,
+                                                                r.compute_seconds()}});
+        task.state = Task::State::kDone;
+        job.unit_counts.Add(counts);
+        job.unit_perturbations_done += counts.evaluated;
+        job.unit_durations.push_back(Seconds(Clock::now() - call->start));
+        metrics::ShardCompleted(job.unit_durations.back(),
+                                counts.evaluated * job.unit.active.size());
+        ++job.unit_done;
+        if (std::find(job.workers_used.begin(), job.workers_used.end(), call->worker->address) ==
+            job.workers_used.end()) {
+          job.workers_used.push_back(call->worker->address);
+        }
+        if (job.first_k) job.used.push_back(task.range);
+        for (Call* other : task.copies) {  // the losing backup copy
+          other->cancelled = true;
+          actions.cancel.push_back(calls_.at(other));
+        }
+        if (job.unit_done >= job.needed) {
+          for (Task& rest : job.tasks) {  // first-k: the n - k others
+            if (rest.state == Task::State::kDone) continue;
+            rest.state = Task::State::kDropped;
+            for (Call* c : rest.copies) {
+              c->cancelled = true;
+              actions.cancel.push_back(calls_.at(c));
             }
-            job.pending.clear();
-            CompleteUnit(job, actions);
           }
+          job.pending.clear();
+          // Every shard of the unit is stored before the unit is reduced.
+          const std::string id = job.stored.id;
+          StoreShards(actions);
+          if (jobs_.contains(id)) CompleteUnit(job, actions);
+        } else if (unstored_.size() >= kMaxUnstoredShards) {
+          StoreShards(actions);
+        }
+      } else if (task.state == Task::State::kRunning && job_unknown &&
+                 task.spec_resends < options_.max_losses) {
+        // Bounded by --max-losses all the same; the next launch to that worker carries the spec.
+        ++task.spec_resends;
+        job.spec_sent.erase(call->worker->address);
+        if (needs_spec_always) job.spec_always.insert(call->worker->address);
+        log::Event("coordinator",
+                   "shard sent again with the job's spec (not an attempt): " + failure,
+                   {{"job", job.stored.id},
+                    {"shard", RangeText(task.range)},
+                    {"worker", call->worker->address}});
+        if (task.copies.empty()) {
+          task.state = Task::State::kPending;
+          task.backed_up = false;
+          job.pending.push_front(call->task);
         }
       } else if (task.state == Task::State::kRunning && !call->cancelled) {
         task.failed_on.push_back(call->worker->address);
@@ -722,6 +774,25 @@ void Scheduler::OnCallDone(Call* call, grpc::Status status) {
     Dispatch(actions);
   }
   Perform(actions);
+}
+
+void Scheduler::StoreShards(Actions& actions) {
+  if (unstored_.empty()) return;
+  std::vector<ShardRow> rows;
+  rows.swap(unstored_);
+  const Status s = store_.InsertShards(rows);
+  if (s.ok()) return;
+  std::vector<std::string> ids;
+  for (const ShardRow& row : rows) {
+    if (std::find(ids.begin(), ids.end(), row.job) == ids.end()) ids.push_back(row.job);
+  }
+  for (const std::string& id : ids) {
+    auto it = jobs_.find(id);
+    if (it != jobs_.end() && it->second->stored.state == v1::JOB_STATE_RUNNING) {
+      Fail(*it->second, DatabaseWriteError(s), actions);
+    }
+  }
+  Touch();
 }
 
 void Scheduler::CompleteUnit(Job& job, Actions& actions) {
@@ -823,6 +894,9 @@ void Scheduler::EndJob(Job& job, Actions& actions) {
     task.copies.clear();
   }
   const std::string id = job.stored.id;
+  // Its shards not yet stored are of no use any more (it is cancelled or failed; a finished
+  // job stored all of its own before its last unit completed).
+  std::erase_if(unstored_, [&](const ShardRow& row) { return row.job == id; });
   std::erase(running_, id);
   std::erase(queued_, id);
   if (rr_ >= running_.size()) rr_ = 0;
@@ -847,6 +921,7 @@ void Scheduler::Run() {
     std::vector<std::shared_ptr<Call>> freed;
     freed.swap(finished_calls_);
     Actions actions;
+    StoreShards(actions);
     if (!stopping_) Dispatch(actions);
     RetryUnpersisted();
     lock.unlock();
@@ -862,6 +937,7 @@ void Scheduler::Stop() {
     std::lock_guard lock(mu_);
     if (stopping_ && !ticker_.joinable()) return;
     stopping_ = true;
+    StoreShards(actions);  // what came back is kept for the restart
     for (auto& [raw, call] : calls_) {
       call->cancelled = true;
       actions.cancel.push_back(call);

@@ -18,12 +18,21 @@
 // reaches its limit the job FAILS naming the shard and the last error. When a sync unit has nothing
 // left to dispatch, a shard running much longer than the unit's typical shard gets a backup copy on
 // another idle worker; the first copy back wins and the other is cancelled. Persistence: every
-// reduced shard is written to the JobStore before it counts, so Restore() can rebuild a job after a
-// crash without evaluating it again. A failed write is never invisible: a shard that cannot be
-// stored FAILS its job with "database write failed: <SQLite's message>", and an end (FAILED,
+// reduced shard is written to the JobStore before it counts -- before its unit completes, so
+// nothing that rests on its counts (the next unit's active set, the result) exists before they
+// are stored -- and Restore() can rebuild a job after a crash without evaluating it again.
+// Shards are written in groups (group commit): those that came back since the last write go in
+// one transaction at the next tick, or at once when a unit completes, so a crash loses at most
+// one tick of shards, which are then evaluated again. A failed write is never invisible: a shard
+// that cannot be stored FAILS its job (every job with a shard in that transaction) with
+// "database write failed: <SQLite's message>", and an end (FAILED,
 // CANCELLED, DONE with its result) that cannot be stored is kept in memory -- what
 // Progress/UnpersistedResult report -- and written again every second until the database accepts
 // it.
+//
+// Shards name their job (ShardRequest.job_hash): a worker is sent the job's spec with its first
+// shard of the job and only the name afterwards; a worker that answers "job unknown" (restarted,
+// evicted) gets the shard again with the spec, counted neither as an attempt nor as a loss.
 //
 // Thread safety: all public methods may be called from any thread; state is guarded by mu_.
 // Add() builds the job and cuts its first unit before taking mu_, so a Submit holds mu_ only
@@ -140,6 +149,9 @@ class Scheduler {
   std::vector<IndexRange> CutSync(const Job& job, IndexRange unit, IndexRange part) const;
   void CompleteUnit(Job& job, Actions& actions);
   void Finish(Job& job);
+  // Writes every buffered shard (unstored_) in one transaction; if that fails, FAILS every job
+  // with a shard in it. REQUIRES: mu_ held.
+  void StoreShards(Actions& actions);
   void Fail(Job& job, const std::string& error, Actions& actions);
   void EndJob(Job& job, Actions& actions);  // cancels its calls, drops it from the run list
   void PromoteQueued();
@@ -173,6 +185,9 @@ class Scheduler {
     std::optional<v1::PlanResult> result;  // DONE
   };
   std::map<std::string, Unpersisted> unpersisted_;  // ended, not yet stored; guarded by mu_
+  // Reduced shards not yet written (the next StoreShards writes them); their units cannot
+  // complete before. Guarded by mu_.
+  std::vector<ShardRow> unstored_;
   std::chrono::steady_clock::time_point next_persist_retry_{};  // guarded by mu_
   std::thread ticker_;
 };

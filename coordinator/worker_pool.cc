@@ -327,6 +327,7 @@ void WorkerPool::Release(const std::shared_ptr<Worker>& worker, Outcome outcome)
         ++worker->done;
         break;
       case Outcome::kCancelled:
+      case Outcome::kJobUnknown:
         break;
       case Outcome::kFailed:
         ++worker->failed;

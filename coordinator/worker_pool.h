@@ -64,7 +64,9 @@ class WorkerPool {
     std::string version;
   };
   // kImplausible: the call succeeded but its counts were impossible (quarantines the worker).
-  enum class Outcome { kOk, kFailed, kUnavailable, kDraining, kCancelled, kImplausible };
+  // kJobUnknown: the worker lacked the job the shard named (sent again with its spec; not a
+  // failure).
+  enum class Outcome { kOk, kFailed, kUnavailable, kDraining, kCancelled, kImplausible, kJobUnknown };
   // Which workers Acquire may return when `avoid` (where the shard already failed) is given.
   enum class Avoid {
     kPrefer,      // any, preferring those not avoided

@@ -24,6 +24,9 @@ target_link_libraries(tolgrasp_proto_gen PUBLIC protobuf::libprotobuf gRPC::grpc
 
 file(GLOB convert_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 add_library(tolgrasp_proto STATIC ${convert_sources})
-target_link_libraries(tolgrasp_proto PUBLIC tolgrasp_proto_gen tolgrasp_core gRPC::grpc++_reflection)
+# OpenSSL: SHA-256 of job specs (job_digest.cc), the name shards give their job.
+find_package(OpenSSL REQUIRED)
+target_link_libraries(tolgrasp_proto PUBLIC tolgrasp_proto_gen tolgrasp_core gRPC::grpc++_reflection
+  OpenSSL::Crypto)
 target_include_directories(tolgrasp_proto PUBLIC ${PROJECT_SOURCE_DIR})
 tolgrasp_warnings(tolgrasp_proto)

@@ -2,37 +2,75 @@
 
 namespace tolgrasp::worker {
 
-Result<std::shared_ptr<const CachedJob>> JobCache::Get(const std::string& key,
-                                                       const Resolver& resolve) {
-  const std::size_t hash = std::hash<std::string>{}(key);
+std::size_t EstimateBytes(const JobModel& model) {
+  // Per vertex: the outline point, its input index and its covariance; per candidate: a Grasp.
+  // 1 KiB covers the fixed parts (the structs themselves, allocator overhead).
+  const std::size_t vertices = model.tolerance.vertex_covariance.size();
+  return 1024 + vertices * (sizeof(Vec2) + sizeof(int) + sizeof(Mat2)) +
+         model.candidates.size() * sizeof(Grasp);
+}
+
+std::shared_ptr<const CachedJob> JobCache::LookupLocked(const std::string& digest) {
+  const auto it = index_.find(digest);
+  if (it == index_.end()) return nullptr;
+  entries_.splice(entries_.begin(), entries_, it->second);
+  return it->second->job;
+}
+
+JobCache::Value JobCache::Get(const std::string& digest, const Resolver& resolve) {
+  std::promise<Value> promise;
   {
-    std::lock_guard lock(mu_);
-    for (auto it = entries_.begin(); it != entries_.end(); ++it) {
-      // The hash only short-cuts the comparison; equality of the bytes decides.
-      if (it->hash == hash && it->key == key) {
-        entries_.splice(entries_.begin(), entries_, it);
-        ++hits_;
-        return entries_.front().job;
-      }
+    std::unique_lock lock(mu_);
+    if (std::shared_ptr<const CachedJob> job = LookupLocked(digest)) {
+      ++hits_;
+      return job;
     }
     ++misses_;
+    if (const auto it = resolving_.find(digest); it != resolving_.end()) {
+      std::shared_future<Value> pending = it->second;
+      lock.unlock();
+      return pending.get();
+    }
+    resolving_.emplace(digest, promise.get_future().share());
   }
-  Result<std::shared_ptr<const CachedJob>> resolved = resolve();
-  if (!resolved.ok() || capacity_ == 0) return resolved;
-  std::lock_guard lock(mu_);
-  entries_.push_front(Entry{hash, key, resolved.value()});
-  while (entries_.size() > capacity_) entries_.pop_back();
+  Value resolved = resolve();
+  {
+    std::lock_guard lock(mu_);
+    resolving_.erase(digest);
+    if (resolved.ok() && resolved.value()->bytes <= capacity_bytes_ &&
+        index_.find(digest) == index_.end()) {
+      bytes_ += resolved.value()->bytes;
+      entries_.push_front(Entry{digest, resolved.value()});
+      index_.emplace(digest, entries_.begin());
+      while (bytes_ > capacity_bytes_) {
+        bytes_ -= entries_.back().job->bytes;
+        index_.erase(entries_.back().digest);
+        entries_.pop_back();
+      }
+    }
+  }
+  promise.set_value(resolved);
   return resolved;
 }
 
-std::uint64_t JobCache::hits() const {
-  std::lock_guard lock(mu_);
-  return hits_;
+std::shared_ptr<const CachedJob> JobCache::Find(const std::string& digest) {
+  std::unique_lock lock(mu_);
+  if (std::shared_ptr<const CachedJob> job = LookupLocked(digest)) {
+    ++hits_;
+    return job;
+  }
+  ++misses_;
+  const auto it = resolving_.find(digest);
+  if (it == resolving_.end()) return nullptr;
+  std::shared_future<Value> pending = it->second;
+  lock.unlock();
+  const Value& value = pending.get();
+  return value.ok() ? value.value() : nullptr;
 }
 
-std::uint64_t JobCache::misses() const {
+JobCache::Stats JobCache::stats() const {
   std::lock_guard lock(mu_);
-  return misses_;
+  return Stats{hits_, misses_, entries_.size(), bytes_};
 }
 
 }  // namespace tolgrasp::worker

@@ -35,7 +35,7 @@ int main(int argc, char** argv) {
   std::string listen = "127.0.0.1:50051";
   int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   int max_message_mb = 64;
-  std::size_t cache_entries = 4;
+  std::size_t cache_mb = 256;
   double grace = kDefaultGraceSeconds;
   double drain_seconds = kDefaultDrainSeconds;
   tolgrasp::JobLimits limits;
@@ -47,7 +47,9 @@ int main(int argc, char** argv) {
   app.add_option("--max-message-mb", max_message_mb, "largest request/response accepted, MiB")
       ->check(CLI::Range(1, 2047))
       ->capture_default_str();
-  app.add_option("--cache-entries", cache_entries, "resolved jobs kept in the LRU cache")
+  app.add_option("--cache-mb", cache_mb,
+                 "MiB of resolved jobs kept (LRU; shards name cached jobs by hash, 0: none)")
+      ->check(CLI::Range(std::size_t{0}, std::size_t{1} << 20))
       ->capture_default_str();
   app.add_option("--grace", grace, "seconds to drain in-flight calls on SIGTERM")
       ->check(CLI::NonNegativeNumber)
@@ -79,7 +81,7 @@ int main(int argc, char** argv) {
   tolgrasp::worker::WorkerOptions options;
   options.threads = threads;
   options.limits = limits;
-  options.cache_entries = cache_entries;
+  options.cache_bytes = cache_mb << 20;
   char host[256] = {};
   gethostname(host, sizeof(host) - 1);
   options.name = std::string(host) + " pid " + std::to_string(getpid());

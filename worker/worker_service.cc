@@ -9,6 +9,7 @@
 
 #include "proto/drain.h"
 #include "proto/grpc_server.h"
+#include "proto/job_digest.h"
 
 namespace tolgrasp::worker {
 namespace {
@@ -43,41 +44,80 @@ std::string PrefixField(std::string_view prefix, const std::string& message) {
 }  // namespace
 
 WorkerService::WorkerService(WorkerOptions options)
-    : options_(std::move(options)), cache_(options_.cache_entries), watcher_(kCancelPollPeriod) {}
+    : options_(std::move(options)), cache_(options_.cache_bytes), watcher_(kCancelPollPeriod) {}
 
-Result<std::shared_ptr<const CachedJob>> WorkerService::Resolve(const v1::ShardRequest& request) {
-  // Length-prefixed parts, so that no (job, candidates) pair can spell another's key.
-  std::string key;
-  const auto append = [&key](const std::string& bytes) {
-    key.append(std::to_string(bytes.size())).push_back(':');
-    key.append(bytes);
-  };
-  append(request.job().SerializeAsString());
-  for (const v1::GraspPose& pose : request.candidates()) append(pose.SerializeAsString());
-  return cache_.Get(key, [&]() -> Result<std::shared_ptr<const CachedJob>> {
-    Result<ResolvedJob> resolved = ResolveJob(request.job(), options_.limits);
-    if (!resolved.ok()) {
-      const Status& s = resolved.status();
-      return s.code() == Status::Code::kResourceExhausted
-                 ? Status::ResourceExhausted(PrefixField("job.", s.message()))
-                 : Status::InvalidArgument(PrefixField("job.", s.message()));
+Result<std::shared_ptr<const CachedJob>> WorkerService::Resolve(
+    const v1::ShardRequest& request) {
+  Result<ResolvedJob> resolved = ResolveJob(request.job(), options_.limits);
+  if (!resolved.ok()) {
+    const Status& s = resolved.status();
+    return s.code() == Status::Code::kResourceExhausted
+               ? Status::ResourceExhausted(PrefixField("job.", s.message()))
+               : Status::InvalidArgument(PrefixField("job.", s.message()));
+  }
+  // N, or N + C when the plan may end with the confirmation unit on [N, N + C).
+  const std::uint64_t index_end = PerturbationIndexEnd(resolved.value().schedule);
+  auto job = std::make_shared<CachedJob>(
+      CachedJob{std::move(resolved.value().model), index_end, 0});
+  if (request.candidates_size() > 0) {
+    std::vector<Grasp> candidates;
+    candidates.reserve(static_cast<std::size_t>(request.candidates_size()));
+    for (int i = 0; i < request.candidates_size(); ++i) {
+      const std::string field = "candidates[" + std::to_string(i) + "]";
+      Result<Grasp> grasp = FromProto(request.candidates(i), field);
+      if (!grasp.ok()) return grasp.status();
+      candidates.push_back(grasp.value());
     }
-    // N, or N + C when the plan may end with the confirmation unit on [N, N + C).
-    const std::uint64_t index_end = PerturbationIndexEnd(resolved.value().schedule);
-    auto job = std::make_shared<CachedJob>(CachedJob{std::move(resolved.value().model), index_end});
+    job->model.candidates = std::move(candidates);
+  }
+  job->bytes = EstimateBytes(job->model);
+  return std::shared_ptr<const CachedJob>(std::move(job));
+}
+
+grpc::Status WorkerService::FindJob(const v1::ShardRequest& request,
+                                    std::shared_ptr<const CachedJob>* job) {
+  const auto resolve = [&] { return Resolve(request); };
+  Result<std::shared_ptr<const CachedJob>> found = Status::Internal("unset");
+  if (!request.job_hash().empty()) {
+    const std::string& name = request.job_hash();
+    if (name.size() != kJobDigestBytes) {
+      return {grpc::StatusCode::INVALID_ARGUMENT,
+              "job_hash: must be the job's SHA-256 (32 bytes), got " +
+                  std::to_string(name.size()) + " bytes"};
+    }
     if (request.candidates_size() > 0) {
-      std::vector<Grasp> candidates;
-      candidates.reserve(static_cast<std::size_t>(request.candidates_size()));
-      for (int i = 0; i < request.candidates_size(); ++i) {
-        const std::string field = "candidates[" + std::to_string(i) + "]";
-        Result<Grasp> grasp = FromProto(request.candidates(i), field);
-        if (!grasp.ok()) return grasp.status();
-        candidates.push_back(grasp.value());
-      }
-      job->model.candidates = std::move(candidates);
+      return {grpc::StatusCode::INVALID_ARGUMENT,
+              "candidates: not allowed with job_hash (give explicit grasps in job.grasps)"};
     }
-    return std::shared_ptr<const CachedJob>(std::move(job));
-  });
+    if (!request.has_job()) {
+      *job = cache_.Find(name);
+      if (*job == nullptr) {
+        return {grpc::StatusCode::FAILED_PRECONDITION, "job unknown: " + DigestHex(name)};
+      }
+      return grpc::Status::OK;
+    }
+    // Hashed here, never taken on trust: a name enters the cache only with its own spec.
+    const std::string own = JobDigest(request.job());
+    if (own != name) {
+      return {grpc::StatusCode::INVALID_ARGUMENT,
+              "job_hash: " + DigestHex(name) + " is not the SHA-256 of the job sent (" +
+                  DigestHex(own) + "); refused"};
+    }
+    found = cache_.Get(own, resolve);
+  } else {
+    // The older protocol: the whole job on every shard. Cached under the same names.
+    if (!request.has_job()) {
+      return {grpc::StatusCode::INVALID_ARGUMENT,
+              "job: missing (a shard carries its whole job, or names it by job_hash)"};
+    }
+    found = cache_.Get(request.candidates_size() > 0
+                           ? JobWithCandidatesDigest(request.job(), request.candidates())
+                           : JobDigest(request.job()),
+                       resolve);
+  }
+  if (!found.ok()) return ToGrpcStatus(found.status());
+  *job = std::move(found).value();
+  return grpc::Status::OK;
 }
 
 grpc::Status WorkerService::EvaluateShard(grpc::ServerContext* context,
@@ -86,9 +126,6 @@ grpc::Status WorkerService::EvaluateShard(grpc::ServerContext* context,
   InFlight in_flight(in_flight_);
   const auto start = std::chrono::steady_clock::now();
   if (draining_.load()) return DrainingStatus("shutting down, shard not started");
-  if (!request->has_job()) {
-    return {grpc::StatusCode::INVALID_ARGUMENT, "job: missing (a shard carries its whole job)"};
-  }
   // The worker's own limits, on every request and before anything is built or cached: a
   // client-supplied candidate list is as bounded as a generated one.
   for (const auto& [field, size] :
@@ -101,9 +138,9 @@ grpc::Status WorkerService::EvaluateShard(grpc::ServerContext* context,
                   std::to_string(options_.limits.max_candidates) + " (worker --max-candidates)"};
     }
   }
-  Result<std::shared_ptr<const CachedJob>> cached = Resolve(*request);
-  if (!cached.ok()) return ToGrpcStatus(cached.status());
-  const CachedJob& job = *cached.value();
+  std::shared_ptr<const CachedJob> cached;
+  if (grpc::Status s = FindJob(*request, &cached); !s.ok()) return s;
+  const CachedJob& job = *cached;
 
   const v1::IndexRange& r = request->range();
   if (r.begin() >= r.end()) {
@@ -177,6 +214,11 @@ grpc::Status WorkerService::Info(grpc::ServerContext* /*context*/,
   response->set_shards_served(served_.load());
   response->set_shards_cancelled(cancelled_.load());
   response->set_shards_in_flight(in_flight_.load());
+  const JobCache::Stats cache = cache_.stats();
+  response->set_job_cache_hits(cache.hits);
+  response->set_job_cache_misses(cache.misses);
+  response->set_job_cache_entries(cache.entries);
+  response->set_job_cache_bytes(cache.bytes);
   return grpc::Status::OK;
 }
 

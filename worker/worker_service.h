@@ -1,7 +1,9 @@
 // The Worker gRPC service: evaluates one shard (a perturbation index range of a job on a set
-// of active candidates) with core's EvaluateShard and returns integer counts. Stateless: every
-// request carries the whole job; the only memory between calls is the resolved-job cache
-// (worker/job_cache.h) and the counters reported by Info.
+// of active candidates) with core's EvaluateShard and returns integer counts. Stateless in
+// meaning: a request carries the whole job or names it by its SHA-256 (ShardRequest.job_hash);
+// the only memory between calls is the resolved-job cache (worker/job_cache.h), from which a
+// named job is served or answered FAILED_PRECONDITION "job unknown: <hex>", and the counters
+// reported by Info.
 //
 // Thread safety: the synchronous gRPC server calls the handlers from its own thread pool;
 // counters are atomics, the cache and the cancel watcher lock internally.
@@ -24,7 +26,7 @@ struct WorkerOptions {
   int threads = 1;                // evaluation threads shared by all concurrent shards
   std::string name;               // reported in ShardResponse.worker (address or hostname)
   JobLimits limits;               // the same limits the coordinator enforces
-  std::size_t cache_entries = 4;  // resolved jobs kept (LRU)
+  std::size_t cache_bytes = std::size_t{256} << 20;  // resolved jobs kept (LRU by bytes)
 };
 
 class WorkerService final : public v1::Worker::Service {
@@ -48,7 +50,11 @@ class WorkerService final : public v1::Worker::Service {
   }
 
  private:
+  // Validates and resolves the request's job (and candidate list, if any): a cache miss.
   Result<std::shared_ptr<const CachedJob>> Resolve(const v1::ShardRequest& request);
+  // The shard's job: from the cache by name, or resolved from the spec it carries (checked
+  // against the name it claims). Errors are the RPC's answer.
+  grpc::Status FindJob(const v1::ShardRequest& request, std::shared_ptr<const CachedJob>* job);
 
   const WorkerOptions options_;
   JobCache cache_;

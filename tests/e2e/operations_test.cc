@@ -104,7 +104,8 @@ TEST_F(OperatedCluster, MetricsAreScrapedOverHttp) {
   EXPECT_EQ(Sample(text, "tolgrasp_shards_retried_total"), 0) << text;
   EXPECT_GE(Sample(text, "tolgrasp_shard_seconds_count"), 10) << text;
   EXPECT_GT(Sample(text, "tolgrasp_grasp_evaluations_total"), 0) << text;
-  EXPECT_GE(Sample(text, "tolgrasp_db_write_seconds_count"), 12) << text;  // job, shards, result
+  // The job, its shards (written in groups: at least one transaction), its end and result.
+  EXPECT_GE(Sample(text, "tolgrasp_db_write_seconds_count"), 3) << text;
   EXPECT_EQ(Sample(text, "tolgrasp_db_write_errors_total"), 0) << text;
   EXPECT_EQ(Sample(text, "tolgrasp_worker_healthy{worker=\"" + worker_address_ + "\"}"), 1) << text;
   EXPECT_EQ(Sample(text, "tolgrasp_worker_in_flight{worker=\"" + worker_address_ + "\"}"), 0)

@@ -9,6 +9,7 @@
 
 #include <regex>
 
+#include "proto/job_digest.h"
 #include "tests/e2e/cluster_harness.h"
 
 namespace tolgrasp::e2e {
@@ -296,15 +297,20 @@ class ImpossibleCountsWorker final : public v1::Worker::Service {
  public:
   grpc::Status EvaluateShard(grpc::ServerContext*, const v1::ShardRequest* request,
                              v1::ShardResponse* response) override {
-    ++served;
     const std::uint64_t n = request->range().end() - request->range().begin();
     // As many counts as candidates were sent (so only the counts themselves are wrong).
     std::size_t active = static_cast<std::size_t>(request->active_size());
     if (active == 0) {
+      // Keeps no cache: a shard that only names its job is answered as an empty cache answers.
+      if (!request->has_job()) {
+        return {grpc::StatusCode::FAILED_PRECONDITION,
+                "job unknown: " + DigestHex(request->job_hash())};
+      }
       Result<ResolvedJob> job = ResolveJob(request->job(), JobLimits{});
       if (!job.ok()) return {grpc::StatusCode::INVALID_ARGUMENT, job.status().message()};
       active = job.value().model.candidates.size();
     }
+    ++served;  // answers with counts (not "job unknown")
     for (std::size_t i = 0; i < active; ++i) response->add_successes(n + 1);  // > evaluated
     response->set_evaluated(n);
     response->set_worker("impossible");
