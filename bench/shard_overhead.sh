@@ -25,7 +25,7 @@ python3 "$root/bench/make_big_part.py" 4096 > "$tmp/big.json"
 
 # utime + stime of every thread of the process, live or exited, in ns (ticks of 1/CLK_TCK s).
 tick_ns=$((1000000000 / $(getconf CLK_TCK)))
-cpu_ns() { sed 's/.*) //' "/proc/$1/stat" | awk -v t=$tick_ns '{print ($12 + $13) * t}'; }
+cpu_ns() { sed 's/.*) //' "/proc/$1/stat" | awk -v t=$tick_ns '{printf "%.0f\n", ($12 + $13) * t}'; }
 field() { python3 -c "import json,sys; print(json.load(open(sys.argv[1]))[sys.argv[2]])" "$1" "$2"; }
 
 for build in "$@"; do

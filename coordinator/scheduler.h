@@ -32,7 +32,9 @@
 //
 // Shards name their job (ShardRequest.job_hash): a worker is sent the job's spec with its first
 // shard of the job and only the name afterwards; a worker that answers "job unknown" (restarted,
-// evicted) gets the shard again with the spec, counted neither as an attempt nor as a loss.
+// evicted) gets the shard again with the spec, counted neither as an attempt nor as a loss (at
+// most --max-losses times per shard), and one of an earlier version that answers "job: missing"
+// gets the spec with every later shard of the job.
 //
 // Thread safety: all public methods may be called from any thread; state is guarded by mu_.
 // Add() builds the job and cuts its first unit before taking mu_, so a Submit holds mu_ only

@@ -66,7 +66,15 @@ class WorkerPool {
   // kImplausible: the call succeeded but its counts were impossible (quarantines the worker).
   // kJobUnknown: the worker lacked the job the shard named (sent again with its spec; not a
   // failure).
-  enum class Outcome { kOk, kFailed, kUnavailable, kDraining, kCancelled, kImplausible, kJobUnknown };
+  enum class Outcome {
+    kOk,
+    kFailed,
+    kUnavailable,
+    kDraining,
+    kCancelled,
+    kImplausible,
+    kJobUnknown
+  };
   // Which workers Acquire may return when `avoid` (where the shard already failed) is given.
   enum class Avoid {
     kPrefer,      // any, preferring those not avoided

@@ -42,12 +42,12 @@ TEST(ShardCountsCodec, HandBuiltLayoutIsAsDocumented) {
   // evaluated 10, rejected 1 (full = 9): [0 0 0 9 9 4 40]
   const std::string bytes = EncodeShardCounts(Make({0, 0, 0, 9, 9, 4, 40}, 10, 1));
   const std::string expected = {
-      '\x00', '\x01',        // marker, version
+      '\x00', '\x01',          // marker, version
       '\x0a', '\x01', '\x07',  // evaluated 10, rejected 1, n 7
-      '\x09',                // kind 1 (zeros), v = 2: a run of 3      -> 1 | 2 << 2
-      '\x06',                // kind 2 (full), v = 1: a run of 2       -> 2 | 1 << 2
-      '\x10',                // kind 0, v = 4                          -> 0 | 4 << 2
-      '\xa0', '\x01',        // kind 0, v = 40: low 5 bits 8, then 40 >> 5 = 1
+      '\x09',                  // kind 1 (zeros), v = 2: a run of 3      -> 1 | 2 << 2
+      '\x06',                  // kind 2 (full), v = 1: a run of 2       -> 2 | 1 << 2
+      '\x10',                  // kind 0, v = 4                          -> 0 | 4 << 2
+      '\xa0', '\x01',          // kind 0, v = 40: low 5 bits 8, then 40 >> 5 = 1
   };
   EXPECT_EQ(bytes, expected);
   Result<ShardCounts> back = DecodeShardCounts(bytes);
@@ -57,14 +57,14 @@ TEST(ShardCountsCodec, HandBuiltLayoutIsAsDocumented) {
 
 TEST(ShardCountsCodec, EdgeCasesRoundTrip) {
   constexpr std::uint64_t kMax = std::numeric_limits<std::uint64_t>::max();
-  ExpectRoundTrip(Make({}, 0, 0));                      // nothing at all
-  ExpectRoundTrip(Make({}, 5, 2));                      // no candidates
-  ExpectRoundTrip(Make(std::vector<std::uint64_t>(70'000, 0), 100, 0));  // all zeros
+  ExpectRoundTrip(Make({}, 0, 0));                                        // nothing at all
+  ExpectRoundTrip(Make({}, 5, 2));                                        // no candidates
+  ExpectRoundTrip(Make(std::vector<std::uint64_t>(70'000, 0), 100, 0));   // all zeros
   ExpectRoundTrip(Make(std::vector<std::uint64_t>(70'000, 97), 100, 3));  // all full
-  ExpectRoundTrip(Make({0, 0, 0}, 0, 0));               // full == 0 == zeros
+  ExpectRoundTrip(Make({0, 0, 0}, 0, 0));                                 // full == 0 == zeros
   ExpectRoundTrip(Make({kMax, kMax - 1, 0, kMax, 1ull << 63, (1ull << 32) + 5}, kMax, 0));
-  ExpectRoundTrip(Make({kMax, 3, kMax}, kMax, kMax));    // full = 0
-  ExpectRoundTrip(Make({7, 12, 99}, 5, 9));             // rejected > evaluated, counts > evaluated
+  ExpectRoundTrip(Make({kMax, 3, kMax}, kMax, kMax));  // full = 0
+  ExpectRoundTrip(Make({7, 12, 99}, 5, 9));            // rejected > evaluated, counts > evaluated
   ExpectRoundTrip(Make({31, 32, 33, 4095, 4096, 127, 128, 16383, 16384}, 1ull << 40, 0));
 }
 
@@ -115,7 +115,7 @@ TEST(ShardCountsCodec, DamagedBytesAreRefused) {
   for (std::size_t cut = 1; cut < good.size(); ++cut) {
     EXPECT_FALSE(DecodeShardCounts(good.substr(0, cut)).ok()) << "cut at " << cut;
   }
-  EXPECT_FALSE(DecodeShardCounts(good + std::string(1, '\x00')).ok());  // trailing byte
+  EXPECT_FALSE(DecodeShardCounts(good + std::string(1, '\x00')).ok());           // trailing byte
   EXPECT_FALSE(DecodeShardCounts(std::string("\x00\x02\x01\x00\x00", 5)).ok());  // version 2
   // n = 2, then kind 3.
   EXPECT_FALSE(DecodeShardCounts(std::string("\x00\x01\x05\x00\x02\x03", 6)).ok());

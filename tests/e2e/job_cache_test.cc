@@ -4,6 +4,8 @@
 // job here equals its local plan bit for bit. A worker refuses a spec that does not hash to the
 // name it is given, so its cache cannot be poisoned; requests of the older protocol (the whole
 // spec, no name) are served as before.
+#include <grpcpp/ext/health_check_service_server_builder_option.h>
+
 #include "proto/job_digest.h"
 #include "tests/e2e/cluster_harness.h"
 
@@ -20,9 +22,9 @@ std::unique_ptr<Process> StartWorker(const TempDir& dir, const std::string& name
 
 std::unique_ptr<Process> StartCoordinator(const TempDir& dir, const std::string& workers,
                                           std::vector<std::string> extra = {}) {
-  std::vector<std::string> argv = {kCoordinatorBin, "--listen", "127.0.0.1:0", "--workers",
-                                   workers,         "--db",     dir.File("c.db"),
-                                   "--health-interval", "0.2"};
+  std::vector<std::string> argv = {
+      kCoordinatorBin, "--listen",       "127.0.0.1:0",       "--workers", workers,
+      "--db",          dir.File("c.db"), "--health-interval", "0.2"};
   argv.insert(argv.end(), extra.begin(), extra.end());
   return std::make_unique<Process>(argv, dir.File("coordinator.log"));
 }
@@ -39,8 +41,7 @@ std::string Submit(const TempDir& dir, const std::string& coordinator,
   return CanonicalResult(out);
 }
 
-std::string Local(const TempDir& dir, const std::vector<std::string>& job,
-                  const std::string& out) {
+std::string Local(const TempDir& dir, const std::vector<std::string>& job, const std::string& out) {
   EXPECT_EQ(PlanLocally(job, dir, out), 0);
   return CanonicalResult(out);
 }
@@ -50,8 +51,8 @@ std::string Local(const TempDir& dir, const std::vector<std::string>& job,
 // still equals the local plan.
 TEST(JobCache, EveryMissIsAnsweredWithTheFullSpecAndTheResultIsIdentical) {
   TempDir dir;
-  const std::vector<std::string> job = {ExamplePart("l_bracket"), "--rounds", "60,140",
-                                        "--density", "4", "--seed", "3"};
+  const std::vector<std::string> job = {
+      ExamplePart("l_bracket"), "--rounds", "60,140", "--density", "4", "--seed", "3"};
   const std::string local = Local(dir, job, dir.File("local.json"));
   auto worker = StartWorker(dir, "worker", {"--cache-mb", "0"});
   const std::string address = worker->WaitForAddress();
@@ -72,8 +73,8 @@ TEST(JobCache, EveryMissIsAnsweredWithTheFullSpecAndTheResultIsIdentical) {
 // result is the local plan's.
 TEST(JobCache, WorkerRestartedMidJobLosesItsCacheAndTheResultIsIdentical) {
   TempDir dir;
-  const std::vector<std::string> job = {ExamplePart("l_bracket"), "--perturbations", "20000",
-                                        "--density", "20", "--angles", "15"};
+  const std::vector<std::string> job = {
+      ExamplePart("l_bracket"), "--perturbations", "20000", "--density", "20", "--angles", "15"};
   const std::string local = Local(dir, job, dir.File("local.json"));
   auto worker = StartWorker(dir, "worker", {});
   const std::string address = worker->WaitForAddress();
@@ -108,8 +109,8 @@ TEST(JobCache, WorkerRestartedMidJobLosesItsCacheAndTheResultIsIdentical) {
 // reduces to exactly the local plan.
 TEST(JobCache, ManyTinyShardsEqualTheLocalPlan) {
   TempDir dir;
-  const std::vector<std::string> job = {ExamplePart("t_bracket"), "--perturbations", "3000",
-                                        "--density", "2", "--seed", "11"};
+  const std::vector<std::string> job = {
+      ExamplePart("t_bracket"), "--perturbations", "3000", "--density", "2", "--seed", "11"};
   const std::string local = Local(dir, job, dir.File("local.json"));
   auto w0 = StartWorker(dir, "worker-0", {});
   auto w1 = StartWorker(dir, "worker-1", {});
@@ -117,6 +118,66 @@ TEST(JobCache, ManyTinyShardsEqualTheLocalPlan) {
   auto coordinator = StartCoordinator(dir, workers, {"--worker-slots", "16"});
   const std::string c = coordinator->WaitForAddress();
   EXPECT_EQ(Submit(dir, c, job, {"--shard-size", "1"}, dir.File("remote.json")), local);
+}
+
+// A worker of an earlier version: knows nothing of job_hash, answers a shard without its spec as
+// those workers did, and evaluates the others on a real worker (with the name removed, as an
+// old worker never sees it).
+class OldProtocolWorker final : public v1::Worker::Service {
+ public:
+  explicit OldProtocolWorker(const std::string& real)
+      : stub_(v1::Worker::NewStub(grpc::CreateChannel(real, grpc::InsecureChannelCredentials()))) {}
+  grpc::Status EvaluateShard(grpc::ServerContext*, const v1::ShardRequest* request,
+                             v1::ShardResponse* response) override {
+    if (!request->has_job()) {
+      ++refused;
+      return {grpc::StatusCode::INVALID_ARGUMENT, "job: missing (a shard carries its whole job)"};
+    }
+    v1::ShardRequest old = *request;
+    old.clear_job_hash();
+    grpc::ClientContext context;
+    context.set_deadline(std::chrono::system_clock::now() + 30s);
+    return stub_->EvaluateShard(&context, old, response);
+  }
+  grpc::Status Info(grpc::ServerContext*, const v1::InfoRequest* request,
+                    v1::InfoResponse* response) override {
+    grpc::ClientContext context;
+    context.set_deadline(std::chrono::system_clock::now() + 5s);
+    return stub_->Info(&context, *request, response);
+  }
+  std::atomic<int> refused{0};
+
+ private:
+  std::unique_ptr<v1::Worker::Stub> stub_;
+};
+
+TEST(JobCache, AWorkerOfAnEarlierVersionGetsTheSpecWithEveryShard) {
+  TempDir dir;
+  const std::vector<std::string> job = {ExamplePart("t_bracket"), "--perturbations", "200",
+                                        "--seed", "4"};
+  const std::string local = Local(dir, job, dir.File("local.json"));
+  auto real = StartWorker(dir, "real", {});
+  OldProtocolWorker old(real->WaitForAddress());
+  grpc::EnableDefaultHealthCheckService(true);
+  grpc::ServerBuilder builder;
+  int port = 0;
+  builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &port);
+  builder.RegisterService(&old);
+  std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
+  ASSERT_NE(port, 0);
+  auto coordinator =
+      StartCoordinator(dir, "127.0.0.1:" + std::to_string(port), {"--worker-slots", "4"});
+  const std::string c = coordinator->WaitForAddress();
+  EXPECT_EQ(Submit(dir, c, job, {"--shard-size", "10"}, dir.File("remote.json")), local);
+  // Refused by name at most once per slot in flight before the first refusal came back; every
+  // later shard carried the spec.
+  EXPECT_GE(old.refused.load(), 1);
+  EXPECT_LE(old.refused.load(), 4);
+  const std::string log = ReadFile(coordinator->log_path());
+  EXPECT_NE(log.find("shard sent again with the job's spec (not an attempt)"), std::string::npos)
+      << log;
+  EXPECT_EQ(log.find("shard failed"), std::string::npos) << log;
+  server->Shutdown();
 }
 
 class WorkerProtocol : public ::testing::Test {
