@@ -10,11 +10,13 @@ find_package(prometheus-cpp CONFIG REQUIRED)    # metrics.cc (Debian's prometheu
 add_library(tolgrasp_coordinator_lib STATIC
   admission.cc
   auth.cc
+  clock.cc
   job_store.cc
   metrics.cc
   retention.cc
   scheduler.cc
   service.cc
+  shard_transport.cc
   sharding.cc
   sqlite.cc
   watch_hub.cc

@@ -12,11 +12,7 @@
 namespace tolgrasp::coordinator {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-double NowUnix() {
-  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
+using Clock = std::chrono::steady_clock;  // the type of TimeSource's time points
 
 double Seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
 
@@ -125,7 +121,21 @@ struct Scheduler::Actions {
 };
 
 Scheduler::Scheduler(WorkerPool& pool, JobStore& store, SchedulerOptions options)
-    : pool_(pool), store_(store), options_(std::move(options)), ticker_([this] { Run(); }) {}
+    : pool_(pool),
+      store_(store),
+      options_(std::move(options)),
+      transport_(grpc_transport_),
+      clock_(RealClock()),
+      ticker_([this] { Run(); }) {}
+
+Scheduler::Scheduler(WorkerPool& pool, JobStore& store, SchedulerOptions options,
+                     ShardTransport& transport, TimeSource& clock)
+    : pool_(pool), store_(store), options_(std::move(options)), transport_(transport),
+      clock_(clock) {}
+
+double Scheduler::NowUnix() const {
+  return std::chrono::duration<double>(clock_.SystemNow().time_since_epoch()).count();
+}
 
 Scheduler::~Scheduler() { Stop(); }
 
@@ -441,7 +451,7 @@ void Scheduler::Dispatch(Actions& actions) {
   // How far into a job's pending queue to look for a shard that can go now: retried shards
   // (in backoff, or waiting for a worker other than where they failed) sit at the front.
   constexpr std::size_t kScan = 64;
-  const Clock::time_point now = Clock::now();
+  const Clock::time_point now = clock_.Now();
   for (;;) {
     if (pool_.FreeSlots() == 0) return;
     bool launched = false;
@@ -487,7 +497,7 @@ std::chrono::microseconds Scheduler::RetryDelay(std::uint32_t retry) {
 
 void Scheduler::DispatchBackups(Actions& actions) {
   if (!options_.backups) return;
-  const Clock::time_point now = Clock::now();
+  const Clock::time_point now = clock_.Now();
   for (const std::string& id : running_) {
     Job& job = *jobs_.at(id);
     // Only once a sync unit has nothing left to dispatch, and with a time to compare to.
@@ -533,8 +543,8 @@ void Scheduler::Launch(Job& job, std::size_t task_index, std::shared_ptr<WorkerP
   call->request.set_shard(next_shard_id_++);
   call->request.mutable_range()->set_begin(task.range.begin);
   call->request.mutable_range()->set_end(task.range.end);
-  call->context.set_deadline(std::chrono::system_clock::now() + options_.rpc_timeout);
-  call->start = Clock::now();
+  call->context.set_deadline(clock_.SystemNow() + options_.rpc_timeout);
+  call->start = clock_.Now();
   call->backup = backup;
   if (task.state == Task::State::kPending) {
     task.state = Task::State::kRunning;
@@ -549,11 +559,10 @@ void Scheduler::Launch(Job& job, std::size_t task_index, std::shared_ptr<WorkerP
 void Scheduler::Perform(Actions& actions) {
   for (auto& call : actions.start) {
     Call* raw = call.get();
-    raw->worker->stub->async()->EvaluateShard(
-        &raw->context, &raw->request, &raw->response,
-        [this, raw](grpc::Status status) { OnCallDone(raw, std::move(status)); });
+    transport_.Start(*raw->worker, &raw->context, &raw->request, &raw->response,
+                     [this, raw](grpc::Status status) { OnCallDone(raw, std::move(status)); });
   }
-  for (auto& call : actions.cancel) call->context.TryCancel();
+  for (auto& call : actions.cancel) transport_.Cancel(&call->context);
 }
 
 void Scheduler::OnCallDone(Call* call, grpc::Status status) {
@@ -635,7 +644,7 @@ void Scheduler::OnCallDone(Call* call, grpc::Status status) {
           task.state = Task::State::kDone;
           job.unit_counts.Add(counts);
           job.unit_perturbations_done += counts.evaluated;
-          job.unit_durations.push_back(Seconds(Clock::now() - call->start));
+          job.unit_durations.push_back(Seconds(clock_.Now() - call->start));
           metrics::ShardCompleted(job.unit_durations.back(),
                                   counts.evaluated * job.unit.active.size());
           ++job.unit_done;
@@ -710,7 +719,7 @@ void Scheduler::OnCallDone(Call* call, grpc::Status status) {
             task.state = Task::State::kPending;
             task.backed_up = false;
             task.not_before =
-                Clock::now() + RetryDelay(task.failures + task.losses + task.requeues);
+                clock_.Now() + RetryDelay(task.failures + task.losses + task.requeues);
             job.pending.push_front(call->task);
             ++job.retried;
             metrics::ShardRetried();
@@ -794,8 +803,8 @@ void Scheduler::RememberUnpersisted(const StoredJob& job, std::optional<v1::Plan
 }
 
 void Scheduler::RetryUnpersisted() {
-  if (unpersisted_.empty() || Clock::now() < next_persist_retry_) return;
-  next_persist_retry_ = Clock::now() + std::chrono::seconds(1);
+  if (unpersisted_.empty() || clock_.Now() < next_persist_retry_) return;
+  next_persist_retry_ = clock_.Now() + std::chrono::seconds(1);
   for (auto it = unpersisted_.begin(); it != unpersisted_.end();) {
     const StoredJob& job = it->second.job;
     const Status s = it->second.result
@@ -844,16 +853,23 @@ void Scheduler::Run() {
   std::unique_lock lock(mu_);
   while (!stopping_) {
     stop_cv_.wait_for(lock, options_.tick, [this] { return stopping_; });
-    std::vector<std::shared_ptr<Call>> freed;
-    freed.swap(finished_calls_);
-    Actions actions;
-    if (!stopping_) Dispatch(actions);
-    RetryUnpersisted();
     lock.unlock();
-    Perform(actions);
-    freed.clear();
+    Tick();
     lock.lock();
   }
+}
+
+void Scheduler::Tick() {
+  std::vector<std::shared_ptr<Call>> freed;
+  Actions actions;
+  {
+    std::lock_guard lock(mu_);
+    freed.swap(finished_calls_);
+    if (!stopping_) Dispatch(actions);
+    RetryUnpersisted();
+  }
+  Perform(actions);
+  freed.clear();
 }
 
 void Scheduler::Stop() {

@@ -25,6 +25,10 @@
 // Progress/UnpersistedResult report -- and written again every second until the database accepts
 // it.
 //
+// Seams: RPCs go through a ShardTransport and every reading of time through a TimeSource (gRPC and
+// the real clocks in production; a simulated cluster on virtual time in
+// coordinator/sim_cluster.h), so the same decisions can be replayed on hundreds of nodes.
+//
 // Thread safety: all public methods may be called from any thread; state is guarded by mu_.
 // Add() builds the job and cuts its first unit before taking mu_, so a Submit holds mu_ only
 // for O(1) work plus (for a job promoted from the queue later) one unit's cut, at most
@@ -46,7 +50,9 @@
 #include <utility>
 #include <vector>
 
+#include "coordinator/clock.h"
 #include "coordinator/job_store.h"
+#include "coordinator/shard_transport.h"
 #include "coordinator/worker_pool.h"
 #include "core/adaptive_plan.h"
 #include "proto/convert.h"
@@ -72,7 +78,14 @@ struct SchedulerOptions {
 
 class Scheduler {
  public:
+  // Production: gRPC calls to the pool's workers, the real clock, and a ticker thread that
+  // calls Tick() every options.tick.
   Scheduler(WorkerPool& pool, JobStore& store, SchedulerOptions options);
+  // The same scheduler on another transport and clock (a simulated cluster,
+  // coordinator/sim_cluster.h), with NO ticker thread: the caller calls Tick() every
+  // options.tick of `clock`'s time. `transport` and `clock` must outlive the scheduler.
+  Scheduler(WorkerPool& pool, JobStore& store, SchedulerOptions options, ShardTransport& transport,
+            TimeSource& clock);
   ~Scheduler();
   Scheduler(const Scheduler&) = delete;
   Scheduler& operator=(const Scheduler&) = delete;
@@ -116,6 +129,10 @@ class Scheduler {
 
   // Dispatches what can be dispatched (called on worker health changes, too).
   void Kick();
+  // One pass of the ticker: frees finished calls, dispatches (retries whose backoff ended,
+  // backups for stragglers) and writes kept job ends again. Called by the ticker thread, or
+  // by the owner of a simulated clock.
+  void Tick();
   // Cancels every call in flight and waits for their callbacks; jobs stay RUNNING in the store
   // so a restart resumes them.
   void Stop();
@@ -149,10 +166,14 @@ class Scheduler {
                            const Status& write);
   void RetryUnpersisted();  // REQUIRES: mu_ held
   void Run();    // ticker thread
+  double NowUnix() const;  // clock_'s system time, seconds since the epoch
 
   WorkerPool& pool_;
   JobStore& store_;
   const SchedulerOptions options_;
+  GrpcShardTransport grpc_transport_;  // the production transport_
+  ShardTransport& transport_;
+  TimeSource& clock_;
 
   mutable std::mutex mu_;
   mutable std::condition_variable changed_;            // progress changed (watchers)

@@ -129,6 +129,18 @@ std::shared_ptr<WorkerPool::Worker> WorkerPool::MakeWorker(const std::string& ad
   return worker;
 }
 
+void WorkerPool::AddStatic(const std::string& address, std::uint32_t threads) {
+  auto worker = std::make_shared<Worker>();
+  worker->address = address;
+  worker->healthy = true;
+  worker->info_known = true;
+  worker->cores = worker->threads = std::max(1u, threads);
+  worker->limit = options_.slots_override > 0 ? options_.slots_override : worker->threads;
+  worker->version = "static";
+  std::lock_guard lock(mu_);
+  workers_.push_back(std::move(worker));
+}
+
 void WorkerPool::Start() {
   Resolve();
   ProbeAll();

@@ -79,6 +79,10 @@ class WorkerPool {
 
   // Resolves and probes once (synchronously), then keeps doing so in the background.
   void Start();
+  // A worker that has no channel and is never probed: healthy at once with `threads` threads
+  // (in-flight limit: slots_override or `threads`). For a simulated cluster, whose transport
+  // (coordinator/shard_transport.h) does not use the stub; not for a pool that was Start()ed.
+  void AddStatic(const std::string& address, std::uint32_t threads);
   void Stop();
 
   // A healthy worker with a free slot, counted in flight; prefers workers not in `avoid` and
