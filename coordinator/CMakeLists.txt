@@ -17,6 +17,7 @@ add_library(tolgrasp_coordinator_lib STATIC
   scheduler.cc
   service.cc
   shard_transport.cc
+  sim_cluster.cc
   sharding.cc
   sqlite.cc
   watch_hub.cc
