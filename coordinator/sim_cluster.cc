@@ -322,6 +322,22 @@ Result<SimWorkload> SimWorkload::Measure(const ResolvedJob& job, std::uint64_t i
       }
     }
   }
+  // A preemption (this machine is shared) shows as one index many times slower than its
+  // neighbours; the perturbation's own cost does not change when it is run again. So every
+  // index slower than 4 x the median is timed up to three more times and the fastest kept.
+  if (indices > 0) {
+    std::vector<double> sorted = w.seconds_;
+    std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(indices / 2),
+                     sorted.end());
+    const double slow = 4 * sorted[indices / 2];
+    for (std::uint64_t k = 0; k < indices; ++k) {
+      for (int again = 0; again < 3 && w.seconds_[k] > slow; ++again) {
+        w.seconds_[k] = std::min(w.seconds_[k], TimeOf([&] {
+                                   (void)EvaluateShard(job.model, IndexRange{k, k + 1}, all, 1);
+                                 }));
+      }
+    }
+  }
   const std::uint64_t sample = std::min(setup_sample, indices);
   if (sample >= 2) {
     // The best of three: a preemption only ever adds time.
@@ -358,6 +374,14 @@ SimWorkload SimWorkload::WithUniformCost(double seconds) const {
   std::fill(w.seconds_.begin(), w.seconds_.end(), seconds);
   w.setup_ = 0;
   w.resolve_ = 0;
+  return w;
+}
+
+SimWorkload SimWorkload::Scaled(double factor) const {
+  SimWorkload w = *this;
+  for (double& s : w.seconds_) s *= factor;
+  w.setup_ *= factor;
+  w.resolve_ *= factor;
   return w;
 }
 

@@ -54,6 +54,9 @@ class SimWorkload {
                                      std::uint64_t setup_sample = 1000);
   // The same answers with every perturbation costing `seconds` and no setup (closed-form tests).
   SimWorkload WithUniformCost(double seconds) const;
+  // The same answers with every cost (setup, per index, resolve) times `factor` > 0: a slower
+  // implementation or machine (the paper's MATLAB on EC2 "c2" cores).
+  SimWorkload Scaled(double factor) const;
 
   // Seconds of one thread for `range` with `active` of the job's candidates: setup +
   // sum over the range of (the index's measured seconds) x active / candidates.

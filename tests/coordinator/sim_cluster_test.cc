@@ -9,6 +9,7 @@
 #include <cmath>
 #include <fstream>
 #include <sstream>
+#include <utility>
 
 #include "core/planner.h"
 #include "proto/convert.h"
@@ -201,6 +202,33 @@ TEST(SimCluster, SameSeedSameRunOtherSeedOtherTimes) {
   EXPECT_EQ(a.events, b.events);
   EXPECT_EQ(a.result.DebugString(), b.result.DebugString());
   EXPECT_NE(a.wall_seconds, c.wall_seconds);
+}
+
+TEST(SimWorkload, ReplaysCoresCountsAndScalesCosts) {
+  const v1::JobSpec spec = Spec({100}, 1.0);
+  const ResolvedJob job = Resolve(spec);
+  const SimWorkload& w = Measured(spec);
+  std::vector<std::uint32_t> all(job.model.candidates.size());
+  for (std::uint32_t i = 0; i < all.size(); ++i) all[i] = i;
+  const std::vector<std::uint32_t> some = {1, 4, 7};
+  for (const IndexRange range : {IndexRange{0, 100}, IndexRange{13, 14}, IndexRange{40, 77}}) {
+    for (const std::vector<std::uint32_t>* active : {&std::as_const(all), &some}) {
+      Result<ShardCounts> core = EvaluateShard(job.model, range, *active, 1);
+      ASSERT_TRUE(core.ok());
+      const ShardCounts replay = w.Counts(range, *active);
+      EXPECT_EQ(replay.successes, core->successes);
+      EXPECT_EQ(replay.evaluated, core->evaluated);
+      EXPECT_EQ(replay.rejected, core->rejected);
+    }
+  }
+  const SimWorkload doubled = w.Scaled(2.0);
+  EXPECT_NEAR(doubled.ComputeSeconds({0, 100}, all.size()), 2 * w.ComputeSeconds({0, 100}, all.size()),
+              1e-12);
+  // A third of the candidates active: a third of the per-perturbation cost, plus the setup.
+  const SimWorkload flat = w.WithUniformCost(0.003);
+  const std::size_t third = all.size() / 3;
+  EXPECT_NEAR(flat.ComputeSeconds({0, 10}, third),
+              10 * 0.003 * static_cast<double>(third) / static_cast<double>(all.size()), 1e-12);
 }
 
 TEST(SimCluster, BadOptionsAreNamed) {
