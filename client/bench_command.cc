@@ -338,8 +338,12 @@ void RunBench(const BenchCommand& command) {
 
 }  // namespace
 
+// bench simulate (client/bench_simulate.cc, coordinator/sim_cluster.h), under `bench`.
+void AddBenchSimulateCommand(CLI::App* bench);
+
 void AddBenchCommand(CLI::App& app) {
-  CLI::App* bench = app.add_subcommand("bench", "Benchmarks (see `tolgrasp bench scale --help`)");
+  CLI::App* bench = app.add_subcommand(
+      "bench", "Benchmarks (see `tolgrasp bench scale --help`, `tolgrasp bench simulate --help`)");
   bench->require_subcommand(1);
   auto command = std::make_shared<BenchCommand>();
   CLI::App* scale = bench->add_subcommand(
@@ -370,6 +374,7 @@ void AddBenchCommand(CLI::App& app) {
   scale->add_option("--svg", command->svg_path, "Plot speedup vs nodes (SVG) to this file");
   scale->add_flag("--quiet,-q", command->quiet, "No per-run lines");
   scale->callback([command] { RunBench(*command); });
+  AddBenchSimulateCommand(bench);
 }
 
 }  // namespace tolgrasp::cli
