@@ -7,8 +7,9 @@
 #      --compare against step 1's CSV: the prediction error per (nodes, mode)
 #   2b. the same for 4 and 8 workers on 2 cores, simulated with time dilation (--cores 2)
 #   3. prediction: bench simulate to 500 nodes with the cloud parameters (Table II straggler
-#      fit, 41.6 s start-up) for the paper's Table II workload (config 3, 500 perturbations) and
-#      for a job 400 times larger; JSON, CSV and SVG into docs/images/.
+#      fit, 41.6 s start-up): the paper's regime (its workload, its compute per perturbation),
+#      with the paper's start-up spread, and this code's own speed on a 400 times larger job;
+#      CSV into OUT_DIR, SVG into docs/images/.
 # Usage: bench/simulate.sh [BUILD_DIR] [OUT_DIR]   (defaults: build/ci, a temp dir)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -34,13 +35,23 @@ echo "== 2b. time dilation: 4 and 8 single-threaded workers on this machine's 2 
   --straggler none --no-backups --startup-s 0 --cores 2 --quiet \
   --compare "$out/scale_dilated.csv" --out "$out/validate_dilated.csv" 2> "$out/validate_dilated.log"
 
-echo "== 3a. predicted to 500 nodes: Table II workload (config 3, 500 perturbations)"
+echo "== 3a. predicted to 500 nodes, the paper's regime: Table II's workload (config 3, 500"
+echo "   perturbations) with the compute scaled to the paper's MATLAB 20.48 s per perturbation"
+echo "   (Table II, config 3, 10 nodes: 1023.9 s for 50), no backups (the paper had none)"
 "$bin" bench simulate --nodes 10,25,50,100,250,500 --mode sync,first-k \
-  examples/parts/l_bracket.json --job examples/jobs/config3.json --quiet \
-  --out "$out/simulate_table2.json" --svg docs/images/simulate_table2.svg 2> "$out/sim_a.log"
+  examples/parts/l_bracket.json --job examples/jobs/config3.json \
+  --seconds-per-perturbation 20.48 --rpc-timeout-s 1000000 --no-backups --quiet \
+  --out "$out/simulate_paper.csv" --svg docs/images/simulate_paper_regime.svg 2> "$out/sim_a.log"
 
-echo "== 3b. predicted to 500 nodes: 200 000 perturbations (config 3)"
+echo "== 3b. the same with the start-up spread the paper saw (41.6 s to 133 s)"
+"$bin" bench simulate --nodes 10,25,50,100,250,500 --mode sync,first-k \
+  examples/parts/l_bracket.json --job examples/jobs/config3.json \
+  --seconds-per-perturbation 20.48 --rpc-timeout-s 1000000 --no-backups --startup-spread-s 91.4 \
+  --quiet --out "$out/simulate_paper_spread.csv" 2> "$out/sim_b.log"
+
+echo "== 3c. predicted to 500 nodes at this code's own speed: 200 000 perturbations (config 3),"
+echo "   the coordinator's defaults (backups on)"
 "$bin" bench simulate --nodes 10,25,50,100,250,500 --mode sync,first-k \
   examples/parts/l_bracket.json --job examples/jobs/config3.json --perturbations 200000 \
-  --quiet --out "$out/simulate_200k.json" --svg docs/images/simulate_200k.svg 2> "$out/sim_b.log"
+  --quiet --out "$out/simulate_200k.csv" --svg docs/images/simulate_200k.svg 2> "$out/sim_c.log"
 echo "outputs in $out"

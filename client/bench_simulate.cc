@@ -58,13 +58,15 @@ struct SimulateCommand {
   double startup_s = 41.6, startup_spread_s = 0;
   double fault_rate = 0;
   bool no_backups = false;
+  double backup_factor = 3.0;  // the coordinator's --backup-factor default
   int worker_slots = 1;
   int cores = 0;  // > 0: time dilation for n workers sharing this many cores
   double compute_scale = 1;
+  std::string timer = "cpu";
   std::optional<double> seconds_per_perturbation;  // sets compute_scale from the measurement
   double rpc_timeout_s = 120;
   std::uint64_t seed = 1;
-  std::string out_path, svg_path, compare_csv;
+  std::string out_path, svg_path, png_path, compare_csv;
   bool quiet = false;
 };
 
@@ -257,7 +259,7 @@ std::map<std::pair<int, std::string>, double> ReadScaleCsv(const std::string& pa
   return out;
 }
 
-void WriteSvg(const std::string& path, const std::vector<Row>& rows,
+void WriteSvg(const std::string& path, const std::string& png_path, const std::vector<Row>& rows,
               const std::vector<std::string>& modes, const SimulateCommand& command,
               const std::string& part) {
   chart::Figure fig;
@@ -273,8 +275,18 @@ void WriteSvg(const std::string& path, const std::vector<Row>& rows,
   fig.columns = 2;
   int max_nodes = 1;
   for (const Row& r : rows) max_nodes = std::max(max_nodes, r.nodes);
+  // The paper's best part at 500 nodes (Figs. 16, 17, 18), one marker per panel.
+  const auto paper_point = [&](chart::Panel& p, double speedup) {
+    chart::Series s;
+    s.label = "paper, best part: " + chart::Format("%g", speedup) + "x";
+    s.x = {500};
+    s.y = {speedup};
+    s.style = chart::Style{chart::kBlack, 1.0, 0.0, chart::Dash::kSolid, chart::Marker::kDiamond, 6};
+    p.series.push_back(std::move(s));
+  };
   const auto panel = [&](const std::string& title, const std::string& y_label,
-                         std::vector<std::pair<std::string, double Row::*>> fields, bool ideal) {
+                         std::vector<std::pair<std::string, double Row::*>> fields, bool ideal,
+                         double paper) {
     chart::Panel p;
     p.title = title;
     p.x.label = "nodes";
@@ -305,16 +317,17 @@ void WriteSvg(const std::string& path, const std::vector<Row>& rows,
       line.style = chart::Style{chart::kGrey, 1.0, 1.0, chart::Dash::kDotted};
       p.series.push_back(std::move(line));
     }
+    paper_point(p, paper);
     fig.panels.push_back(std::move(p));
   };
   panel("Fig. 16 analogue: average node compute", "speedup vs 1 node",
-        {{"average node", &Row::speedup_compute}}, true);
+        {{"average node", &Row::speedup_compute}}, true, 445);
   panel("Fig. 17 analogue: slowest node, and overall", "speedup vs 1 node",
         {{"slowest node", &Row::speedup_slowest}, {"overall (coordinator)", &Row::speedup_overall}},
-        true);
+        true, 315);
   panel("Fig. 18 analogue: overall with " + chart::Format("%g", command.startup_s) +
             " s start-up per node",
-        "speedup vs 1 node", {{"overall with start-up", &Row::speedup_startup}}, false);
+        "speedup vs 1 node", {{"overall with start-up", &Row::speedup_startup}}, false, 52);
   {
     chart::Panel p;
     p.title = "first-k (k = n/5) vs sync: overall time ratio";
@@ -340,7 +353,7 @@ void WriteSvg(const std::string& path, const std::vector<Row>& rows,
     p.lines.push_back(paper);
     fig.panels.push_back(std::move(p));
   }
-  chart::WriteFigure(fig, path, "");
+  chart::WriteFigure(fig, path, png_path);
 }
 
 void RunSimulate(const SimulateCommand& command) {
@@ -375,6 +388,13 @@ void RunSimulate(const SimulateCommand& command) {
     throw UsageError("--rpc-timeout-s: must be finite and > 0, got " +
                      chart::Format("%g", command.rpc_timeout_s));
   }
+  if (!(command.backup_factor >= 1) || !std::isfinite(command.backup_factor)) {
+    throw UsageError("--backup-factor: must be finite and >= 1, got " +
+                     chart::Format("%g", command.backup_factor));
+  }
+  if (command.timer != "cpu" && command.timer != "wall") {
+    throw UsageError("--timer: expected cpu or wall, got '" + command.timer + "'");
+  }
   if (command.straggler != "table2" && command.straggler != "none") {
     throw UsageError("--straggler: expected table2 or none, got '" + command.straggler + "'");
   }
@@ -407,15 +427,17 @@ void RunSimulate(const SimulateCommand& command) {
 
   if (!command.quiet) {
     std::cerr << "simulate: measuring " << indices << " perturbations x "
-              << resolved.model.candidates.size() << " candidates in-process (one thread)\n";
+              << resolved.model.candidates.size() << " candidates in-process (one thread, "
+              << command.timer << " time)\n";
   }
-  Result<SimWorkload> measured_workload = SimWorkload::Measure(resolved, indices);
+  Result<SimWorkload> measured_workload =
+      SimWorkload::Measure(resolved, indices, 1000, command.timer == "cpu");
   if (!measured_workload.ok()) {
     throw RuntimeFailure("bench simulate: " + measured_workload.status().message());
   }
   double compute_scale = command.compute_scale;
   if (command.seconds_per_perturbation) {
-    double measured_total = measured_workload->setup_seconds();
+    double measured_total = 0;  // per-perturbation costs only: what Scaled() multiplies
     for (double v : measured_workload->seconds()) measured_total += v;
     compute_scale = *command.seconds_per_perturbation * static_cast<double>(indices) /
                     std::max(1e-12, measured_total);
@@ -459,6 +481,7 @@ void RunSimulate(const SimulateCommand& command) {
   SimOptions base;
   base.worker_slots = static_cast<std::uint32_t>(command.worker_slots);
   base.scheduler.backups = !command.no_backups;
+  base.scheduler.backup_factor = command.backup_factor;
   base.scheduler.rpc_timeout = std::chrono::milliseconds(
       static_cast<std::int64_t>(std::min(command.rpc_timeout_s, 1e9) * 1000));
   base.latency_seconds = command.latency_ms / 1000;
@@ -552,6 +575,7 @@ void RunSimulate(const SimulateCommand& command) {
        << ",\n  \"latency_ms\": " << command.latency_ms << ",\n  \"jitter_ms\": " << command.jitter_ms
        << ",\n  \"node_sigma\": " << node_sigma << ",\n  \"table2_node_var\": " << fit.node_var
        << ",\n  \"table2_perturbation_var\": " << fit.perturbation_var
+       << ",\n  \"timer\": \"" << command.timer << "\""
        << ",\n  \"compute_scale\": " << compute_scale
        << ",\n  \"startup_s\": " << command.startup_s << ",\n  \"repeats\": " << command.repeats
        << ",\n  \"seed\": " << command.seed << ",\n  \"rows\": [";
@@ -608,7 +632,9 @@ void RunSimulate(const SimulateCommand& command) {
   }
   if (out_format == "csv") WriteTextFile(command.out_path, csv.str());
   if (out_format == "json") WriteTextFile(command.out_path, json.str());
-  if (!command.svg_path.empty()) WriteSvg(command.svg_path, rows, modes, command, spec.part().name());
+  if (!command.svg_path.empty() || !command.png_path.empty()) {
+    WriteSvg(command.svg_path, command.png_path, rows, modes, command, spec.part().name());
+  }
 }
 
 }  // namespace
@@ -658,6 +684,9 @@ void AddBenchSimulateCommand(CLI::App* bench) {
                   "Probability a call fails (INTERNAL) and is retried (default 0)");
   sim->add_flag("--no-backups", command->no_backups,
                 "No backup copies for stragglers (as bench scale --local runs its coordinator)");
+  sim->add_option("--backup-factor", command->backup_factor,
+                  "A shard running longer than this x its unit's median gets a backup copy "
+                  "(default 3, the coordinator's --backup-factor)");
   sim->add_option("--worker-slots", command->worker_slots,
                   "In-flight shards per node (default 1, as bench scale --local)")
       ->check(CLI::Range(1, 4096));
@@ -666,9 +695,13 @@ void AddBenchSimulateCommand(CLI::App* bench) {
                   "cores times slower (to validate against bench scale --local with more workers "
                   "than cores; default 0: off)")
       ->check(CLI::Range(0, 4096));
+  sim->add_option("--timer", command->timer,
+                  "cpu (default): the in-process compute is timed by the thread's CPU clock, "
+                  "what it costs a core of its own on a shared machine; wall: by the wall clock");
   sim->add_option("--compute-scale", command->compute_scale,
-                  "Every measured compute time x this (default 1; e.g. the paper's MATLAB per "
-                  "perturbation over ours, to put the paper's regime on the real scheduler)");
+                  "Every measured per-perturbation time x this (default 1; the per-call setup "
+                  "and the job's resolve stay as measured), to put e.g. the paper's MATLAB "
+                  "regime on the real scheduler");
   sim->add_option("--seconds-per-perturbation", command->seconds_per_perturbation,
                   "Set --compute-scale so one perturbation costs this on average (e.g. 20.48, "
                   "the paper's MATLAB time for configuration 3: Table II, 1023.9 s for 50)");
@@ -678,6 +711,7 @@ void AddBenchSimulateCommand(CLI::App* bench) {
   sim->add_option("--sim-seed", command->seed, "Seed of the simulated times (default 1)");
   sim->add_option("--out", command->out_path, "Write the table as JSON (.json) or CSV (.csv)");
   sim->add_option("--svg", command->svg_path, "Plot the speedup curves (SVG) to this file");
+  sim->add_option("--png", command->png_path, "The same plot as PNG");
   sim->add_option("--compare", command->compare_csv,
                   "A bench scale --csv file: print the prediction error against its overall times");
   sim->add_flag("--quiet,-q", command->quiet, "No progress lines");

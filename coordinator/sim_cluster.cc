@@ -1,5 +1,7 @@
 #include "coordinator/sim_cluster.h"
 
+#include <time.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -24,7 +26,19 @@ TimeSource::duration FromSeconds(double seconds) {
 
 double Seconds(TimeSource::duration d) { return std::chrono::duration<double>(d).count(); }
 
-double TimeOf(const std::function<void()>& f) {
+double ThreadCpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+// Seconds `f` takes: wall time, or this thread's CPU time.
+double TimeOf(const std::function<void()>& f, bool cpu_time = false) {
+  if (cpu_time) {
+    const double start = ThreadCpuSeconds();
+    f();
+    return ThreadCpuSeconds() - start;
+  }
   const auto start = Steady::now();
   f();
   return Seconds(Steady::now() - start);
@@ -301,7 +315,7 @@ Status CheckCollection(const v1::SubmitRequest& request, const ResolvedJob& job)
 }  // namespace
 
 Result<SimWorkload> SimWorkload::Measure(const ResolvedJob& job, std::uint64_t indices,
-                                         std::uint64_t setup_sample) {
+                                         std::uint64_t setup_sample, bool cpu_time) {
   SimWorkload w;
   w.candidates_ = job.model.candidates.size();
   std::vector<std::uint32_t> all(w.candidates_);
@@ -310,9 +324,9 @@ Result<SimWorkload> SimWorkload::Measure(const ResolvedJob& job, std::uint64_t i
   w.rejected_.resize(indices);
   w.success_bits_.assign((indices * w.candidates_ + 63) / 64, 0);
   for (std::uint64_t k = 0; k < indices; ++k) {
-    const auto start = Steady::now();
-    Result<ShardCounts> counts = EvaluateShard(job.model, IndexRange{k, k + 1}, all, 1);
-    w.seconds_[k] = Seconds(Steady::now() - start);
+    Result<ShardCounts> counts = Status::Internal("not run");
+    w.seconds_[k] =
+        TimeOf([&] { counts = EvaluateShard(job.model, IndexRange{k, k + 1}, all, 1); }, cpu_time);
     if (!counts.ok()) return counts.status();
     w.rejected_[k] = counts->rejected > 0;
     for (std::size_t c = 0; c < w.candidates_; ++c) {
@@ -334,7 +348,7 @@ Result<SimWorkload> SimWorkload::Measure(const ResolvedJob& job, std::uint64_t i
       for (int again = 0; again < 3 && w.seconds_[k] > slow; ++again) {
         w.seconds_[k] = std::min(w.seconds_[k], TimeOf([&] {
                                    (void)EvaluateShard(job.model, IndexRange{k, k + 1}, all, 1);
-                                 }));
+                                 }, cpu_time));
       }
     }
   }
@@ -347,7 +361,7 @@ Result<SimWorkload> SimWorkload::Measure(const ResolvedJob& job, std::uint64_t i
       one_call = std::min(one_call, TimeOf([&] {
         Result<ShardCounts> counts = EvaluateShard(job.model, IndexRange{0, sample}, all, 1);
         if (!counts.ok()) status = counts.status();
-      }));
+      }, cpu_time));
     }
     if (!status.ok()) return status;
     const double singles = std::accumulate(w.seconds_.begin(), w.seconds_.begin() +
@@ -363,7 +377,7 @@ Result<SimWorkload> SimWorkload::Measure(const ResolvedJob& job, std::uint64_t i
     w.resolve_ = std::min(w.resolve_, TimeOf([&] {
                             Result<ResolvedJob> again = ResolveJob(job.spec);
                             if (!again.ok()) status = again.status();
-                          }));
+                          }, cpu_time));
     if (!status.ok()) return status;
   }
   return w;
@@ -380,8 +394,6 @@ SimWorkload SimWorkload::WithUniformCost(double seconds) const {
 SimWorkload SimWorkload::Scaled(double factor) const {
   SimWorkload w = *this;
   for (double& s : w.seconds_) s *= factor;
-  w.setup_ *= factor;
-  w.resolve_ *= factor;
   return w;
 }
 

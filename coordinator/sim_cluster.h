@@ -50,12 +50,16 @@ class SimWorkload {
   // per-perturbation cost: setup = (sum of singles - one call) / (sample - 1), at least 0 (the
   // one call timed three times, the fastest kept).
   // Errors: those of EvaluateShard.
+  // `cpu_time`: time each call by the thread's CPU clock (CLOCK_THREAD_CPUTIME_ID) rather than
+  // the wall clock: what the call costs a core of its own, whatever else the machine runs.
   static Result<SimWorkload> Measure(const ResolvedJob& job, std::uint64_t indices,
-                                     std::uint64_t setup_sample = 1000);
+                                     std::uint64_t setup_sample = 1000, bool cpu_time = false);
   // The same answers with every perturbation costing `seconds` and no setup (closed-form tests).
   SimWorkload WithUniformCost(double seconds) const;
-  // The same answers with every cost (setup, per index, resolve) times `factor` > 0: a slower
-  // implementation or machine (the paper's MATLAB on EC2 "c2" cores).
+  // The same answers with every per-perturbation cost times `factor` > 0 (a slower
+  // implementation of the mechanics: the paper's MATLAB on EC2 "c2" cores). The per-call setup
+  // and the job's resolve stay as measured: the paper's own Table II shows no per-node fixed
+  // cost of that size (config 3: 20.48 s per perturbation on 10 nodes, 18.8 s for one on 500).
   SimWorkload Scaled(double factor) const;
 
   // Seconds of one thread for `range` with `active` of the job's candidates: setup +

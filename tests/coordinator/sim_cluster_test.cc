@@ -222,8 +222,10 @@ TEST(SimWorkload, ReplaysCoresCountsAndScalesCosts) {
     }
   }
   const SimWorkload doubled = w.Scaled(2.0);
-  EXPECT_NEAR(doubled.ComputeSeconds({0, 100}, all.size()), 2 * w.ComputeSeconds({0, 100}, all.size()),
-              1e-12);
+  EXPECT_NEAR(doubled.ComputeSeconds({0, 100}, all.size()) - w.setup_seconds(),
+              2 * (w.ComputeSeconds({0, 100}, all.size()) - w.setup_seconds()), 1e-12);
+  EXPECT_EQ(doubled.setup_seconds(), w.setup_seconds());
+  EXPECT_EQ(doubled.resolve_seconds(), w.resolve_seconds());
   // A third of the candidates active: a third of the per-perturbation cost, plus the setup.
   const SimWorkload flat = w.WithUniformCost(0.003);
   const std::size_t third = all.size() / 3;
