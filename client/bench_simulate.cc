@@ -156,6 +156,24 @@ std::vector<double> MeasureLoopback(const v1::JobSpec& spec, std::uint64_t indic
   return overheads;
 }
 
+// A JSON string literal (RFC 8259 escapes; control characters as \u00XX).
+std::string JsonString(const std::string& text) {
+  std::string out = "\"";
+  for (const char c : text) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      char buffer[8];
+      std::snprintf(buffer, sizeof(buffer), "\\u%04x", static_cast<unsigned>(c));
+      out += buffer;
+    } else {
+      out += c;
+    }
+  }
+  return out + "\"";
+}
+
 struct Stat {
   double mean = 0, sd = 0;
 };
@@ -566,7 +584,8 @@ void RunSimulate(const SimulateCommand& command) {
          "speedup_compute,speedup_slowest,speedup_overall,speedup_startup,efficiency,"
          "first_k_vs_sync,calls,backups,cancelled,measured_overall_s,prediction_error\n";
   std::ostringstream json;
-  json << "{\n  \"part\": \"" << spec.part().name() << "\",\n  \"perturbation_indices\": " << indices
+  json << "{\n  \"part\": " << JsonString(spec.part().name())
+       << ",\n  \"perturbation_indices\": " << indices
        << ",\n  \"compute_seconds_total\": " << total_compute
        << ",\n  \"evaluate_shard_setup_seconds\": " << workload->setup_seconds()
        << ",\n  \"resolve_seconds\": " << workload->resolve_seconds()

@@ -487,6 +487,11 @@ Result<SimJobResult> SimCluster::Run(const v1::SubmitRequest& request) {
       clock.AdvanceTo(events.next_time());
       if (clock.Elapsed() > limit) {
         scheduler.Cancel(id);
+        // Deliver the cancellations (immediate events), so no call outlives the scheduler.
+        while (!events.empty() && transport.in_flight() > 0) {
+          clock.AdvanceTo(events.next_time());
+          events.Pop()();
+        }
         return Status::Internal("simulation: job " + id + " did not end within " +
                                 std::to_string(limit) + " simulated seconds");
       }

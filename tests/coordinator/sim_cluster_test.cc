@@ -148,6 +148,23 @@ TEST(SimCluster, WithoutBackupsTheStragglerSetsTheMakespan) {
   EXPECT_NEAR(run->wall_seconds, 12.0, 1e-6);
 }
 
+// The RPC deadline is set from the scheduler's clock and enforced by the simulated transport:
+// a shard that always takes longer fails --max-attempts times and fails the job, naming it.
+TEST(SimCluster, AMissedDeadlineIsAFailureOfTheShard) {
+  const v1::JobSpec spec = Spec({100}, 1.0);
+  SimOptions o = Quiet(2);
+  o.scheduler.rpc_timeout = std::chrono::milliseconds(100);
+  const SimWorkload slow = Measured(spec).WithUniformCost(0.01);  // 100 x 0.01 = 1 s > 0.1 s
+  SimCluster cluster(slow, o);
+  Result<SimJobResult> run = cluster.Run(Sync(spec, 1));
+  ASSERT_TRUE(run.ok()) << run.status().message();
+  EXPECT_EQ(run->state, v1::JOB_STATE_FAILED);
+  EXPECT_NE(run->error.find("failed 3 times"), std::string::npos) << run->error;
+  EXPECT_NE(run->error.find("DEADLINE_EXCEEDED"), std::string::npos) << run->error;
+  EXPECT_EQ(run->deadline_exceeded, 3u);
+  EXPECT_EQ(run->calls, 3u);
+}
+
 TEST(SimCluster, SyncCountsEqualTheLocalPlanWithFaultsAndStragglers) {
   const v1::JobSpec spec = Spec({60, 140}, 2.0);
   const ResolvedJob job = Resolve(spec);
