@@ -83,8 +83,8 @@ std::vector<int> ParseNodes(const std::string& text) {
       used = 0;
     }
     if (used != item.size() || n < 1 || n > 100000) {
-      throw UsageError("--nodes: expected node counts in [1, 100000] like 10,50,500, got '" +
-                       item + "'");
+      throw UsageError("--nodes: expected node counts in [1, 100000] like 10,50,500, got '" + item +
+                       "'");
     }
     nodes.push_back(n);
   }
@@ -113,7 +113,8 @@ std::vector<std::string> ParseModes(const std::string& text) {
 
 void CheckNonNegative(const char* flag, double value) {
   if (!(value >= 0) || !std::isfinite(value)) {
-    throw UsageError(std::string(flag) + ": must be finite and >= 0, got " + chart::Format("%g", value));
+    throw UsageError(std::string(flag) + ": must be finite and >= 0, got " +
+                     chart::Format("%g", value));
   }
 }
 
@@ -197,8 +198,8 @@ struct Row {
   std::uint32_t shards = 0, first = 0;
   Stat compute, slowest, overall, startup;
   double speedup_compute = 0, speedup_slowest = 0, speedup_overall = 0, speedup_startup = 0;
-  double efficiency = 0;          // speedup_overall / nodes
-  double first_k_vs_sync = 0;     // overall(sync) / overall(first-k), same nodes
+  double efficiency = 0;                         // speedup_overall / nodes
+  double first_k_vs_sync = 0;                    // overall(sync) / overall(first-k), same nodes
   double calls = 0, backups = 0, cancelled = 0;  // per job, mean
   std::uint64_t perturbations_used = 0;
 };
@@ -282,12 +283,13 @@ void WriteSvg(const std::string& path, const std::string& png_path, const std::v
               const std::string& part) {
   chart::Figure fig;
   fig.title = "Simulated speedup of " + part + " (coordinator scheduler on virtual time)";
-  fig.subtitle = {"paper, PiCloud, 500 nodes, best part: 445x average (Fig. 16); 315x overall "
-                  "MATLAB (Fig. 17); 52x overall PiCloud (Fig. 18)",
-                  "start-up " + chart::Format("%g", command.startup_s) + " s per node; latency " +
-                      chart::Format("%g", command.latency_ms) + " ms +- " +
-                      chart::Format("%g", command.jitter_ms) + " ms one way; " +
-                      std::to_string(command.repeats) + " runs per point"};
+  fig.subtitle = {
+      "paper, PiCloud, 500 nodes, best part: 445x average (Fig. 16); 315x overall "
+      "MATLAB (Fig. 17); 52x overall PiCloud (Fig. 18)",
+      "start-up " + chart::Format("%g", command.startup_s) + " s per node; latency " +
+          chart::Format("%g", command.latency_ms) + " ms +- " +
+          chart::Format("%g", command.jitter_ms) + " ms one way; " +
+          std::to_string(command.repeats) + " runs per point"};
   fig.width = 1000;
   fig.height = 760;
   fig.columns = 2;
@@ -299,7 +301,8 @@ void WriteSvg(const std::string& path, const std::string& png_path, const std::v
     s.label = "paper, best part: " + chart::Format("%g", speedup) + "x";
     s.x = {500};
     s.y = {speedup};
-    s.style = chart::Style{chart::kBlack, 1.0, 0.0, chart::Dash::kSolid, chart::Marker::kDiamond, 6};
+    s.style =
+        chart::Style{chart::kBlack, 1.0, 0.0, chart::Dash::kSolid, chart::Marker::kDiamond, 6};
     p.series.push_back(std::move(s));
   };
   const auto panel = [&](const std::string& title, const std::string& y_label,
@@ -392,7 +395,8 @@ void RunSimulate(const SimulateCommand& command) {
                      chart::Format("%g", command.first_fraction));
   }
   if (!(command.fault_rate >= 0 && command.fault_rate < 1)) {
-    throw UsageError("--fault-rate: must be in [0, 1), got " + chart::Format("%g", command.fault_rate));
+    throw UsageError("--fault-rate: must be in [0, 1), got " +
+                     chart::Format("%g", command.fault_rate));
   }
   if (!(command.compute_scale > 0) || !std::isfinite(command.compute_scale)) {
     throw UsageError("--compute-scale: must be finite and > 0, got " +
@@ -433,8 +437,8 @@ void RunSimulate(const SimulateCommand& command) {
   const v1::JobSpec spec = BuildJobSpec(command.job);
   const ResolvedJob resolved = ResolveOrThrow(spec);
   const std::uint64_t indices = PerturbationIndexEnd(resolved.schedule);
-  const std::uint64_t shards_max =
-      static_cast<std::uint64_t>(nodes.back()) * static_cast<std::uint64_t>(command.shards_per_node);
+  const std::uint64_t shards_max = static_cast<std::uint64_t>(nodes.back()) *
+                                   static_cast<std::uint64_t>(command.shards_per_node);
   for (std::uint64_t m : resolved.schedule.perturbations_per_round) {
     if (std::find(modes.begin(), modes.end(), "first-k") != modes.end() && m < shards_max) {
       throw UsageError("--nodes: first-k with " + std::to_string(shards_max) +
@@ -466,15 +470,15 @@ void RunSimulate(const SimulateCommand& command) {
     overheads = {*command.overhead_ms / 1000};
   } else {
     if (!command.quiet) {
-      std::cerr << "simulate: measuring the per-call overhead on loopback (" << command.loopback_calls
-                << " calls to a real worker)\n";
+      std::cerr << "simulate: measuring the per-call overhead on loopback ("
+                << command.loopback_calls << " calls to a real worker)\n";
     }
     overheads = MeasureLoopback(spec, indices, command.loopback_calls);
   }
   const coordinator::StragglerFit fit = coordinator::FitTableII();
-  const double node_sigma =
-      command.node_sigma ? *command.node_sigma
-                         : (command.straggler == "table2" ? fit.node_sigma : 0.0);
+  const double node_sigma = command.node_sigma
+                                ? *command.node_sigma
+                                : (command.straggler == "table2" ? fit.node_sigma : 0.0);
   const Stat overhead = Summarize(overheads);
   // As measured (before --compute-scale).
   double total_compute = measured_workload->setup_seconds();
@@ -526,8 +530,8 @@ void RunSimulate(const SimulateCommand& command) {
         // a core's speed (fair scheduling), so every node is n / cores times slower.
         options.node_slowdowns = {static_cast<double>(n) / command.cores};
       }
-      options.seed = command.seed * 1000003 + static_cast<std::uint64_t>(n) * 7919 +
-                     (mode == "sync" ? 0 : 1);
+      options.seed =
+          command.seed * 1000003 + static_cast<std::uint64_t>(n) * 7919 + (mode == "sync" ? 0 : 1);
       const std::vector<SimJobResult> runs =
           RunRepeats(*workload, options, request, command.repeats);
       std::vector<double> compute, slowest, overall, startup;
@@ -571,7 +575,8 @@ void RunSimulate(const SimulateCommand& command) {
     r.speedup_overall = ratio(one->overall.mean, r.overall.mean);
     r.speedup_startup = ratio(one->startup.mean, r.startup.mean);
     r.efficiency = r.speedup_overall / r.nodes;
-    if (r.mode == "first-k" && sync != nullptr) r.first_k_vs_sync = ratio(sync->overall.mean, r.overall.mean);
+    if (r.mode == "first-k" && sync != nullptr)
+      r.first_k_vs_sync = ratio(sync->overall.mean, r.overall.mean);
   }
 
   std::printf("%5s %-7s %6s %5s %8s %18s %18s %18s %18s %8s %8s %8s %8s %7s %7s %7s\n", "nodes",
@@ -591,13 +596,14 @@ void RunSimulate(const SimulateCommand& command) {
        << ",\n  \"resolve_seconds\": " << workload->resolve_seconds()
        << ",\n  \"overhead_mean_seconds\": " << overhead.mean
        << ",\n  \"overhead_sd_seconds\": " << overhead.sd
-       << ",\n  \"latency_ms\": " << command.latency_ms << ",\n  \"jitter_ms\": " << command.jitter_ms
-       << ",\n  \"node_sigma\": " << node_sigma << ",\n  \"table2_node_var\": " << fit.node_var
-       << ",\n  \"table2_perturbation_var\": " << fit.perturbation_var
-       << ",\n  \"timer\": \"" << command.timer << "\""
-       << ",\n  \"compute_scale\": " << compute_scale
-       << ",\n  \"startup_s\": " << command.startup_s << ",\n  \"repeats\": " << command.repeats
-       << ",\n  \"seed\": " << command.seed << ",\n  \"rows\": [";
+       << ",\n  \"latency_ms\": " << command.latency_ms
+       << ",\n  \"jitter_ms\": " << command.jitter_ms << ",\n  \"node_sigma\": " << node_sigma
+       << ",\n  \"table2_node_var\": " << fit.node_var
+       << ",\n  \"table2_perturbation_var\": " << fit.perturbation_var << ",\n  \"timer\": \""
+       << command.timer << "\""
+       << ",\n  \"compute_scale\": " << compute_scale << ",\n  \"startup_s\": " << command.startup_s
+       << ",\n  \"repeats\": " << command.repeats << ",\n  \"seed\": " << command.seed
+       << ",\n  \"rows\": [";
   bool first_row = true;
   for (const Row& r : rows) {
     char avg[48], slow[48], over[48], start[48];
@@ -605,12 +611,12 @@ void RunSimulate(const SimulateCommand& command) {
     std::snprintf(slow, sizeof(slow), "%.4f +- %.4f", r.slowest.mean, r.slowest.sd);
     std::snprintf(over, sizeof(over), "%.4f +- %.4f", r.overall.mean, r.overall.sd);
     std::snprintf(start, sizeof(start), "%.2f +- %.2f", r.startup.mean, r.startup.sd);
-    std::printf("%5d %-7s %6u %5u %8llu %18s %18s %18s %18s %8.2f %8.2f %8.2f %8.2f %7.1f %7.1f %7s\n",
-                r.nodes, r.mode.c_str(), r.shards, r.first,
-                static_cast<unsigned long long>(r.perturbations_used), avg, slow, over, start,
-                r.speedup_compute, r.speedup_slowest, r.speedup_overall, r.speedup_startup,
-                r.backups, r.cancelled,
-                r.first_k_vs_sync > 0 ? chart::Format("%.2f", r.first_k_vs_sync).c_str() : "");
+    std::printf(
+        "%5d %-7s %6u %5u %8llu %18s %18s %18s %18s %8.2f %8.2f %8.2f %8.2f %7.1f %7.1f %7s\n",
+        r.nodes, r.mode.c_str(), r.shards, r.first,
+        static_cast<unsigned long long>(r.perturbations_used), avg, slow, over, start,
+        r.speedup_compute, r.speedup_slowest, r.speedup_overall, r.speedup_startup, r.backups,
+        r.cancelled, r.first_k_vs_sync > 0 ? chart::Format("%.2f", r.first_k_vs_sync).c_str() : "");
     const auto m = measured.find({r.nodes, r.mode});
     const double measured_overall = m == measured.end() ? 0 : m->second;
     const double error = measured_overall > 0 ? r.overall.mean / measured_overall - 1 : 0;
@@ -634,8 +640,8 @@ void RunSimulate(const SimulateCommand& command) {
          << ", \"speedup_startup\": " << r.speedup_startup << ", \"efficiency\": " << r.efficiency
          << ", \"first_k_vs_sync\": " << r.first_k_vs_sync << ", \"calls\": " << r.calls
          << ", \"backups\": " << r.backups << ", \"cancelled\": " << r.cancelled
-         << ", \"measured_overall_s\": " << measured_overall
-         << ", \"prediction_error\": " << error << "}";
+         << ", \"measured_overall_s\": " << measured_overall << ", \"prediction_error\": " << error
+         << "}";
     first_row = false;
   }
   json << "\n  ]\n}\n";
@@ -646,7 +652,8 @@ void RunSimulate(const SimulateCommand& command) {
       const auto m = measured.find({r.nodes, r.mode});
       if (m == measured.end()) continue;
       std::printf("  %3d nodes %-7s predicted %.4f s  measured %.4f s  error %+.1f%%\n", r.nodes,
-                  r.mode.c_str(), r.overall.mean, m->second, 100 * (r.overall.mean / m->second - 1));
+                  r.mode.c_str(), r.overall.mean, m->second,
+                  100 * (r.overall.mean / m->second - 1));
     }
   }
   if (out_format == "csv") WriteTextFile(command.out_path, csv.str());
@@ -671,7 +678,8 @@ void AddBenchSimulateCommand(CLI::App* bench) {
   sim->add_option("--nodes", command->nodes,
                   "Node counts (default 10,50,100,250,500; 1 is always added as the base)");
   sim->add_option("--mode", command->mode, "sync, first-k, both, or a list (default sync,first-k)");
-  sim->add_option("--repeats", command->repeats, "Simulated jobs per point (default 5, as Table II)")
+  sim->add_option("--repeats", command->repeats,
+                  "Simulated jobs per point (default 5, as Table II)")
       ->check(CLI::Range(1, 1000));
   sim->add_option("--shards-per-node", command->shards_per_node,
                   "Shards per node and round (default 1, the paper's even split)")
@@ -681,7 +689,8 @@ void AddBenchSimulateCommand(CLI::App* bench) {
   sim->add_option("--latency-ms", command->latency_ms,
                   "One-way network latency added to every call (default 0: loopback; this "
                   "kernel has no netem, so a cloud network is this parameter)");
-  sim->add_option("--jitter-ms", command->jitter_ms, "One-way jitter, standard deviation (default 0)");
+  sim->add_option("--jitter-ms", command->jitter_ms,
+                  "One-way jitter, standard deviation (default 0)");
   sim->add_option("--overhead-ms", command->overhead_ms,
                   "Per-call overhead instead of measuring it on loopback");
   sim->add_option("--loopback-calls", command->loopback_calls,
@@ -690,15 +699,17 @@ void AddBenchSimulateCommand(CLI::App* bench) {
   sim->add_option("--straggler", command->straggler,
                   "table2 (default): node slowdowns log-normal with the sigma fitted to the "
                   "paper's Table II; none");
-  sim->add_option("--node-sigma", command->node_sigma, "Log-normal sigma of node slowdowns (overrides --straggler)");
+  sim->add_option("--node-sigma", command->node_sigma,
+                  "Log-normal sigma of node slowdowns (overrides --straggler)");
   sim->add_option("--shard-sigma", command->shard_sigma,
                   "Log-normal sigma of a per-call slowdown (default 0: the measured "
                   "per-perturbation times carry the per-shard variability)");
   sim->add_option("--startup-s", command->startup_s,
                   "Per-node start-up before its first shard, for the with-start-up curve "
                   "(default 41.6, the paper's PiCloud minimum; 0: no such curve)");
-  sim->add_option("--startup-spread-s", command->startup_spread_s,
-                  "Extra start-up drawn uniformly in [0, this] per node (the paper saw up to 133 s)");
+  sim->add_option(
+      "--startup-spread-s", command->startup_spread_s,
+      "Extra start-up drawn uniformly in [0, this] per node (the paper saw up to 133 s)");
   sim->add_option("--fault-rate", command->fault_rate,
                   "Probability a call fails (INTERNAL) and is retried (default 0)");
   sim->add_flag("--no-backups", command->no_backups,

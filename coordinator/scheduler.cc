@@ -130,7 +130,10 @@ Scheduler::Scheduler(WorkerPool& pool, JobStore& store, SchedulerOptions options
 
 Scheduler::Scheduler(WorkerPool& pool, JobStore& store, SchedulerOptions options,
                      ShardTransport& transport, TimeSource& clock)
-    : pool_(pool), store_(store), options_(std::move(options)), transport_(transport),
+    : pool_(pool),
+      store_(store),
+      options_(std::move(options)),
+      transport_(transport),
       clock_(clock) {}
 
 double Scheduler::NowUnix() const {

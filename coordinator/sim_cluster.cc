@@ -117,7 +117,11 @@ class SimTransport final : public ShardTransport {
  public:
   SimTransport(const SimWorkload& workload, const SimOptions& options, SimClock& clock,
                EventQueue& events, SimJobResult& stats)
-      : workload_(workload), options_(options), clock_(clock), events_(events), stats_(stats),
+      : workload_(workload),
+        options_(options),
+        clock_(clock),
+        events_(events),
+        stats_(stats),
         random_(options.seed) {
     for (std::uint32_t i = 0; i < options.nodes; ++i) {
       Node& node = nodes_[NodeAddress(i)];
@@ -137,8 +141,8 @@ class SimTransport final : public ShardTransport {
              std::function<void(grpc::Status)> done) override {
     Node& node = nodes_.at(worker.address);
     const TimeSource::time_point now = clock_.Now();
-    const TimeSource::time_point deadline =
-        now + std::chrono::duration_cast<TimeSource::duration>(context->deadline() - clock_.SystemNow());
+    const TimeSource::time_point deadline = now + std::chrono::duration_cast<TimeSource::duration>(
+                                                      context->deadline() - clock_.SystemNow());
     const IndexRange range{request->range().begin(), request->range().end()};
     std::vector<std::uint32_t> active(request->active().begin(), request->active().end());
     if (active.empty()) {
@@ -161,10 +165,10 @@ class SimTransport final : public ShardTransport {
     }
     const TimeSource::time_point finish = begin + FromSeconds(compute);
     *thread = finish;
-    const double overhead = options_.overhead_seconds.empty()
-                                ? 0.0
-                                : options_.overhead_seconds[random_.Next() %
-                                                            options_.overhead_seconds.size()];
+    const double overhead =
+        options_.overhead_seconds.empty()
+            ? 0.0
+            : options_.overhead_seconds[random_.Next() % options_.overhead_seconds.size()];
     const TimeSource::time_point reply = finish + FromSeconds(OneWay() + overhead);
     const bool fault = options_.fault_rate > 0 && random_.Uniform() < options_.fault_rate;
 
@@ -230,8 +234,9 @@ class SimTransport final : public ShardTransport {
   struct Pending {
     std::function<void(grpc::Status)> done;
     std::pair<std::uint64_t, std::uint64_t> key;
-    TimeSource::time_point* thread = nullptr;  // its node's thread (stable: nodes are never resized)
-    TimeSource::time_point begin, finish;      // of its compute there
+    TimeSource::time_point* thread =
+        nullptr;                           // its node's thread (stable: nodes are never resized)
+    TimeSource::time_point begin, finish;  // of its compute there
     bool delivered = false, cancel_requested = false;
   };
 
@@ -269,9 +274,9 @@ Status CheckOptions(const SimOptions& o) {
   if (o.threads_per_node < 1) return bad("threads_per_node", 0, "must be >= 1");
   if (o.worker_slots < 1) return bad("worker_slots", 0, "must be >= 1");
   const std::pair<const char*, double> non_negative[] = {
-      {"latency_seconds", o.latency_seconds},   {"jitter_seconds", o.jitter_seconds},
-      {"node_sigma", o.node_sigma},             {"shard_sigma", o.shard_sigma},
-      {"startup_seconds", o.startup_seconds},   {"startup_spread_seconds", o.startup_spread_seconds}};
+      {"latency_seconds", o.latency_seconds}, {"jitter_seconds", o.jitter_seconds},
+      {"node_sigma", o.node_sigma},           {"shard_sigma", o.shard_sigma},
+      {"startup_seconds", o.startup_seconds}, {"startup_spread_seconds", o.startup_spread_seconds}};
   for (const auto& [field, value] : non_negative) {
     if (!(value >= 0) || !std::isfinite(value)) return bad(field, value, "must be finite and >= 0");
   }
@@ -282,7 +287,8 @@ Status CheckOptions(const SimOptions& o) {
     if (!(v > 0) || !std::isfinite(v)) return bad("node_slowdowns", v, "must be finite and > 0");
   }
   for (double v : o.overhead_seconds) {
-    if (!(v >= 0) || !std::isfinite(v)) return bad("overhead_seconds", v, "must be finite and >= 0");
+    if (!(v >= 0) || !std::isfinite(v))
+      return bad("overhead_seconds", v, "must be finite and >= 0");
   }
   return Status::Ok();
 }
@@ -325,8 +331,11 @@ Result<SimWorkload> SimWorkload::Measure(const ResolvedJob& job, std::uint64_t i
   w.success_bits_.assign((indices * w.candidates_ + 63) / 64, 0);
   for (std::uint64_t k = 0; k < indices; ++k) {
     Result<ShardCounts> counts = Status::Internal("not run");
-    w.seconds_[k] =
-        TimeOf([&] { counts = EvaluateShard(job.model, IndexRange{k, k + 1}, all, 1); }, cpu_time);
+    w.seconds_[k] = TimeOf(
+        [&] {
+          counts = EvaluateShard(job.model, IndexRange{k, k + 1}, all, 1);
+        },
+        cpu_time);
     if (!counts.ok()) return counts.status();
     w.rejected_[k] = counts->rejected > 0;
     for (std::size_t c = 0; c < w.candidates_; ++c) {
@@ -346,9 +355,12 @@ Result<SimWorkload> SimWorkload::Measure(const ResolvedJob& job, std::uint64_t i
     const double slow = 4 * sorted[indices / 2];
     for (std::uint64_t k = 0; k < indices; ++k) {
       for (int again = 0; again < 3 && w.seconds_[k] > slow; ++again) {
-        w.seconds_[k] = std::min(w.seconds_[k], TimeOf([&] {
-                                   (void)EvaluateShard(job.model, IndexRange{k, k + 1}, all, 1);
-                                 }, cpu_time));
+        w.seconds_[k] = std::min(w.seconds_[k],
+                                 TimeOf(
+                                     [&] {
+                                       (void)EvaluateShard(job.model, IndexRange{k, k + 1}, all, 1);
+                                     },
+                                     cpu_time));
       }
     }
   }
@@ -358,15 +370,17 @@ Result<SimWorkload> SimWorkload::Measure(const ResolvedJob& job, std::uint64_t i
     Status status = Status::Ok();
     double one_call = 1e300;
     for (int i = 0; i < 3 && status.ok(); ++i) {
-      one_call = std::min(one_call, TimeOf([&] {
-        Result<ShardCounts> counts = EvaluateShard(job.model, IndexRange{0, sample}, all, 1);
-        if (!counts.ok()) status = counts.status();
-      }, cpu_time));
+      one_call = std::min(one_call, TimeOf(
+                                        [&] {
+                                          Result<ShardCounts> counts = EvaluateShard(
+                                              job.model, IndexRange{0, sample}, all, 1);
+                                          if (!counts.ok()) status = counts.status();
+                                        },
+                                        cpu_time));
     }
     if (!status.ok()) return status;
-    const double singles = std::accumulate(w.seconds_.begin(), w.seconds_.begin() +
-                                                                   static_cast<std::ptrdiff_t>(sample),
-                                           0.0);
+    const double singles = std::accumulate(
+        w.seconds_.begin(), w.seconds_.begin() + static_cast<std::ptrdiff_t>(sample), 0.0);
     w.setup_ = std::max(0.0, (singles - one_call) / static_cast<double>(sample - 1));
     for (double& s : w.seconds_) s = std::max(0.0, s - w.setup_);
   }
@@ -374,10 +388,12 @@ Result<SimWorkload> SimWorkload::Measure(const ResolvedJob& job, std::uint64_t i
   w.resolve_ = 1e300;
   for (int i = 0; i < 3; ++i) {
     Status status = Status::Ok();
-    w.resolve_ = std::min(w.resolve_, TimeOf([&] {
-                            Result<ResolvedJob> again = ResolveJob(job.spec);
-                            if (!again.ok()) status = again.status();
-                          }, cpu_time));
+    w.resolve_ = std::min(w.resolve_, TimeOf(
+                                          [&] {
+                                            Result<ResolvedJob> again = ResolveJob(job.spec);
+                                            if (!again.ok()) status = again.status();
+                                          },
+                                          cpu_time));
     if (!status.ok()) return status;
   }
   return w;
@@ -437,10 +453,10 @@ Result<SimJobResult> SimCluster::Run(const v1::SubmitRequest& request) {
   }
   const std::uint64_t end = PerturbationIndexEnd(resolved->schedule);
   if (end > workload_.indices() || resolved->model.candidates.size() != workload_.candidates()) {
-    return Status::InvalidArgument(
-        "workload: measured " + std::to_string(workload_.indices()) + " indices of " +
-        std::to_string(workload_.candidates()) + " candidates, the job needs " +
-        std::to_string(end) + " of " + std::to_string(resolved->model.candidates.size()));
+    return Status::InvalidArgument("workload: measured " + std::to_string(workload_.indices()) +
+                                   " indices of " + std::to_string(workload_.candidates()) +
+                                   " candidates, the job needs " + std::to_string(end) + " of " +
+                                   std::to_string(resolved->model.candidates.size()));
   }
 
   SimJobResult stats;
@@ -465,7 +481,8 @@ Result<SimJobResult> SimCluster::Run(const v1::SubmitRequest& request) {
     job.id = id;
     job.request = request;
     job.state = v1::JOB_STATE_QUEUED;
-    job.submitted_unix = std::chrono::duration<double>(clock.SystemNow().time_since_epoch()).count();
+    job.submitted_unix =
+        std::chrono::duration<double>(clock.SystemNow().time_since_epoch()).count();
     job.part_name = request.job().part().name();
     job.mode = request.mode() == v1::COLLECTION_MODE_FIRST_K ? "first-k" : "sync";
     job.client = "simulation";

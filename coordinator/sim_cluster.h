@@ -89,11 +89,11 @@ struct SimOptions {
   std::uint32_t threads_per_node = 1;  // each call runs on one of them
   std::uint32_t worker_slots = 1;      // the pool's in-flight limit per node (--worker-slots)
   SchedulerOptions scheduler;
-  double latency_seconds = 0;  // one way, mean
-  double jitter_seconds = 0;   // one way, standard deviation
+  double latency_seconds = 0;            // one way, mean
+  double jitter_seconds = 0;             // one way, standard deviation
   std::vector<double> overhead_seconds;  // measured per-call overhead samples; empty: none
-  double node_sigma = 0;   // log-normal sigma of a node's slowdown (per node and job)
-  double shard_sigma = 0;  // ... of a call's slowdown
+  double node_sigma = 0;                 // log-normal sigma of a node's slowdown (per node and job)
+  double shard_sigma = 0;                // ... of a call's slowdown
   // Fixed slowdowns instead of node_sigma: node i gets node_slowdowns[i % size] (> 0).
   std::vector<double> node_slowdowns;
   double startup_seconds = 0, startup_spread_seconds = 0;
@@ -106,8 +106,8 @@ struct SimOptions {
 struct SimJobResult {
   v1::JobState state = v1::JOB_STATE_UNSPECIFIED;
   std::string error;
-  v1::PlanResult result;      // DONE only
-  double wall_seconds = 0;    // started -> ended, simulated (the overall time)
+  v1::PlanResult result;    // DONE only
+  double wall_seconds = 0;  // started -> ended, simulated (the overall time)
   // Per node: the worker-side compute (compute_seconds) of its reduced shards, as bench scale
   // measures it. mean over the nodes that reduced a shard, and the largest.
   double compute_mean_seconds = 0, compute_max_seconds = 0;

@@ -2,9 +2,9 @@
 // flag), and a real run -- the per-call overhead measured against a real tolgrasp-worker on
 // loopback, the scheduler simulated -- whose --out JSON parses and whose table is consistent
 // (node count 1 added as the base, speedup 1 there, first-k using k = n/5 of the shards).
-#include <gtest/gtest.h>
 #include <google/protobuf/struct.pb.h>
 #include <google/protobuf/util/json_util.h>
+#include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -46,8 +46,8 @@ class BenchSimulateCli : public ::testing::Test {
 
   RunOutput Tolgrasp(const std::string& args) const {
     const std::filesystem::path out = dir_ / "stdout", err = dir_ / "stderr";
-    const std::string command = kBinary + " " + args + " > " + out.string() + " 2> " +
-                                err.string() + " < /dev/null";
+    const std::string command =
+        kBinary + " " + args + " > " + out.string() + " 2> " + err.string() + " < /dev/null";
     const int status = std::system(command.c_str());
     RunOutput run;
     run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -95,7 +95,8 @@ TEST_F(BenchSimulateCli, ARunMeasuresLoopbackAndWritesATable) {
   const std::string json = (dir_ / "sim.json").string(), svg = (dir_ / "sim.svg").string();
   const RunOutput run = Tolgrasp("bench simulate " + kPart +
                                  " -n 60 --nodes 2,5 --mode sync,first-k --repeats 2 "
-                                 "--loopback-calls 3 --startup-s 1 --out " + json + " --svg " + svg);
+                                 "--loopback-calls 3 --startup-s 1 --out " +
+                                 json + " --svg " + svg);
   ASSERT_EQ(run.exit_code, 0) << run.err;
   EXPECT_NE(run.err.find("per-call overhead"), std::string::npos) << run.err;
   EXPECT_NE(run.out.find("fk/sync"), std::string::npos) << run.out;
@@ -122,9 +123,11 @@ TEST_F(BenchSimulateCli, ARunMeasuresLoopbackAndWritesATable) {
       EXPECT_EQ(row.at("speedup_overall").number_value(), 1);
     }
     // The start-up delays every node: the overall time with it is longer by about 1 s.
-    EXPECT_GT(row.at("startup_mean_s").number_value(), row.at("overall_mean_s").number_value() + 0.9);
+    EXPECT_GT(row.at("startup_mean_s").number_value(),
+              row.at("overall_mean_s").number_value() + 0.9);
     EXPECT_EQ(row.at("calls").number_value(), nodes);  // one shard per node, no faults
-    EXPECT_EQ(row.at("cancelled").number_value(), first_k ? nodes - row.at("first").number_value() : 0);
+    EXPECT_EQ(row.at("cancelled").number_value(),
+              first_k ? nodes - row.at("first").number_value() : 0);
   }
 }
 
