@@ -53,10 +53,9 @@ void ClosureGeometry::Reset(std::span<const Vec2> v_P, const AlignedJaw& jaw,
   width_ = gripper.width;
   contact_lo_ = jaw.contact_lo - kSectionTol * width_;
   contact_hi_ = jaw.contact_hi + kSectionTol * width_;
-  mu_ = gripper.mu;
-  max_slip_angle_ = gripper.model == MechanicsModel::kDefault
-                        ? 2 * std::atan(gripper.mu)
-                        : std::numeric_limits<double>::infinity();
+  friction_slope_ = gripper.model == MechanicsModel::kDefault ? (1 - kFrictionMargin) * gripper.mu
+                                                              : gripper.mu;
+  slip_closure_ = gripper.model == MechanicsModel::kPaper;
   s_.resize(n);
   h_.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
@@ -94,7 +93,7 @@ ClosureGeometry::EdgeClass ClosureGeometry::ClassOf(std::size_t i) const {
   const double dh = std::abs(h_[j] - h_[i]);
   if (ds == 0) return EdgeClass::kVertical;
   if (dh <= kFlushSlope * ds) return EdgeClass::kFlush;
-  if (dh <= mu_ * ds) return EdgeClass::kFriction;
+  if (dh <= friction_slope_ * ds) return EdgeClass::kFriction;
   return EdgeClass::kSteep;
 }
 
@@ -261,15 +260,11 @@ ClosureOutcome ClosureGeometry::Judge(const Candidate& c, double t) const {
         o.failure = ClosureFailure::kFrictionLineMissesSupport;
       }
       return o;
-    case EdgeClass::kSteep: {
-      // Default model: the slide tips the part unless alpha <= 2 atan(mu) (file comment).
-      const std::size_t j = next(f);
-      const double alpha = std::atan2(std::abs(h_[j] - h_[f]), std::abs(s_[j] - s_[f]));
-      if (alpha > max_slip_angle_) o.failure = ClosureFailure::kSlipTips;
-      return o;  // else a slip candidate: mode kNone, failure kNone
-    }
+    case EdgeClass::kSteep:
     case EdgeClass::kVertical:
-      return o;  // slip candidate: mode kNone, failure kNone
+      // Default model: the slide tips the part into an unmodelled pose (file comment).
+      if (!slip_closure_) o.failure = ClosureFailure::kSlipTips;
+      return o;  // else a slip candidate: mode kNone, failure kNone
   }
   return o;
 }

@@ -22,7 +22,8 @@
 //  Support. If C(t) is empty (t outside [contact_lo - w, contact_hi]) jaw 1 does not touch the
 //    part inside the band and nothing closes.
 //  Rule 1, friction closure. (a) Corner on a non-flush edge whose outward normal is within
-//    atan(mu) of n_P, i.e. |dh| <= mu |ds| along the edge, and the squeeze line through the
+//    atan(mu) of n_P, i.e. |dh| <= mu |ds| along the edge (the default model: within
+//    (1 - kFrictionMargin) mu), and the squeeze line through the
 //    corner (s = t or t + w) meets C(t), i.e. contact_lo <= s <= contact_hi. (b) Flush contact:
 //    the flush section's projection (within the band) overlaps C(t) in at least one point; the
 //    two jaws then press along collinear, opposite lines, which closes even with mu = 0.
@@ -55,13 +56,16 @@
 //    (no chains): failure. Both models (the paper: the corner may "come into contact with an
 //    adjacent edge, and this configuration produces valid force closure" -- a condition on
 //    that configuration, which is rule 1 on E').
-//  Rule 3 force balance (MechanicsModel::kDefault only; MECHANICS.md section 5 item 3). While
-//    jaw 2's corner slides its force lies on its friction cone's edge about the slid edge's
-//    normal, so its line misses C(t) and the part tips about jaw 1's contact end instead of
-//    translating; tipping can close only when the slid edge makes alpha <= 2 atan(mu) with the
-//    jaws. The default fails a steep corner with alpha > 2 atan(mu) at once (slip_tips), for a
-//    flush jaw 1 as MECHANICS.md states and for a two-point jaw 1 too (the same force balance;
-//    the pose after tipping about a point support is unknown). kPaper: translation, no limit.
+//  Rule 3 force balance (MechanicsModel::kDefault only; MECHANICS.md section 5 item 3; issue 7,
+//    docs/model.md "Rule 2b"). While jaw 2's corner slides its force lies on its friction
+//    cone's edge about the slid edge's normal, tilted by alpha - atan(mu) from the squeeze
+//    direction towards the band's outside, so its line meets jaw 1's line outside the band and
+//    misses C(t): sideways translation is never an equilibrium and the part tips about jaw 1's
+//    contact end. Where the tip ends depends on features beyond the slid edge that the model
+//    does not follow; in MuJoCo (bench/slip_sweep.cc, alpha x mu x geometry) it ended held or
+//    not held on both sides of every candidate angle limit (atan(mu) < alpha <= 2 atan(mu)
+//    included). So the default credits no slip closure: every steep corner fails at once
+//    (slip_tips), whatever alpha and jaw 1's support. kPaper: translation, no limit.
 //
 // Closure is piecewise constant in t between breakpoints (ClosureGeometry::Breakpoints):
 //  band ends crossing vertex projections (t = s_i, t = s_i - w), band ends crossing the contact
@@ -119,6 +123,14 @@ inline constexpr double kMinSqueezeHeight = 1e-9;
 // configuration falls inside the margin with probability ~1e-9 w / sigma.
 inline constexpr double kSectionTol = 1e-9;
 
+// Default model only (issue 7, docs/model.md "Friction margin"): rule 1's corner-on-edge test
+// is |dh| <= (1 - kFrictionMargin) mu |ds|. Force closure at a fixed squeeze F resists only
+// wrenches up to its margin times F; a corner exactly on its cone's edge has none. With this
+// margin jaw 2's corner keeps a tangential reserve of at least 0.05 mu F (to first order), the
+// size of the simulation's lateral hold test (0.05 mu F, of which jaw 2 carries at most all).
+// The paper model uses |dh| <= mu |ds|.
+inline constexpr double kFrictionMargin = 0.05;
+
 enum class ClosureMode : std::uint8_t { kNone, kFriction, kConvexVertex, kSlip };
 const char* ToString(ClosureMode mode);
 
@@ -134,7 +146,7 @@ enum class ClosureFailure : std::uint8_t {
   kSteepTie,                   // a steep corner tied with another contact: no rule applies
   kSqueezedOut,                // jaw 2's contact lies on jaw 1's line (height <= kMinSqueezeHeight
                                // * w): nothing of the part is between the jaws, it slips out
-  kSlipTips,                   // default model: steep corner with alpha > 2 atan(mu); the part
+  kSlipTips,                   // default model: a steep corner (no slip closure); the part
                                // tips about jaw 1's contact end instead of sliding into closure
 };
 const char* ToString(ClosureFailure failure);
@@ -263,8 +275,9 @@ class ClosureGeometry {
   std::vector<EdgeLine> edges_;         // non-vertical near edges
   Vec2 o_P_ = Vec2::Zero(), u_P_ = Vec2::UnitX(), n_P_ = Vec2::UnitY();
   // contact_lo_/hi_: jaw 1's section widened by kSectionTol * w at both ends.
-  double contact_lo_ = 0, contact_hi_ = 0, width_ = 0, mu_ = 0;
-  double max_slip_angle_ = 0;  // kDefault: 2 atan(mu), radians; kPaper: +inf (no limit)
+  double contact_lo_ = 0, contact_hi_ = 0, width_ = 0;
+  double friction_slope_ = 0;  // rule 1's |dh| / |ds| limit: mu (kPaper), (1 - margin) mu
+  bool slip_closure_ = false;  // rule 3 applies (kPaper); kDefault: steep corners fail (slip_tips)
   // Working storage of ClosureAt's slide check, kept so steady-state use does not allocate.
   // This makes concurrent const calls on one object unsafe: one ClosureGeometry per thread.
   mutable std::vector<double> slide_points_, slide_scratch_;

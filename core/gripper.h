@@ -10,8 +10,9 @@ namespace tolgrasp {
 // Which reading of the mechanics f_gamma applies where the conservative model and the paper's
 // rules as written differ (docs/model.md, "The two models"). Both share every other rule.
 //   kDefault: the conservative model (Q a lower bound wherever the paper's rule can be
-//     optimistic): slip closure fails when jaw 2's slid edge makes alpha > 2 atan(mu) with the
-//     jaws (MECHANICS.md section 5 item 3, force balance while sliding).
+//     optimistic): no slip closure -- a steep corner under jaw 2 tips the part instead of
+//     sliding it into closure (MECHANICS.md section 5 item 3, force balance while sliding;
+//     issue 7's MuJoCo sweep found no angle limit that separates held from not held).
 //   kPaper: the paper's Section IV-A3 as written: slip closure by translation along the jaws,
 //     with no limit on the slid edge's angle.
 enum class MechanicsModel : std::uint8_t { kDefault, kPaper };

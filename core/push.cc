@@ -276,7 +276,8 @@ bool Obstructed(std::span<const Vec2> v, const Vec2& o, const Vec2& s, const Vec
 
 // M5 on aligning edge e. Frame: o on e's line (the corner q, or the pivot vertex), s the unit
 // direction along e towards C's side, theta the angle between jaw and e (sin_t, cos_t > 0).
-// The jaw's far-from-C end may end anywhere in [sig_lo, max(0, sigma_f - mu r)].
+// The jaw's far-from-C end may end anywhere in [sig_lo, max(0, sigma_f - mu r)] (paper;
+// default: [sig_lo, max(0, sigma_f - (1 - kSlideOvershoot) mu r)]).
 void SlipOnEdge(const PerturbedPart& part, PushOutcome& out, std::size_t e,
                        const Vec2& o, const Vec2& s, double sin_t, double cos_t,
                        double sig_lo, const Gripper& gripper) {
@@ -301,7 +302,14 @@ void SlipOnEdge(const PerturbedPart& part, PushOutcome& out, std::size_t e,
   if (!(r > kCoverageTol * w)) return Fail(out, PushFailure::kComBehindContact);
   if (!(cos_t > 0) || !(sin_t >= 0)) return Fail(out, PushFailure::kRotatesAway);
   if (!(sin_t > 0)) return Fail(out, PushFailure::kSlipNotGuaranteed);
-  const double sig_hi = std::max(0.0, sig_f - mu * r);
+  // The slide ends entering the sticking band (M5, the paper); in the default model it may run
+  // on up to kSlideOvershoot of the band's half-width mu r into it (docs/model.md "Slide
+  // overshoot": under a limit surface MuJoCo's corner kept sliding 0.11-0.16 mu r past M5's end,
+  // past a vertex the closure relied on).
+  const double sig_band = std::max(0.0, sig_f - mu * r);
+  const double sig_hi = gripper.model == MechanicsModel::kPaper
+                            ? sig_band
+                            : std::max(0.0, sig_f - (1 - kSlideOvershoot) * mu * r);
   // Entering the sticking band the push line takes over the vote on the rotation sense
   // (Mason's voting theorem); it must still turn e onto the jaw at every angle <= theta:
   // offset from the foot at entry > r tan(theta).

@@ -117,6 +117,13 @@ namespace tolgrasp {
 // and far above the rounding of the dot products that produce the compared values.
 inline constexpr double kCoverageTol = 1e-9;     // foot of C must be this far inside
 inline constexpr double kObstructionTol = 1e-9;  // heights above e's line below this are e itself
+// Default model (issue 7, docs/model.md "Slide overshoot"): a slipping corner's slide (M5) may
+// end up to this fraction of the sticking band's half-width mu r inside the band, not only at
+// its edge. M5's "the contact sticks once C is inside the cone" is not exact under the part's
+// limit surface (rule 2c); in MuJoCo the corner slid 0.11-0.16 mu r (up to 9% of w) past M5's
+// end. 0.5: three times the largest overshoot seen, and still short of the foot of C (1.0),
+// where the jaw would no longer cover C and every slip push would fail.
+inline constexpr double kSlideOvershoot = 0.5;
 
 enum class PushFailure {
   kNone,               // success

@@ -85,54 +85,89 @@ TEST(ClosureTest, SteepFarEdgeFrictionOrSlip) {
   EXPECT_DOUBLE_EQ(friction.contact.s, 2.0);
   EXPECT_DOUBLE_EQ(friction.contact.h, 2.0);
 
-  // Edge 2 makes alpha = atan(0.5) = 26.57 deg with the jaws, below 2 atan(0.3) = 33.40 deg:
-  // slip closure in both models.
-  for (const MechanicsModel model : {MechanicsModel::kDefault, MechanicsModel::kPaper}) {
-    const ClosureOutcome slip = At(v, jaw, 1.0, 1.0, 0.3, model);
-    EXPECT_EQ(slip.mode, ClosureMode::kSlip);
-    EXPECT_DOUBLE_EQ(slip.slip_end_t, -1.0);
-    EXPECT_EQ(slip.slip_end_mode, ClosureMode::kConvexVertex);
-    EXPECT_EQ(slip.slip_end_contact.kind, JawTwoContactKind::kVertex);
-    EXPECT_EQ(slip.slip_end_contact.feature, 3);
-  }
+  // Edge 2 makes alpha = atan(0.5) = 26.57 deg with the jaws: the paper's translation slides
+  // into slip closure; the default model credits no slip closure (rule 2b): slip_tips.
+  const ClosureOutcome slip = At(v, jaw, 1.0, 1.0, 0.3, MechanicsModel::kPaper);
+  EXPECT_EQ(slip.mode, ClosureMode::kSlip);
+  EXPECT_DOUBLE_EQ(slip.slip_end_t, -1.0);
+  EXPECT_EQ(slip.slip_end_mode, ClosureMode::kConvexVertex);
+  EXPECT_EQ(slip.slip_end_contact.kind, JawTwoContactKind::kVertex);
+  EXPECT_EQ(slip.slip_end_contact.feature, 3);
+  EXPECT_EQ(At(v, jaw, 1.0, 1.0, 0.3).failure, ClosureFailure::kSlipTips);
   // mu = 0: the paper's translation still slides into convex-vertex closure (no friction
-  // used); the default model fails it (2 atan(0) = 0 < 26.57 deg: the part tips).
+  // used); the default model fails it.
   EXPECT_EQ(At(v, jaw, 1.0, 1.0, 0.0, MechanicsModel::kPaper).mode, ClosureMode::kSlip);
   EXPECT_EQ(At(v, jaw, 1.0, 1.0, 0.0).failure, ClosureFailure::kSlipTips);
 }
 
-// Rule 3 force balance (default model only). The trapezoid above, mu = 0.2: cone 11.31 deg,
-// 2 atan(0.2) = 22.62 deg < alpha = 26.57 deg: sliding is not an equilibrium and tipping about
-// jaw 1's end cannot close -> slip_tips. mu = 0.25: 2 atan(0.25) = 28.07 deg >= 26.57: slip.
-// The paper model slides into closure at both. And the review's case, mu = 0.15 (2 atan =
-// 17.06 deg) on a 20.2 degree edge: (0,0) (4,0) (4, 1 + 4 tan 20.2deg) (0,1).
-TEST(ClosureTest, SlipClosureForceBalanceLimit) {
+// Rule 2b (default model only): no slip closure. While jaw 2's corner slides, its force is on
+// its cone's edge, tilted alpha - atan(mu) from the squeeze towards the band's outside: on the
+// trapezoid above (right corner at (2, 2) on edge 2, alpha = 26.57 deg) with mu = 0.25 the tilt
+// is 26.57 - 14.04 = 12.53 deg and the force line meets jaw 1's line at s = 2 + 2 tan(12.53
+// deg) = 2.44, outside the band [1, 2]: no translation equilibrium, the part tips. The previous
+// limit alpha <= 2 atan(mu) (28.07 deg here) credited this slide; the MuJoCo sweep found slides
+// within that limit not held. Every steep corner fails in the default (mu 0.2, 0.25, 0.5 with
+// 0.45; at 0.5 the edge is exactly on the cone), the paper slides into
+// closure. And the review's case, mu = 0.15 on a 20.2 degree edge: (0,0) (4,0)
+// (4, 1 + 4 tan 20.2deg) (0,1).
+TEST(ClosureTest, DefaultModelCreditsNoSlipClosure) {
   const std::vector<Vec2> v = {{0, 0}, {4, 0}, {4, 3}, {0, 1}};
   const AlignedJaw jaw = JawOnEdge(v, 0);
-  const ClosureOutcome tips = At(v, jaw, 1.0, 1.0, 0.2);
-  EXPECT_EQ(tips.mode, ClosureMode::kNone);
-  EXPECT_EQ(tips.failure, ClosureFailure::kSlipTips);
-  EXPECT_EQ(tips.contact.kind, JawTwoContactKind::kCornerOnEdge);
-  EXPECT_EQ(tips.contact.feature, 2);
-  EXPECT_EQ(At(v, jaw, 1.0, 1.0, 0.2, MechanicsModel::kPaper).mode, ClosureMode::kSlip);
-  EXPECT_EQ(At(v, jaw, 1.0, 1.0, 0.25).mode, ClosureMode::kSlip);
+  for (const double mu : {0.0, 0.2, 0.25, 0.45}) {
+    const ClosureOutcome tips = At(v, jaw, 1.0, 1.0, mu);
+    EXPECT_EQ(tips.mode, ClosureMode::kNone) << mu;
+    EXPECT_EQ(tips.failure, ClosureFailure::kSlipTips) << mu;
+    EXPECT_EQ(tips.contact.kind, JawTwoContactKind::kCornerOnEdge);
+    EXPECT_EQ(tips.contact.feature, 2);
+    EXPECT_EQ(At(v, jaw, 1.0, 1.0, mu, MechanicsModel::kPaper).mode, ClosureMode::kSlip) << mu;
+  }
+  // At the cone (|dh| = mu |ds|, slope 0.5) the paper closes by friction; the default needs
+  // the 5% friction margin (slope <= 0.95 mu): steep, slip_tips (FrictionMarginOfTheDefault).
+  EXPECT_EQ(At(v, jaw, 1.0, 1.0, 0.5).failure, ClosureFailure::kSlipTips);
+  EXPECT_EQ(At(v, jaw, 1.0, 1.0, 0.5, MechanicsModel::kPaper).mode, ClosureMode::kFriction);
   const double rise = 4 * std::tan(20.2 * std::numbers::pi / 180);
   const std::vector<Vec2> review = {{0, 0}, {4, 0}, {4, 1 + rise}, {0, 1}};
   EXPECT_EQ(At(review, JawOnEdge(review, 0), 1.0, 1.0, 0.15).failure, ClosureFailure::kSlipTips);
   EXPECT_EQ(At(review, JawOnEdge(review, 0), 1.0, 1.0, 0.15, MechanicsModel::kPaper).mode,
             ClosureMode::kSlip);
   // The fast path agrees: no placement of the slide closes in the default model.
-  ClosureGeometry geometry;
-  geometry.Reset(v, jaw, Gripper{1.0, 0.2});
-  ClosureIntervals intervals;
-  intervals.Prepare(geometry);
-  EXPECT_FALSE(intervals.Contains(1.0, 1.0));
-  geometry.Reset(v, jaw, Gripper{1.0, 0.2, MechanicsModel::kPaper});
-  intervals.Prepare(geometry);
-  EXPECT_TRUE(intervals.Contains(1.0, 1.0));
+  for (const double mu : {0.2, 0.25}) {
+    ClosureGeometry geometry;
+    geometry.Reset(v, jaw, Gripper{1.0, mu});
+    ClosureIntervals intervals;
+    intervals.Prepare(geometry);
+    EXPECT_FALSE(intervals.Contains(1.0, 1.0));
+    geometry.Reset(v, jaw, Gripper{1.0, mu, MechanicsModel::kPaper});
+    intervals.Prepare(geometry);
+    EXPECT_TRUE(intervals.Contains(1.0, 1.0));
+  }
 }
 
-// Rule 3 end at a reflex vertex (both models). (0,0) (6,0) (6,1) (1,2) (0,3), jaw 1 on the
+// Friction margin (default model, kFrictionMargin = 0.05): rule 1 needs |dh| <= 0.95 mu |ds|.
+// The trapezoid's edge 2 has slope 0.5 (26.57 deg). mu = 0.52: 0.95 x 0.52 = 0.494 < 0.5, so
+// the default calls the corner steep (slip_tips) while the paper closes by friction (0.5 <=
+// 0.52); mu = 0.53: 0.5035 >= 0.5, friction closure in both. Flush contacts need no friction
+// and are unaffected: the rectangle's top at mu = 0 still closes.
+TEST(ClosureTest, FrictionMarginOfTheDefault) {
+  const std::vector<Vec2> v = {{0, 0}, {4, 0}, {4, 3}, {0, 1}};
+  const AlignedJaw jaw = JawOnEdge(v, 0);
+  EXPECT_EQ(At(v, jaw, 1.0, 1.0, 0.52).failure, ClosureFailure::kSlipTips);
+  EXPECT_EQ(At(v, jaw, 1.0, 1.0, 0.52, MechanicsModel::kPaper).mode, ClosureMode::kFriction);
+  EXPECT_EQ(At(v, jaw, 1.0, 1.0, 0.53).mode, ClosureMode::kFriction);
+  EXPECT_EQ(At(v, jaw, 1.0, 1.0, 0.53, MechanicsModel::kPaper).mode, ClosureMode::kFriction);
+  const std::vector<Vec2> rect = {{0, 0}, {4, 0}, {4, 2}, {0, 2}};
+  EXPECT_EQ(At(rect, JawOnEdge(rect, 0), 1.0, 1.0, 0.0).mode, ClosureMode::kFriction);
+  // The fast path agrees at both.
+  for (const double mu : {0.52, 0.53}) {
+    ClosureGeometry geometry;
+    geometry.Reset(v, jaw, Gripper{1.0, mu});
+    ClosureIntervals intervals;
+    intervals.Prepare(geometry);
+    EXPECT_EQ(intervals.Contains(1.0, 1.0), mu > 0.525) << mu;
+  }
+}
+
+// Rule 3 end at a reflex vertex (the paper model; the default has no slip closure). (0,0) (6,0) (6,1) (1,2) (0,3), jaw 1 on the
 // bottom (section [0, 6]), w = 2, mu = 0.5 (cone 26.57 deg, 2 atan = 53.13 deg). At t = 0.5
 // (band [0.5, 2.5]) the highest point is the left corner on edge 3 ((1,2)->(0,3), slope 1, 45
 // deg: steep, below 53.13 deg) at h = 2.5. It slides down to v3 = (1, 2), t' = 1. v3 is reflex
@@ -144,7 +179,7 @@ TEST(ClosureTest, SlipClosureForceBalanceLimit) {
 TEST(ClosureTest, SlipEndAtReflexVertexRestsOnAdjacentEdge) {
   const std::vector<Vec2> v = {{0, 0}, {6, 0}, {6, 1}, {1, 2}, {0, 3}};
   const AlignedJaw jaw = JawOnEdge(v, 0);
-  for (const MechanicsModel model : {MechanicsModel::kDefault, MechanicsModel::kPaper}) {
+  for (const MechanicsModel model : {MechanicsModel::kPaper}) {
     const ClosureOutcome o = At(v, jaw, 0.5, 2.0, 0.5, model);
     EXPECT_EQ(o.mode, ClosureMode::kSlip) << ToString(o.failure) << " / "
                                           << ToString(o.slip_end_failure);
@@ -165,6 +200,9 @@ TEST(ClosureTest, SlipEndAtReflexVertexRestsOnAdjacentEdge) {
   EXPECT_EQ(chain.failure, ClosureFailure::kSlipEndFails);
   EXPECT_EQ(chain.slip_end_failure, ClosureFailure::kVertexNotConvex);
   EXPECT_EQ(At(v, jaw, 0.5, 2.0, 0.15).failure, ClosureFailure::kSlipTips);
+  EXPECT_EQ(At(v, jaw, 0.5, 2.0, 0.5).failure, ClosureFailure::kSlipTips);
+  // The end configuration itself is rule 1 on edge 2 in the default too (no slide involved).
+  EXPECT_EQ(At(v, jaw, 1.0, 2.0, 0.5).mode, ClosureMode::kFriction);
 }
 
 // Ties at a section end (2e). Jaw 1's support ends at contact_hi = 21.0005 as geometry
@@ -198,13 +236,13 @@ TEST(ClosureTest, SlideTargetAtRightBandEndKeepsItsVertex) {
   const std::vector<Vec2> v = {{0, 0}, {4, 0}, {4, 3}, {0.1, 1}, {0, 0.5}};
   ASSERT_LT((0.1 - 0.7) + 0.7, 0.1);
   const AlignedJaw jaw = JawOnEdge(v, 0);
-  const ClosureOutcome o = At(v, jaw, 1.0, 0.7, 0.3);
+  const ClosureOutcome o = At(v, jaw, 1.0, 0.7, 0.3, MechanicsModel::kPaper);
   EXPECT_EQ(o.mode, ClosureMode::kSlip) << ToString(o.failure) << " / "
                                         << ToString(o.slip_end_failure);
   EXPECT_EQ(o.slip_end_mode, ClosureMode::kConvexVertex);
   EXPECT_EQ(o.slip_end_contact.feature, 3);
   ClosureGeometry geometry;
-  geometry.Reset(v, jaw, Gripper{0.7, 0.3});
+  geometry.Reset(v, jaw, Gripper{0.7, 0.3, MechanicsModel::kPaper});
   ClosureIntervals intervals;
   intervals.Prepare(geometry);
   EXPECT_TRUE(intervals.Contains(1.0, 1.0));
@@ -216,7 +254,7 @@ TEST(ClosureTest, SlideTargetAtRightBandEndKeepsItsVertex) {
 // [0,4]^[-2,-1] is empty (the domain is [-1, 4]): jaw 1 would lose the part, so no closure.
 TEST(ClosureTest, SteepFarEdgeSlidingOffTheSectionFails) {
   const std::vector<Vec2> v = {{0, 0}, {4, 0}, {4, 3}, {-1, 0.5}};
-  const ClosureOutcome o = At(v, JawOnEdge(v, 0), 1.0, 1.0, 0.3);
+  const ClosureOutcome o = At(v, JawOnEdge(v, 0), 1.0, 1.0, 0.3, MechanicsModel::kPaper);
   EXPECT_EQ(o.mode, ClosureMode::kNone);
   EXPECT_EQ(o.failure, ClosureFailure::kSlipEndFails);
   EXPECT_EQ(o.slip_end_failure, ClosureFailure::kNoJawOneSupport);
@@ -230,7 +268,7 @@ TEST(ClosureTest, SteepFarEdgeSlidingOffTheSectionFails) {
 // at the left end s = 0.5 has h = 2.0: another feature is reached first -> slip blocked.
 TEST(ClosureTest, SlipBlockedByAnotherFeature) {
   const std::vector<Vec2> v = {{0, 0}, {4, 0}, {4, 3}, {1, 1.5}, {0, 2.5}};
-  const ClosureOutcome o = At(v, JawOnEdge(v, 0), 2.0, 1.0, 0.3);
+  const ClosureOutcome o = At(v, JawOnEdge(v, 0), 2.0, 1.0, 0.3, MechanicsModel::kPaper);
   EXPECT_EQ(o.failure, ClosureFailure::kSlipBlocked);
   EXPECT_EQ(o.contact.kind, JawTwoContactKind::kCornerOnEdge);
   EXPECT_EQ(o.contact.feature, 2);
@@ -326,7 +364,7 @@ TEST(ClosureTest, NonConvexNotch) {
 //  - mu = 0.2: friction closure (foot 1.25 in [0, 4]).
 //  - mu = 0: steep; in the paper model it slides down to v4 = (0, 2.2) at t' = -1; at t' the
 //    band [-1, 0] holds v4 (convex, foot 0 in C(-1) = [0, 0]): slip closure. The default model
-//    fails it: slip_tips (alpha = 5.7 deg > 2 atan(0) = 0).
+//    fails it: slip_tips (no slip closure, rule 2b).
 //  - mu = 0, t = 1.5: band [1.5, 2.5] holds the apex v3 = (2, 2.4), convex, foot 2: convex-vertex.
 TEST(ClosureTest, ZeroFrictionRules) {
   const std::vector<Vec2> v = {{0, 0}, {4, 0}, {4, 2.2}, {2, 2.4}, {0, 2.2}};

@@ -56,6 +56,9 @@ PushRun Evaluate(const PerturbedPart& part, const Grasp& g, double w, double mu)
   return r;
 }
 
+PushRun EvaluateModel(const PerturbedPart& part, const Grasp& g, double w, double mu,
+                      MechanicsModel model);
+
 // Rectangle (0,0) (10,0) (10,4) (0,4), C = (5,2): bottom edge e0 along +x, inward normal
 // (0,1), r = 2, foot of C at s = 5.
 const std::vector<Vec2> kRect = {{0, 0}, {10, 0}, {10, 4}, {0, 4}};
@@ -105,17 +108,37 @@ TEST(PushTest, StickingCornerMirrored) {
 // at s = 5 - 1.4 = 3.6 (sigma_hi = D - mu r = 1.6). tan 10 = 0.18 < mu: entering the band
 // the push line still turns e0 onto the jaw. e0 reaches s = 10 >= 3.6. Nothing lies below
 // y = 0, so B is empty. Placements t in [2, 3.6]; foot 5 > max(3.6, 0) and
-// 5 < min(2 + 4, 10) = 6 for all of them: success, slip.
+// 5 < min(2 + 4, 10) = 6 for all of them: success, slip. That is the paper model; the default
+// lets the slide run kSlideOvershoot = 0.5 of mu r = 1.4 into the band: t_hi = 5 - 0.7 = 4.3,
+// foot 5 > 4.3 still: success over [2, 4.3].
 TEST(PushTest, SlipRangeSucceeds) {
   const PerturbedPart part = MakePart(kRect, kRectC);
-  const PushRun r = Evaluate(part, CornerGrasp({2, 0}, Dir(-10 * kDeg)), 4.0, 0.7);
-  ASSERT_TRUE(r.push.ok) << ToString(r.push.failure);
-  EXPECT_TRUE(r.push.slip);
-  EXPECT_TRUE(r.push.jaw.slip);
-  EXPECT_EQ(r.push.jaw.edge, 0);
-  EXPECT_NEAR(r.push.jaw.t_lo, 2.0, kTol);
-  EXPECT_NEAR(r.push.jaw.t_hi, 3.6, kTol);
-  EXPECT_NEAR(r.push.stick_lo, 3.6, kTol);
+  for (const MechanicsModel m : {MechanicsModel::kPaper, MechanicsModel::kDefault}) {
+    const PushRun r = EvaluateModel(part, CornerGrasp({2, 0}, Dir(-10 * kDeg)), 4.0, 0.7, m);
+    ASSERT_TRUE(r.push.ok) << ToString(r.push.failure);
+    EXPECT_TRUE(r.push.slip);
+    EXPECT_TRUE(r.push.jaw.slip);
+    EXPECT_EQ(r.push.jaw.edge, 0);
+    EXPECT_NEAR(r.push.jaw.t_lo, 2.0, kTol);
+    EXPECT_NEAR(r.push.jaw.t_hi, m == MechanicsModel::kPaper ? 3.6 : 4.3, kTol);
+    EXPECT_NEAR(r.push.stick_lo, 3.6, kTol);
+  }
+}
+
+// Slide overshoot (default model). C = (3.9, 2) on the rectangle, corner at (2, 0), jaw tilted
+// 10 deg: D = 1.9 > mu r = 1.4, so the corner slides; the paper's slide ends entering the
+// sticking band, at s = 3.9 - 1.4 = 2.5, the default's kSlideOvershoot = 0.5 of mu r further,
+// at 3.9 - 0.7 = 3.2 (still short of the foot 3.9, which the jaw [t, t + 4] covers).
+TEST(PushTest, SlideOvershootIntoTheStickingBand) {
+  const PerturbedPart near = MakePart(kRect, {3.9, 2});
+  const PushRun p = EvaluateModel(near, CornerGrasp({2, 0}, Dir(-10 * kDeg)), 4.0, 0.7,
+                                  MechanicsModel::kPaper);
+  const PushRun d = EvaluateModel(near, CornerGrasp({2, 0}, Dir(-10 * kDeg)), 4.0, 0.7,
+                                  MechanicsModel::kDefault);
+  ASSERT_TRUE(p.push.ok) << ToString(p.push.failure);
+  ASSERT_TRUE(d.push.ok) << ToString(d.push.failure);
+  EXPECT_NEAR(p.push.jaw.t_hi, 2.5, kTol);
+  EXPECT_NEAR(d.push.jaw.t_hi, 3.2, kTol);
 }
 
 // Same, corner at q = (0.5,0): D = 4.5, range t in [0.5, 3.1]; at t = 0.5 the jaw covers
@@ -252,11 +275,15 @@ TEST(PushTest, VertexOnFaceLosingStickBecomesSlipRange) {
   g.p_P = {-1, -3};
   g.a_P = {0, 1};
   g.side = -1;
-  const PushRun r = Evaluate(part, g, 4.0, 0.7);
+  // The paper model; the default's slide runs half of mu r further: 10.6 / s17 - 0.35 * ...
+  const PushRun r = EvaluateModel(part, g, 4.0, 0.7, MechanicsModel::kPaper);
   ASSERT_TRUE(r.push.ok) << ToString(r.push.failure);
   EXPECT_TRUE(r.push.slip);
   EXPECT_EQ(r.push.jaw.edge, 0);
   const double s17 = std::sqrt(17.0);
+  const PushRun d = EvaluateModel(part, g, 4.0, 0.7, MechanicsModel::kDefault);
+  ASSERT_TRUE(d.push.ok) << ToString(d.push.failure);
+  EXPECT_NEAR(d.push.jaw.t_hi, 10.6 / s17 - 0.35 * 10.1 / s17, kTol);
   const double sig_hi = 10.6 / s17 - 0.7 * 10.1 / s17;
   EXPECT_NEAR(r.push.jaw.t_lo, -1.0, kTol);
   EXPECT_NEAR(r.push.jaw.t_hi, sig_hi, kTol);
@@ -815,7 +842,9 @@ TEST(PushRule2d, CornerAtTwoSupportEndIsWithinItsCone) {
 }
 
 // The theorem behind 2c and 2d on random parts and grasps (push_test's RandomCase, 20,000):
-//  - both models give the same verdict and the same aligned jaw on every case;
+//  - both models give the same verdict and the same aligned jaw on every case without a slip;
+//    with a slip the default's range is the paper's extended by the slide overshoot (same
+//    start, a later end), and the default succeeds only where the paper does;
 //  - where they differ (tilt_slips: C in the cone, tan(theta) >= mu) the paper's reason is
 //    rotates-away and the default's slip-not-guaranteed or slips-away-from-com;
 //  - every corner pivot that ends on two supports has end_tilt < the start tilt and
@@ -823,12 +852,25 @@ TEST(PushRule2d, CornerAtTwoSupportEndIsWithinItsCone) {
 // If M2 (the push-line vote) changed, these would fail and the rules would start to matter.
 TEST(PushRule2c, ModelsAgreeOnEveryVerdictOnRandomCases) {
   std::mt19937_64 rng(27182);
-  int tilt_slips = 0, two_support_corner = 0, ok = 0;
+  int tilt_slips = 0, two_support_corner = 0, ok = 0, slips = 0, slips_ok = 0;
   for (int trial = 0; trial < 20000; ++trial) {
     const Case c = RandomCase(rng);
     const PushRun p = EvaluateModel(c.part, c.grasp, c.w, c.mu, MechanicsModel::kPaper);
     const PushRun d = EvaluateModel(c.part, c.grasp, c.w, c.mu, MechanicsModel::kDefault);
     SCOPED_TRACE("trial " + std::to_string(trial));
+    if (p.push.slip || d.push.slip) {
+      ++slips;
+      EXPECT_TRUE(!d.push.ok || p.push.ok) << ToString(p.push.failure);
+      if (d.push.ok) {
+        ++slips_ok;
+        EXPECT_EQ(p.push.jaw.o_P, d.push.jaw.o_P);
+        EXPECT_EQ(p.push.jaw.u_P, d.push.jaw.u_P);
+        EXPECT_LE(d.push.jaw.t_lo, p.push.jaw.t_lo + 1e-12);
+        EXPECT_GE(d.push.jaw.t_hi, p.push.jaw.t_hi - 1e-12);
+        EXPECT_GT(d.push.jaw.t_hi - d.push.jaw.t_lo, p.push.jaw.t_hi - p.push.jaw.t_lo - 1e-12);
+      }
+      continue;
+    }
     ASSERT_EQ(p.push.ok, d.push.ok) << ToString(p.push.failure) << " vs "
                                     << ToString(d.push.failure);
     EXPECT_FALSE(p.push.tilt_slips);
@@ -859,6 +901,8 @@ TEST(PushRule2c, ModelsAgreeOnEveryVerdictOnRandomCases) {
   EXPECT_GT(tilt_slips, 50);
   EXPECT_GT(two_support_corner, 20);
   EXPECT_GT(ok, 500);
+  EXPECT_GT(slips_ok, 20);
+  RecordProperty("slips", slips);
   RecordProperty("tilt_slips", tilt_slips);
   RecordProperty("two_support_corner", two_support_corner);
 }

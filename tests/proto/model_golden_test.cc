@@ -1,12 +1,14 @@
 // Golden counts: `tolgrasp plan` on example parts reproduces, candidate by candidate, the
-// success counts that the build before rules 2c and 2d (issue 7, main at ad47ef6) printed, for
-// both models. The paper model must reproduce the paper's rules as they were; the default model
-// is unchanged too because rules 2c and 2d change only failure reasons and exact ties
-// (docs/model.md "Rule 2c", "Rule 2d"). The golden files (tests/proto/golden/, one line of
-// successes per candidate index) were written by:
+// success counts in tests/proto/golden/ (one line of successes per candidate index), for both
+// models. The paper model's files were written by the build before rules 2c and 2d (issue 7,
+// main at ad47ef6) and are unchanged since: the paper model must reproduce the paper's rules
+// as they were. The default model's files were rewritten for issue 7's simulation-decided rules
+// (docs/model.md "Rule 2b", "Friction margin", "Slide overshoot": no slip closure, rule 1 with
+// a 5% friction margin, a slipping push may run half of mu r into the sticking band), which
+// lower counts, never raise them (e.g. gusseted bracket config1: 743 -> 39 successes, its
+// grasps closed by slip closure on the 45-degree gusset, which MuJoCo did not hold). Written by:
 //   tolgrasp plan examples/parts/PART.json --job examples/jobs/JOB.json --model MODEL -n N --out r.json
-// with the binary built from ad47ef6. A change of mechanics that alters a count must update them
-// and say why in docs/model.md.
+// A change of mechanics that alters a count must update them and say why in docs/model.md.
 #include <gtest/gtest.h>
 #include <unistd.h>
 #include <google/protobuf/util/json_util.h>
