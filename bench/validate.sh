@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Physics-engine validation of the model on the example parts and the extra outlines
 # (docs/results.md "Validation in MuJoCo"). Usage:
-#   bench/validate.sh [OUT_DIR] [PAIRS] [GRASPS] [TRIALS] [MODEL]
+#   bench/validate.sh [OUT_DIR] [PAIRS] [GRASPS] [TRIALS] [MODEL] [SUCCESS_PAIRS]
+# (SUCCESS_PAIRS: extra pairs drawn from the model's successes only, validate --success-pairs.)
 # Writes OUT_DIR/<part>.json (ValidateResult) and OUT_DIR/summary.tsv; prints the table.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -10,13 +11,14 @@ pairs=${2:-24}
 grasps=${3:-2}
 trials=${4:-5}
 model=${5:-default}
+success_pairs=${6:-0}
 bin=${TOLGRASP:-build/ci/client/tolgrasp}
 mkdir -p "$out"
 python3 bench/make_extra_parts.py examples/parts/extra >/dev/null
 printf "part\tpairs\tmodel_succ\toptimistic\toptimistic_rate\tmodel_fail\tpessimistic\tpessimistic_rate\tgrasps_within\n" > "$out/summary.tsv"
 for part in examples/parts/*.json examples/parts/extra/*.json; do
   name=$(basename "$part" .json)
-  "$bin" validate "$part" --model "$model" --pairs "$pairs" --grasps "$grasps" --grasp-trials "$trials" \
+  "$bin" validate "$part" --model "$model" --pairs "$pairs" --success-pairs "$success_pairs" --grasps "$grasps" --grasp-trials "$trials" \
     --sample-perturbations 50 --q-perturbations 200 --quiet -o "$out/$name.json"
   python3 - "$out/$name.json" "$name" >> "$out/summary.tsv" <<'PY'
 import json, sys

@@ -50,6 +50,11 @@ struct ValidateCommand {
   std::uint64_t q_perturbations = 500;
   int threads = 0;
   double push_speed = 0;  // 0: the simulation's default
+  std::uint32_t success_pairs = 0;  // extra pairs drawn from the model's successes only
+  std::vector<std::string> only_pairs;  // "CANDIDATE:PERTURBATION": simulate just these
+  int sim_segments = 0;       // 0: SimOptions defaults
+  int sim_noslip = -1;
+  double sim_vertex_chamfer = 0;
   std::string out_path;
   std::string svg_path;  // a .svg file (first disagreeing pair) or a directory (up to 10)
   bool quiet = false;
@@ -212,7 +217,8 @@ void Count(v1::ConfusionCell* cell, bool model, bool sim) {
 
 void RunValidate(const ValidateCommand& command) {
   const auto start = std::chrono::steady_clock::now();
-  if (command.pairs == 0 && command.grasps == 0) {
+  if (command.pairs == 0 && command.grasps == 0 && command.success_pairs == 0 &&
+      command.only_pairs.empty()) {
     throw UsageError("--pairs and --grasps: at least one must be > 0");
   }
   if (command.sample_perturbations == 0) throw UsageError("--sample-perturbations: must be > 0, got 0");
@@ -226,6 +232,12 @@ void RunValidate(const ValidateCommand& command) {
   const int threads = LocalThreads(command.threads);
   sim::SimOptions options;
   if (command.push_speed > 0) options.push_speed = command.push_speed;
+  if (command.sim_segments > 0) options.segments = command.sim_segments;
+  if (command.sim_noslip >= 0) options.noslip_iterations = command.sim_noslip;
+  if (command.sim_vertex_chamfer < 0 || !std::isfinite(command.sim_vertex_chamfer)) {
+    throw UsageError("--sim-vertex-chamfer: must be >= 0, got " + std::to_string(command.sim_vertex_chamfer));
+  }
+  options.vertex_chamfer = command.sim_vertex_chamfer;
   const PerturbationSampler sampler(model.part, model.tolerance, model.seed);
 
   // 1. The pool and its strata.
@@ -276,15 +288,56 @@ void RunValidate(const ValidateCommand& command) {
     std::sort(list.begin(), list.end(), [](const Pair* a, const Pair* b) { return a->key < b->key; });
   }
   std::vector<const Pair*> chosen;
-  for (std::size_t round = 0; chosen.size() < command.pairs; ++round) {
-    bool any = false;
-    for (auto& [name, list] : strata) {
-      if (round < list.size() && chosen.size() < command.pairs) {
-        chosen.push_back(list[round]);
-        any = true;
+  std::vector<Pair> explicit_pairs;
+  if (!command.only_pairs.empty()) {
+    // --pair C:K: just these pairs, traced as the pool's are.
+    for (const std::string& text : command.only_pairs) {
+      const std::size_t colon = text.find(':');
+      Pair p;
+      try {
+        if (colon == std::string::npos) throw std::invalid_argument(text);
+        p.candidate = static_cast<std::uint32_t>(std::stoul(text.substr(0, colon)));
+        p.perturbation = std::stoull(text.substr(colon + 1));
+      } catch (const std::exception&) {
+        throw UsageError("--pair: must be CANDIDATE:PERTURBATION, got '" + text + "'");
       }
+      if (p.candidate >= candidates) {
+        throw UsageError("--pair: candidate " + std::to_string(p.candidate) + " out of range (" +
+                         std::to_string(candidates) + " candidates)");
+      }
+      PerturbedPart part;
+      if (sampler.Sample(p.perturbation, &part) != PerturbationStatus::kValid) {
+        throw UsageError("--pair: perturbation " + std::to_string(p.perturbation) + " is rejected");
+      }
+      const GraspTrace trace = ExplainGrasp(part, model.candidates[p.candidate], model.gripper);
+      p.key = 0;
+      p.stratum = StratumOf(trace);
+      p.model_success = trace.success;
+      p.verdict = trace.verdict;
+      explicit_pairs.push_back(std::move(p));
     }
-    if (!any) break;
+    for (const Pair& p : explicit_pairs) chosen.push_back(&p);
+  } else {
+    // Round-robin over the strata (all of them, then, for --success-pairs, the successes').
+    const auto draw = [&](std::uint32_t count, bool successes_only) {
+      std::vector<const Pair*> picked;
+      for (std::size_t round = 0; picked.size() < count; ++round) {
+        bool any = false;
+        for (auto& [name, list] : strata) {
+          if (successes_only && name.rfind("success/", 0) != 0) continue;
+          if (round < list.size() && picked.size() < count) {
+            if (std::find(chosen.begin(), chosen.end(), list[round]) == chosen.end()) {
+              picked.push_back(list[round]);
+            }
+            any = true;
+          }
+        }
+        if (!any) break;
+      }
+      chosen.insert(chosen.end(), picked.begin(), picked.end());
+    };
+    draw(command.pairs, false);
+    draw(command.success_pairs, true);
   }
 
   // 2. The grasps for Q against the simulated rate: spread over the model's Q.
@@ -331,7 +384,7 @@ void RunValidate(const ValidateCommand& command) {
     PerturbedPart part;
     if (sampler.Sample(tasks[i].perturbation, &part) == PerturbationStatus::kValid) {
       outcomes[i] = sim::SimulatePushGrasp(part, model.candidates[tasks[i].candidate], model.gripper, options);
-      if (command.svg_path.empty() || i >= chosen.size()) outcomes[i].trajectory.clear();
+      if (i >= chosen.size()) outcomes[i].trajectory.clear();  // pairs keep theirs (close turn, --svg)
       valid[i] = 1;
     }
     const std::size_t n = ++done;
@@ -353,6 +406,7 @@ void RunValidate(const ValidateCommand& command) {
   std::map<std::string, v1::ConfusionCell> by;
   v1::ConfusionCell* total = result.mutable_total();
   total->set_stratum("all");
+  std::uint32_t optimistic_small = 0, pessimistic_small = 0;
   for (std::size_t i = 0; i < chosen.size(); ++i) {
     const Pair& p = *chosen[i];
     const sim::SimOutcome& o = outcomes[i];
@@ -366,6 +420,18 @@ void RunValidate(const ValidateCommand& command) {
     out->set_sim_reason(o.reason);
     out->set_sim_push_rotation_deg(o.push_rotation * 180 / std::numbers::pi);
     out->set_sim_test_displacement(o.test_displacement);
+    out->set_sim_success_small_wrench(o.held_small_wrench);
+    double turn_lo = 0, turn_hi = 0;
+    bool first = true;
+    for (const sim::SimSample& smp : o.trajectory) {
+      if (smp.phase != 2) continue;
+      turn_lo = first ? smp.theta : std::min(turn_lo, smp.theta);
+      turn_hi = first ? smp.theta : std::max(turn_hi, smp.theta);
+      first = false;
+    }
+    out->set_sim_close_turn_deg((turn_hi - turn_lo) * 180 / std::numbers::pi);
+    if (p.model_success && !o.held_small_wrench) ++optimistic_small;
+    if (!p.model_success && o.held_small_wrench) ++pessimistic_small;
     v1::ConfusionCell& cell = by[p.stratum];
     cell.set_stratum(p.stratum);
     Count(&cell, p.model_success, o.success);
@@ -379,14 +445,19 @@ void RunValidate(const ValidateCommand& command) {
   result.set_model_failures(mf);
   result.set_optimistic_rate(ms ? static_cast<double>(total->model_success_sim_failure()) / ms : 0);
   result.set_pessimistic_rate(mf ? static_cast<double>(total->model_failure_sim_success()) / mf : 0);
-  std::size_t within = 0;
+  result.set_optimistic_small_wrench(optimistic_small);
+  result.set_pessimistic_small_wrench(pessimistic_small);
+  result.set_optimistic_rate_small_wrench(ms ? static_cast<double>(optimistic_small) / ms : 0);
+  result.set_pessimistic_rate_small_wrench(mf ? static_cast<double>(pessimistic_small) / mf : 0);
+  std::size_t within = 0, within_small = 0;
   for (std::size_t g = 0; g < grasp_list.size(); ++g) {
-    std::uint32_t trials = 0, successes = 0;
+    std::uint32_t trials = 0, successes = 0, successes_small = 0;
     for (std::uint32_t k = 0; k < command.grasp_trials; ++k) {
       const std::size_t i = chosen.size() + g * command.grasp_trials + k;
       if (!valid[i]) continue;
       ++trials;
       successes += outcomes[i].success ? 1u : 0u;
+      successes_small += outcomes[i].held_small_wrench ? 1u : 0u;
     }
     v1::GraspValidation* gv = result.add_grasps();
     gv->set_candidate(grasp_list[g]);
@@ -401,8 +472,16 @@ void RunValidate(const ValidateCommand& command) {
     }
     gv->set_q_within(trials > 0 && gv->q() <= gv->sim_upper());
     within += gv->q_within() ? 1u : 0u;
+    gv->set_sim_successes_small_wrench(successes_small);
+    if (trials > 0) {
+      gv->set_sim_upper_small_wrench(1 - ClopperPearsonLower(trials - successes_small, trials, 0.975));
+    }
+    gv->set_q_within_small_wrench(trials > 0 && gv->q() <= gv->sim_upper_small_wrench());
+    within_small += gv->q_within_small_wrench() ? 1u : 0u;
   }
   result.set_grasps_within_fraction(grasp_list.empty() ? 0 : static_cast<double>(within) / static_cast<double>(grasp_list.size()));
+  result.set_grasps_within_fraction_small_wrench(
+      grasp_list.empty() ? 0 : static_cast<double>(within_small) / static_cast<double>(grasp_list.size()));
   result.set_wall_time_seconds(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
 
   if (!command.svg_path.empty()) {
@@ -468,6 +547,18 @@ void AddValidateCommand(CLI::App& app) {
                        "Perturbations the model's Q is computed on (default 500)");
   validate->add_option("--push-speed", command->push_speed,
                        "Jaw 1's push speed in m/s (default 0.05; the part is scaled to 0.1 m)");
+  validate->add_option("--success-pairs", command->success_pairs,
+                       "Extra pairs drawn only from the model's successes (round-robin over their "
+                       "closure modes; the optimistic rate's denominator)");
+  validate->add_option("--pair", command->only_pairs,
+                       "CANDIDATE:PERTURBATION: simulate only these pairs (repeatable)");
+  validate->add_option("--sim-segments", command->sim_segments,
+                       "Boxes per jaw face in the simulation (default 10)");
+  validate->add_option("--sim-noslip", command->sim_noslip,
+                       "MuJoCo noslip iterations (default 10)");
+  validate->add_option("--sim-vertex-chamfer", command->sim_vertex_chamfer,
+                       "Cut convex vertices sharper than 60 degrees by this x diameter in the "
+                       "simulated geometry only (an artefact probe; default 0)");
   validate->add_option("--threads,-j", command->threads, "Threads (default: all cores)");
   validate->add_option("--out,-o", command->out_path, "Write the JSON here (default: stdout)");
   validate->add_option("--svg", command->svg_path,

@@ -3,8 +3,6 @@
 #include <mujoco/mujoco.h>
 
 #include <algorithm>
-#include <cstdio>
-#include <cstdlib>
 #include <cmath>
 #include <cstring>
 #include <memory>
@@ -67,6 +65,28 @@ void SecondMoments(const std::vector<Vec2>& v, const Vec2& c, double* ixx_x2, do
   *ixy = sxy / 24;
 }
 
+// The outline with its sharp convex vertices (interior angle below 60 degrees) cut by a
+// chamfer `cut` long along each edge (at most a quarter of the edge); SimOptions.vertex_chamfer.
+std::vector<Vec2> ChamferSharpVertices(const std::vector<Vec2>& v, double cut) {
+  std::vector<Vec2> out;
+  const std::size_t n = v.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec2& p = v[(i + n - 1) % n];
+    const Vec2& c = v[i];
+    const Vec2& q = v[(i + 1) % n];
+    const Vec2 e1 = p - c, e2 = q - c;
+    const double cosang = e1.dot(e2) / (e1.norm() * e2.norm());
+    const bool convex = Cross(c - p, q - c) > 0;
+    if (cut > 0 && convex && cosang > 0.5) {
+      out.push_back(c + std::min(cut, 0.25 * e1.norm()) * e1.normalized());
+      out.push_back(c + std::min(cut, 0.25 * e2.norm()) * e2.normalized());
+    } else {
+      out.push_back(c);
+    }
+  }
+  return out;
+}
+
 struct Layout {
   double scale = 1;       // m per part unit
   double diameter = 1;    // part units
@@ -91,8 +111,10 @@ Layout MakeLayout(const PerturbedPart& part, const Grasp& grasp, const Gripper& 
   return l;
 }
 
-std::string BuildMjcf(const PerturbedPart& part, const Grasp& grasp, const Gripper& gripper,
+std::string BuildMjcf(const PerturbedPart& original, const Grasp& grasp, const Gripper& gripper,
                       const SimOptions& o, const Layout& l) {
+  PerturbedPart part = original;
+  if (o.vertex_chamfer > 0) part.v_P = ChamferSharpVertices(part.v_P, o.vertex_chamfer * l.diameter);
   const double s = l.scale;
   const double T = o.thickness_m;
   std::ostringstream x;
@@ -340,14 +362,6 @@ SimOutcome SimulatePushGrasp(const PerturbedPart& part, const Grasp& grasp,
     if (!contacted && touches(gripper_body)) {
       contacted = true;
       out.corner_at_contact_P = corner_in_part();
-      if (std::getenv("TOLGRASP_SIM_DEBUG")) {
-        for (int i = 0; i < d->ncon; ++i) {
-          std::fprintf(stderr, "contact %s %s travel %g pos %g %g %g\n",
-                       mj_id2name(m, mjOBJ_GEOM, d->contact[i].geom1),
-                       mj_id2name(m, mjOBJ_GEOM, d->contact[i].geom2), travel_m / s,
-                       d->contact[i].pos[0] / s, d->contact[i].pos[1] / s, d->contact[i].pos[2]);
-        }
-      }
     }
     if (++step % o.record_every == 0) record(1);
     if (travel_m > min_travel) {
@@ -393,10 +407,6 @@ SimOutcome SimulatePushGrasp(const PerturbedPart& part, const Grasp& grasp,
       return out;
     }
     if (++step % o.record_every == 0) record(2);
-    if (std::getenv("TOLGRASP_SIM_DEBUG") && step % 5 == 0) {
-      std::fprintf(stderr, "close t=%g jaw1 %d jaw2 %d part y %g q2 %g v2 %g ncon %d\n", t, touches(gripper_body),
-                   touches(jaw2_body), d->qpos[1] / s, (l.opening_m - d->qpos[q2]) / s, d->qvel[v2], d->ncon);
-    }
     still = std::abs(d->qvel[v2]) < 1e-3 * o.close_speed ? still + 1 : 0;
     if (still >= still_needed) break;
   }
@@ -406,15 +416,6 @@ SimOutcome SimulatePushGrasp(const PerturbedPart& part, const Grasp& grasp,
   if (gap < o.min_gap * D) {
     out.reason = "squeezed_out";
     return out;
-  }
-  if (std::getenv("TOLGRASP_SIM_DEBUG")) {
-    for (int i = 0; i < d->ncon; ++i) {
-      std::fprintf(stderr, "after close: %s %s pos %g %g %g dist %g\n",
-                   mj_id2name(m, mjOBJ_GEOM, d->contact[i].geom1),
-                   mj_id2name(m, mjOBJ_GEOM, d->contact[i].geom2), d->contact[i].pos[0] / s,
-                   d->contact[i].pos[1] / s, d->contact[i].pos[2], d->contact[i].dist);
-    }
-    std::fprintf(stderr, "part z %g quat %g %g %g %g\n", d->qpos[2], d->qpos[3], d->qpos[4], d->qpos[5], d->qpos[6]);
   }
   if (!touches(gripper_body)) {
     out.reason = "jaw1_lost";
@@ -440,26 +441,39 @@ SimOutcome SimulatePushGrasp(const PerturbedPart& part, const Grasp& grasp,
   const double mu = std::max(gripper.mu, 0.0);
   const double F = o.squeeze_force;
   const Vec2 u = LeftPerp(a);
-  const double ft = o.test_force * mu * F, fn = o.test_force * F;
-  const double tz = o.test_torque * mu * F * gap * s;
+  // The small test (small_test_scale x the standard wrenches) first, then the standard one;
+  // each measured against the same reference pose.
   struct Wrench { Vec2 f; double tz; };
-  const Wrench wrenches[] = {{ft * u, 0}, {-ft * u, 0}, {-fn * a, 0}, {fn * a, 0},
-                             {Vec2::Zero(), tz}, {Vec2::Zero(), -tz}};
-  double worst = 0;
-  for (const Wrench& wr : wrenches) {
-    mjtNum* x = d->xfrc_applied + 6 * part_body;
-    x[0] = wr.f.x();
-    x[1] = wr.f.y();
-    x[5] = wr.tz;
-    run(0.1);
-    if (!finite()) {
-      out.reason = "unstable";
-      return out;
+  const auto test = [&](double scale, double* worst) {
+    const double ft = scale * o.test_force * mu * F, fn = scale * o.test_force * F;
+    const double tz = scale * o.test_torque * mu * F * gap * s;
+    const Wrench wrenches[] = {{ft * u, 0}, {-ft * u, 0}, {-fn * a, 0}, {fn * a, 0},
+                               {Vec2::Zero(), tz}, {Vec2::Zero(), -tz}};
+    *worst = 0;
+    for (const Wrench& wr : wrenches) {
+      mjtNum* x = d->xfrc_applied + 6 * part_body;
+      x[0] = wr.f.x();
+      x[1] = wr.f.y();
+      x[5] = wr.tz;
+      run(0.1);
+      if (!finite()) return false;
+      const std::vector<Vec2> now = vertices_in_gripper();
+      for (std::size_t i = 0; i < now.size(); ++i) *worst = std::max(*worst, (now[i] - ref[i]).norm());
+      x[0] = x[1] = x[5] = 0;
+      run(0.02);
     }
-    const std::vector<Vec2> now = vertices_in_gripper();
-    for (std::size_t i = 0; i < now.size(); ++i) worst = std::max(worst, (now[i] - ref[i]).norm());
-    x[0] = x[1] = x[5] = 0;
-    run(0.02);
+    return true;
+  };
+  double worst_small = 0, worst = 0;
+  if (!test(o.small_test_scale, &worst_small)) {
+    out.reason = "unstable";
+    return out;
+  }
+  out.test_displacement_small = worst_small;
+  out.held_small_wrench = worst_small <= o.hold_tolerance * D && touches(gripper_body) && touches(jaw2_body);
+  if (!test(1.0, &worst)) {
+    out.reason = "unstable";
+    return out;
   }
   record(3);
   out.test_displacement = worst;

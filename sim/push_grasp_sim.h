@@ -62,9 +62,14 @@ struct SimOptions {
   double settle_angle = 2e-4;       // rad: "settled" = turned less than this over that travel
   double test_force = 0.05;         // test wrench: this x mu x F along the jaws, x F across,
   double test_torque = 0.02;        //   and this x mu x F x (jaw gap) about z
+  double small_test_scale = 0.2;    // a second, smaller test first: this x the wrenches above
+                                    //   (0.01 mu F along the jaws); SimOutcome.held_small_wrench
   double hold_tolerance = 0.01;     // max vertex displacement under the test, x diameter
   double min_gap = 0.01;            // jaws closer than this x diameter: squeezed out
   int record_every = 20;            // trajectory sample every this many steps
+  // Sim geometry only (an artefact probe, 0 = off): every convex vertex with an interior
+  // angle below 60 degrees is cut by a chamfer this x diameter long along each edge.
+  double vertex_chamfer = 0;
 };
 
 // One recorded instant: the part's pose (frame P's displacement, part units / rad) and the
@@ -87,6 +92,9 @@ struct SimOutcome {
   double push_rotation = 0;      // rad, part rotation during the push
   double push_travel = 0;        // part units of gripper travel after first contact
   double test_displacement = 0;  // largest vertex displacement under the test, part units
+  // The same criterion under the small test (small_test_scale x the wrenches), run first.
+  bool held_small_wrench = false;
+  double test_displacement_small = 0;
   // Jaw 1's corner (u = 0 on the jaw face) in the part frame P when the push first made
   // contact and when it ended: equal for a sticking pivot, apart for a slip.
   Vec2 corner_at_contact_P = Vec2::Zero();

@@ -143,6 +143,42 @@ TEST(PushGraspSim, SteepEdgeSlidesUnderJawTwo) {
   EXPECT_TRUE(stuck.success) << stuck.reason;
 }
 
+// 4. Rule 2b's key points from the slip sweep (bench/slip_sweep.cc, docs/model.md "Rule 2b").
+// A stepped plate, top y = 20 for x <= x0, a chamfer of angle alpha down to y = 15, flat to
+// x = 40; jaw 1 flush on the bottom over [26, 36], C = (31, 7); jaw 2's left corner at x = 26
+// halfway down the chamfer. mu = 0.7 (atan 35 deg): the corner is steep for alpha > 35.
+//  - alpha = 40 (5 deg beyond the cone, inside the old limit 2 atan(0.7) = 70 deg): the part
+//    tips about 1 degree while jaw 2 closes and stalls at a zero-margin pose: not held. The old
+//    default and the paper credited slip closure; the default now fails it (slip_tips).
+//  - alpha = 55: the part tips about 4 degrees until the lower shelf meets jaw 2: held. The
+//    paper's "the part rotates into slip closure" is right here; the default is pessimistic.
+// So no angle limit separates the two outcomes (and at 45 degrees the validation's gusset and
+// inner chamfer were not held): the default credits no slip closure. Cost: 2 simulations.
+PerturbedPart ChamferPlate(double alpha_deg) {
+  const double run = 5 / std::tan(alpha_deg * kDeg);
+  const double x0 = 26 - 0.5 * run;
+  PerturbedPart part;
+  part.v_P = {{0, 0}, {40, 0}, {40, 15}, {x0 + run, 15}, {x0, 20}, {0, 20}};
+  part.p_PC = {31, 7};
+  return part;
+}
+
+TEST(PushGraspSim, SlipClosureHeldOrNotWhateverTheAngleLimit) {
+  const Grasp grasp = FromBelow(36, 0, +1);
+  const Gripper def{10, 0.7, MechanicsModel::kDefault};
+  const Gripper paper{10, 0.7, MechanicsModel::kPaper};
+  const PerturbedPart near_cone = ChamferPlate(40);
+  EXPECT_FALSE(GraspSucceedsReference(near_cone, grasp, def));
+  EXPECT_TRUE(GraspSucceedsReference(near_cone, grasp, paper));
+  const SimOutcome stalled = SimulatePushGrasp(near_cone, grasp, def);
+  EXPECT_FALSE(stalled.success) << stalled.reason;
+  const PerturbedPart steep = ChamferPlate(55);
+  EXPECT_FALSE(GraspSucceedsReference(steep, grasp, def));
+  EXPECT_TRUE(GraspSucceedsReference(steep, grasp, paper));
+  const SimOutcome tipped = SimulatePushGrasp(steep, grasp, def);
+  EXPECT_TRUE(tipped.success) << tipped.reason;
+}
+
 // Quasi-static: halving the push speed changes no verdict and no final angle by more than
 // 0.3 degrees, on the cases above.
 TEST(PushGraspSim, HalvingThePushSpeedChangesNothing) {
