@@ -80,7 +80,9 @@ TEST_P(ModelGoldenTest, SuccessCountsUnchanged) {
     if (s > 0) ++nonzero;
   }
   EXPECT_EQ(differ, 0) << name;
-  EXPECT_GT(nonzero, 5) << name << ": the golden case must have successes to compare";
+  // At least 5 candidates with successes (the default model's gusseted bracket at config1 has
+  // exactly 5 since rule 2b removed its slip closures; the others have 10 or more).
+  EXPECT_GE(nonzero, 5) << name << ": the golden case must have successes to compare";
 }
 
 INSTANTIATE_TEST_SUITE_P(
