@@ -5,7 +5,7 @@
 #   2. validation: bench simulate of the same runs (this machine's parameters: no added
 #      straggler tail, no start-up, no backups, as bench scale --local runs its coordinator),
 #      --compare against step 1's CSV: the prediction error per (nodes, mode)
-#   2b. the same for 4 and 8 workers on 2 cores, simulated with time dilation (--cores 2)
+#   2b. the same for 3, 4 and 8 workers on 2 cores, simulated with time dilation (--cores 2)
 #   3. prediction: bench simulate to 500 nodes with the cloud parameters (Table II straggler
 #      fit, 41.6 s start-up): the paper's regime (its workload, its compute per perturbation),
 #      with the paper's start-up spread, and this code's own speed on a 400 times larger job;
@@ -28,10 +28,10 @@ echo "== 2. simulated, same runs, compared"
   --straggler none --no-backups --startup-s 0 --quiet --compare "$out/scale.csv" \
   --out "$out/validate.csv" 2> "$out/validate.log"
 
-echo "== 2b. time dilation: 4 and 8 single-threaded workers on this machine's 2 cores"
-"$bin" bench scale --local --nodes 4,8 --mode sync --shards-per-node 4 "${job[@]}" \
+echo "== 2b. time dilation: 3, 4 and 8 single-threaded workers on this machine's 2 cores"
+"$bin" bench scale --local --nodes 3,4,8 --mode sync --shards-per-node 4 "${job[@]}" \
   --repeats 3 --quiet --csv "$out/scale_dilated.csv"
-"$bin" bench simulate --nodes 4,8 --mode sync --shards-per-node 4 "${job[@]}" --repeats 3 \
+"$bin" bench simulate --nodes 3,4,8 --mode sync --shards-per-node 4 "${job[@]}" --repeats 3 \
   --straggler none --no-backups --startup-s 0 --cores 2 --quiet \
   --compare "$out/scale_dilated.csv" --out "$out/validate_dilated.csv" 2> "$out/validate_dilated.log"
 
