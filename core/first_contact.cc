@@ -125,7 +125,22 @@ FirstContact FindFirstContact(std::span<const Vec2> v_P, const Grasp& grasp, dou
   for (std::size_t i = 0; i + 1 < n; ++i) visit_edge(i, i + 1, lat_of(i + 1));
   visit_edge(n - 1, 0, lat_first);
   if (best_code == 0) return out;
+  return ResolveFirstContact(v_P, grasp, width,
+                             best_code == 1 ? FirstContactWinner::kVertex
+                                            : FirstContactWinner::kEdgeCorner,
+                             best_index, best_u, best_along);
+}
 
+FirstContact ResolveFirstContact(std::span<const Vec2> v_P, const Grasp& grasp, double width,
+                                 FirstContactWinner winner, std::size_t best_index,
+                                 double best_u, double best_along) {
+  FirstContact out;
+  const std::size_t n = v_P.size();
+  const Vec2 a_P = grasp.a_P;
+  const Vec2 d_P = grasp.jaw_dir_P();
+  const Vec2& p_P = grasp.p_P;
+  const double w = width;
+  const int best_code = winner == FirstContactWinner::kVertex ? 1 : 2;
   const auto jaw_coords = [&](std::size_t k, double* lat, double* along) {
     const Vec2 rel = v_P[k >= n ? k - n : k] - p_P;
     *lat = rel.dot(d_P);

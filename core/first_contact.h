@@ -21,6 +21,7 @@
 // (push.h) then pivots on it with the jaw extending to one side only.
 #pragma once
 
+#include <cstddef>
 #include <span>
 
 #include "core/grasp.h"
@@ -59,7 +60,18 @@ struct FirstContact {
 };
 
 // REQUIRES: v_P is a simple CCW polygon with >= 3 vertices; grasp.a_P is unit; width > 0.
+// The reference: one O(n) walk. JawEnvelope (core/jaw_envelope.h) answers the same query in
+// O(log n)-like time per grasp after an O(n) build per approach direction, bit-identically.
 FirstContact FindFirstContact(std::span<const Vec2> v_P, const Grasp& grasp, double width);
+
+// The last step of f_C, shared by FindFirstContact and JawEnvelope so that both produce the
+// same bits from the same winner: the feature with the smallest travel `best_along` (a vertex
+// on the face at lateral position best_u, or edge best_index under the corner best_u = 0 or
+// w), its flush check on the adjacent edge(s), and the FirstContact fields.
+enum class FirstContactWinner { kVertex, kEdgeCorner };
+FirstContact ResolveFirstContact(std::span<const Vec2> v_P, const Grasp& grasp, double width,
+                                 FirstContactWinner winner, std::size_t best_index,
+                                 double best_u, double best_along);
 
 const char* ToString(FirstContact::Kind kind);
 
