@@ -1,6 +1,9 @@
 #include "core/grasp_evaluator.h"
 
 #include <algorithm>
+#include <bit>
+#include <cstdint>
+#include <span>
 #include <cmath>
 
 #include "core/format.h"
@@ -100,8 +103,54 @@ bool OnBoundary(const PerturbedPart& part, const Grasp& grasp, const Gripper& gr
   return false;
 }
 
-GraspEvaluator::GraspEvaluator(const Gripper& gripper)
-    : gripper_(gripper), vertex_line_cache_(kVertexLineSlots) {}
+GraspEvaluator::GraspEvaluator(const Gripper& gripper, bool jaw_envelope)
+    : gripper_(gripper),
+      use_envelope_(jaw_envelope),
+      envelope_slots_(kEnvelopeSlots),
+      vertex_line_cache_(kVertexLineSlots) {}
+
+FirstContact GraspEvaluator::FirstContactOf(const Grasp& grasp) {
+  const std::span<const Vec2> v = part_->v_P;
+  if (!use_envelope_ || v.size() < JawEnvelope::kMinVertices) {
+    return FindFirstContact(v, grasp, gripper_.width);
+  }
+  const auto same = [&](const EnvelopeSlot& slot) {
+    return slot.generation == generation_ &&
+           std::bit_cast<std::uint64_t>(slot.a_P.x()) ==
+               std::bit_cast<std::uint64_t>(grasp.a_P.x()) &&
+           std::bit_cast<std::uint64_t>(slot.a_P.y()) ==
+               std::bit_cast<std::uint64_t>(grasp.a_P.y());
+  };
+  std::size_t hit = kEnvelopeSlots;
+  if (same(envelope_slots_[envelope_last_])) {
+    hit = envelope_last_;
+  } else {
+    for (std::size_t k = 0; k < kEnvelopeSlots; ++k) {
+      if (same(envelope_slots_[k])) {
+        hit = k;
+        break;
+      }
+    }
+  }
+  if (hit == kEnvelopeSlots) {
+    // First sight of this direction: the walk, and remember the direction.
+    EnvelopeSlot& slot = envelope_slots_[envelope_next_];
+    envelope_last_ = envelope_next_;
+    envelope_next_ = (envelope_next_ + 1) % kEnvelopeSlots;
+    slot.generation = generation_;
+    slot.a_P = grasp.a_P;
+    slot.built = false;
+    return FindFirstContact(v, grasp, gripper_.width);
+  }
+  envelope_last_ = hit;
+  EnvelopeSlot& slot = envelope_slots_[hit];
+  if (!slot.built) {
+    slot.envelope.Build(v, grasp.a_P);
+    slot.built = true;
+    ++envelopes_built_;
+  }
+  return slot.envelope.FirstContactOf(grasp, gripper_.width);
+}
 
 void GraspEvaluator::Reset(const PerturbedPart& part) {
   part_ = &part;
@@ -123,7 +172,7 @@ bool SameLine(const AlignedJaw& a, const AlignedJaw& b) {
 }  // namespace
 
 bool GraspEvaluator::Succeeds(const Grasp& grasp) {
-  const FirstContact contact = FindFirstContact(part_->v_P, grasp, gripper_.width);
+  const FirstContact contact = FirstContactOf(grasp);
   if (contact.kind == FirstContact::Kind::kNone) return false;
   const PushOutcome push = Push(*part_, grasp, contact, gripper_);
   if (!push.ok) return false;

@@ -7,11 +7,15 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <bit>
+#include <cstdint>
+#include <cstdio>
 #include <cmath>
 #include <map>
 #include <numbers>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/candidates.h"
@@ -221,6 +225,105 @@ TEST(GraspEvaluatorTest, FastPathMatchesReferenceOnRandomTriples) {
   EXPECT_GT(count("push:rotates-away"), 10);
   EXPECT_GT(count("push:com-not-covered"), 10);
   EXPECT_GT(count("push:slip-range-fails"), 10);
+}
+
+// An MPEG-7-like silhouette of n vertices: a star-shaped blob r(theta) with a few random
+// harmonics (concavities of several scales) and 1% radial jitter, CCW.
+std::vector<Vec2> Silhouette(int n, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  double amp[7], phase[7];
+  for (int k = 2; k <= 6; ++k) {
+    amp[k] = (0.05 + 0.25 * unit(rng)) / k;
+    phase[k] = 2 * std::numbers::pi * unit(rng);
+  }
+  std::vector<Vec2> v;
+  for (int i = 0; i < n; ++i) {
+    const double t = 2 * std::numbers::pi * (i + 0.3 * unit(rng)) / n;
+    double r = 1;
+    for (int k = 2; k <= 6; ++k) r += amp[k] * std::cos(k * t + phase[k]);
+    r *= 50 * (1 + 0.01 * (unit(rng) - 0.5));
+    v.emplace_back(r * std::cos(t), r * std::sin(t));
+  }
+  return v;
+}
+
+// The fast path (jaw envelopes for f_C, closure intervals) against the reference on
+// 100-1,000-vertex silhouettes, perturbed, with configuration-3-like candidates (every grasp
+// of a direction in a row, as EvaluateShard orders them) and random poses; f_C's result is
+// compared field by field too.
+TEST(GraspEvaluatorTest, FastPathMatchesReferenceOnLargeOutlines) {
+  std::mt19937_64 rng(0x1a79e);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+#ifdef TOLGRASP_SANITIZED
+  constexpr int kLargeTriples = 6000;
+#else
+  constexpr int kLargeTriples = 40000;
+#endif
+  int triples = 0, successes = 0, mismatches = 0, contact_mismatches = 0;
+  std::uint64_t envelopes = 0;
+  const int sizes[] = {100, 1000, 160, 400, 110};
+  for (int part_index = 0; triples < kLargeTriples; ++part_index) {
+    const int n = sizes[part_index % 5];
+    Result<Part> part = MakePart("silhouette", Silhouette(n, rng), std::nullopt);
+    ASSERT_TRUE(part.ok()) << part.status().message();
+    const double r_max = part->outline.MaxRadius();
+    const double sigma = r_max * (n >= 400 ? 0.0005 : 0.003) * (0.5 + unit(rng));
+    const PerturbationSampler sampler(*part, ToleranceModel::Isotropic(static_cast<std::size_t>(n), sigma, sigma), rng());
+    const Gripper gripper{part->outline.Diameter() * (0.1 + 0.3 * unit(rng)),
+                          0.2 + 0.8 * unit(rng),
+                          part_index % 2 == 0 ? MechanicsModel::kDefault : MechanicsModel::kPaper};
+    CandidateParams params;
+    params.filter_fraction = 0.09;
+    params.density = 4;
+    params.angles = EvenAngles(15, 15.0 * std::numbers::pi / 180.0);
+    params.both_sides_at_zero = part_index % 3 == 0;
+    Result<std::vector<Grasp>> candidates = GenerateCandidates(*part, params);
+    ASSERT_TRUE(candidates.ok()) << candidates.status().message();
+    std::vector<Grasp> grasps = *candidates;
+    std::stable_sort(grasps.begin(), grasps.end(), [](const Grasp& a, const Grasp& b) {
+      return std::pair(a.a_P.x(), a.a_P.y()) < std::pair(b.a_P.x(), b.a_P.y());
+    });
+    for (int k = 0; k < 10; ++k) grasps.push_back(RandomPose(part->outline, rng));
+    GraspEvaluator evaluator(gripper);
+    PerturbedPart perturbed;
+    for (std::uint64_t k = 0; k < 3 && triples < kLargeTriples; ++k) {
+      if (k == 0) {
+        perturbed.v_P = part->outline.vertices();
+        perturbed.p_PC = part->p_PC;
+      } else if (sampler.Sample(k, &perturbed) != PerturbationStatus::kValid) {
+        continue;
+      }
+      evaluator.Reset(perturbed);
+      for (const Grasp& grasp : grasps) {
+        const FirstContact fast_contact = evaluator.FirstContactOf(grasp);
+        const FirstContact ref_contact = FindFirstContact(perturbed.v_P, grasp, gripper.width);
+        const auto bits = [](double x) { return std::bit_cast<std::uint64_t>(x); };
+        if (fast_contact.kind != ref_contact.kind || fast_contact.edge != ref_contact.edge ||
+            fast_contact.vertex != ref_contact.vertex ||
+            bits(fast_contact.travel) != bits(ref_contact.travel) ||
+            bits(fast_contact.u) != bits(ref_contact.u) ||
+            bits(fast_contact.q_P.x()) != bits(ref_contact.q_P.x()) ||
+            bits(fast_contact.q_P.y()) != bits(ref_contact.q_P.y())) {
+          ++contact_mismatches;
+        }
+        const bool fast = evaluator.Succeeds(grasp);
+        const bool reference = GraspSucceedsReference(perturbed, grasp, gripper);
+        ++triples;
+        successes += reference ? 1 : 0;
+        if (fast != reference && ++mismatches <= 10) {
+          ADD_FAILURE() << "n " << n << " part " << part_index << " k " << k << ": fast "
+                        << fast << " reference " << reference;
+        }
+      }
+    }
+    envelopes += evaluator.envelopes_built();
+  }
+  std::printf("large outlines: triples %d successes %d envelopes %llu\n", triples, successes,
+              static_cast<unsigned long long>(envelopes));
+  EXPECT_EQ(mismatches, 0);
+  EXPECT_EQ(contact_mismatches, 0);
+  EXPECT_GT(successes, triples / 50);
+  EXPECT_GT(envelopes, 100u);  // the envelope path really ran
 }
 
 // The cache is per perturbation: after Reset on a different part the answers follow the new
