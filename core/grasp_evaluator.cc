@@ -109,11 +109,9 @@ GraspEvaluator::GraspEvaluator(const Gripper& gripper, bool jaw_envelope)
       envelope_slots_(kEnvelopeSlots),
       vertex_line_cache_(kVertexLineSlots) {}
 
-FirstContact GraspEvaluator::FirstContactOf(const Grasp& grasp) {
+const JawEnvelope* GraspEvaluator::EnvelopeFor(const Grasp& grasp) {
   const std::span<const Vec2> v = part_->v_P;
-  if (!use_envelope_ || v.size() < JawEnvelope::kMinVertices) {
-    return FindFirstContact(v, grasp, gripper_.width);
-  }
+  if (!use_envelope_ || v.size() < JawEnvelope::kMinVertices) return nullptr;
   const auto same = [&](const EnvelopeSlot& slot) {
     return slot.generation == generation_ &&
            std::bit_cast<std::uint64_t>(slot.a_P.x()) ==
@@ -133,14 +131,14 @@ FirstContact GraspEvaluator::FirstContactOf(const Grasp& grasp) {
     }
   }
   if (hit == kEnvelopeSlots) {
-    // First sight of this direction: the walk, and remember the direction.
+    // First sight of this direction: remember it; the walk answers this grasp.
     EnvelopeSlot& slot = envelope_slots_[envelope_next_];
     envelope_last_ = envelope_next_;
     envelope_next_ = (envelope_next_ + 1) % kEnvelopeSlots;
     slot.generation = generation_;
     slot.a_P = grasp.a_P;
     slot.built = false;
-    return FindFirstContact(v, grasp, gripper_.width);
+    return nullptr;
   }
   envelope_last_ = hit;
   EnvelopeSlot& slot = envelope_slots_[hit];
@@ -149,7 +147,13 @@ FirstContact GraspEvaluator::FirstContactOf(const Grasp& grasp) {
     slot.built = true;
     ++envelopes_built_;
   }
-  return slot.envelope.FirstContactOf(grasp, gripper_.width);
+  return &slot.envelope;
+}
+
+FirstContact GraspEvaluator::FirstContactOf(const Grasp& grasp) {
+  const JawEnvelope* envelope = EnvelopeFor(grasp);
+  return envelope != nullptr ? envelope->FirstContactOf(grasp, gripper_.width)
+                             : FindFirstContact(part_->v_P, grasp, gripper_.width);
 }
 
 void GraspEvaluator::Reset(const PerturbedPart& part) {
@@ -172,9 +176,12 @@ bool SameLine(const AlignedJaw& a, const AlignedJaw& b) {
 }  // namespace
 
 bool GraspEvaluator::Succeeds(const Grasp& grasp) {
-  const FirstContact contact = FirstContactOf(grasp);
+  const JawEnvelope* envelope = EnvelopeFor(grasp);
+  const FirstContact contact = envelope != nullptr
+                                   ? envelope->FirstContactOf(grasp, gripper_.width)
+                                   : FindFirstContact(part_->v_P, grasp, gripper_.width);
   if (contact.kind == FirstContact::Kind::kNone) return false;
-  const PushOutcome push = Push(*part_, grasp, contact, gripper_);
+  const PushOutcome push = Push(*part_, grasp, contact, gripper_, envelope);
   if (!push.ok) return false;
   const AlignedJaw& jaw = push.jaw;
   if (jaw.edge < 0 || static_cast<std::size_t>(jaw.edge) >= part_->v_P.size()) {

@@ -110,6 +110,9 @@ class GraspEvaluator {
     bool prepared = true;          // two-vertex lines: intervals prepared (else only seen)
   };
   bool ClosesDirectly(const AlignedJaw& jaw);
+  // The envelope for grasp.a_P on this perturbation, built on the direction's second sight;
+  // nullptr on the first sight, for small parts, or with jaw_envelope = false.
+  const JawEnvelope* EnvelopeFor(const Grasp& grasp);
 
   struct EnvelopeSlot {
     std::uint64_t generation = 0;  // valid iff == generation_

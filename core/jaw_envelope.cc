@@ -100,6 +100,64 @@ void JawEnvelope::Build(std::span<const Vec2> v_P, const Vec2& a_P) {
     if (hi - lo + 1 > kMaxEdgeSpan) continue;
     for (std::size_t b = lo; b <= hi; ++b) bucket_edge_[cursor_[b]++] = static_cast<std::uint32_t>(i);
   }
+  sum_edge_along_min_.assign(summaries, kInf);
+  for (std::size_t b = 0; b < buckets_; ++b) {
+    double lowest = kInf;
+    for (std::uint32_t k = edge_start_[b]; k < edge_start_[b + 1]; ++k) {
+      const std::size_t i = bucket_edge_[k];
+      lowest = std::min({lowest, along_[i], along_[i + 1 == n ? 0 : i + 1]});
+    }
+    sum_edge_along_min_[b] = lowest;
+    double& group = sum_edge_along_min_[buckets_ + b / kBucketsPerGroup];
+    group = std::min(group, lowest);
+  }
+}
+
+JawEnvelope::Marked JawEnvelope::MarkNear(double key_lo, double key_hi, double along_max) const {
+  const std::size_t n = v_P_.size();
+  const std::size_t words = (n + 63) / 64;
+  marked_vertices_.assign(words, 0);
+  marked_edges_.assign(words, 0);
+  const auto mark = [](std::vector<std::uint64_t>& bits, std::size_t i) {
+    bits[i / 64] |= std::uint64_t{1} << (i % 64);
+  };
+  const std::size_t b_lo = BucketOf(key_lo), b_hi = BucketOf(key_hi);
+  for (std::size_t b = b_lo; b <= b_hi;) {
+    if (b % kBucketsPerGroup == 0 && b + kBucketsPerGroup - 1 <= b_hi) {
+      const std::size_t g = buckets_ + b / kBucketsPerGroup;
+      if (!(sum_along_min_[g] <= along_max) && !(sum_edge_along_min_[g] <= along_max)) {
+        b += kBucketsPerGroup;
+        continue;
+      }
+    }
+    if (sum_along_min_[b] <= along_max) {
+      for (std::uint32_t k = vertex_start_[b]; k < vertex_start_[b + 1]; ++k) {
+        const std::size_t i = bucket_vertex_[k];
+        if (key_[i] >= key_lo && key_[i] <= key_hi && along_[i] <= along_max) {
+          mark(marked_vertices_, i);
+        }
+      }
+    }
+    if (sum_edge_along_min_[b] <= along_max) {
+      for (std::uint32_t k = edge_start_[b]; k < edge_start_[b + 1]; ++k) {
+        const std::size_t i = bucket_edge_[k];
+        const std::size_t i1 = i + 1 == n ? 0 : i + 1;
+        if (std::max(key_[i], key_[i1]) >= key_lo && std::min(key_[i], key_[i1]) <= key_hi &&
+            std::min(along_[i], along_[i1]) <= along_max) {
+          mark(marked_edges_, i);
+        }
+      }
+    }
+    ++b;
+  }
+  for (const std::uint32_t i : long_edges_) {
+    const std::size_t i1 = i + 1 == n ? 0 : i + 1;
+    if (std::max(key_[i], key_[i1]) >= key_lo && std::min(key_[i], key_[i1]) <= key_hi &&
+        std::min(along_[i], along_[i1]) <= along_max) {
+      mark(marked_edges_, i);
+    }
+  }
+  return Marked{marked_vertices_, marked_edges_};
 }
 
 FirstContact JawEnvelope::FirstContactOf(const Grasp& grasp, double width) const {

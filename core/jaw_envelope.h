@@ -68,6 +68,17 @@ class JawEnvelope {
   // Queries answered by the plain walk because of a rounding hazard (see above), since Build.
   std::uint64_t fallbacks() const { return fallbacks_; }
 
+  // For searches other than f_C (the push's pivot sweep, push.cc): a superset of the vertices
+  // with key in [key_lo, key_hi] and along <= along_max, and of the edges whose key interval
+  // meets [key_lo, key_hi] and whose lower endpoint has along <= along_max, as bitmaps of n
+  // bits (bit i of word i / 64) valid until the next call. Buckets and groups whose smallest
+  // along exceeds along_max are skipped whole. Callers apply their own exact tests to what is
+  // marked, so a feature may be marked that fails them, never the reverse.
+  struct Marked {
+    std::span<const std::uint64_t> vertices, edges;
+  };
+  Marked MarkNear(double key_lo, double key_hi, double along_max) const;
+
  private:
   std::size_t BucketOf(double key) const;
 
@@ -84,6 +95,9 @@ class JawEnvelope {
   // Bucket b's edges: bucket_edge_[edge_start_[b] .. edge_start_[b + 1]).
   std::vector<std::uint32_t> edge_start_, bucket_edge_;
   std::vector<std::uint32_t> long_edges_;
+  // Per bucket, then group: smallest along over the lower endpoints of its registered edges.
+  std::vector<double> sum_edge_along_min_;
+  mutable std::vector<std::uint64_t> marked_vertices_, marked_edges_;
   std::vector<std::uint32_t> scratch_, cursor_;  // build only
   mutable std::uint64_t fallbacks_ = 0;
 };

@@ -1,6 +1,8 @@
 #include "core/push.h"
 
 #include <algorithm>
+#include <bit>
+#include <cstdint>
 #include <cmath>
 #include <cstddef>
 #include <initializer_list>
@@ -127,7 +129,7 @@ struct SweepHit {
 // rays from q, the target's own ray or rays turned further.
 SweepHit PivotSweep(std::span<const Vec2> v, const Vec2& q, const Vec2& j, const Vec2& a,
                     double reach, double x_t, double y_t, std::size_t skip_a,
-                    std::size_t skip_b) {
+                    std::size_t skip_b, const JawEnvelope* envelope) {
   const std::size_t n = v.size();
   const double r2 = reach * reach;
   // Best candidate strictly before the target (by more than the tie tolerance).
@@ -149,33 +151,25 @@ SweepHit PivotSweep(std::span<const Vec2> v, const Vec2& q, const Vec2& j, const
     best.x = bx = x;
     best.y = by = y;
   };
-  // Pivot-frame coordinates (x along j, y along a) of vertex i, carried to the next edge.
+  // Pivot-frame coordinates (x along j, y along a) of vertex k.
   const auto to_frame = [&](std::size_t k, double* x, double* y) {
     const Vec2 rel = v[k] - q;
     *x = rel.dot(j);
     *y = rel.dot(a);
   };
-  double xa, ya;
-  to_frame(0, &xa, &ya);
-  const double x_first = xa, y_first = ya;
-  double a2 = xa * xa + ya * ya;
   const std::size_t skip_a1 = Next(skip_a, n), skip_b1 = Next(skip_b, n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::size_t i1 = i + 1 == n ? 0 : i + 1;
-    double xb, yb;
-    if (i1 == 0) {
-      xb = x_first;
-      yb = y_first;
-    } else {
-      to_frame(i1, &xb, &yb);
-    }
-    const double b2 = xb * xb + yb * yb;
-    // Vertex i: within reach on the x > 0 side (cheap tests first; most vertices fail them).
+  // Vertex i at (xa, ya), a2 = its squared distance: within reach on the x > 0 side (cheap
+  // tests first; most vertices fail them).
+  const auto visit_vertex = [&](std::size_t i, double xa, double ya, double a2) {
     if (xa > 0 && a2 <= r2 && a2 > 0 && i != skip_a && i != skip_b && i != skip_a1 &&
         i != skip_b1) {
       consider(xa, ya, SweepHit::Kind::kVertex, i);
     }
-    // Crossings of edge i with the circle |x - q| = reach, on the x > 0 side only.
+  };
+  // Crossings of edge i (from (xa, ya) to (xb, yb)) with the circle |x - q| = reach, on the
+  // x > 0 side only.
+  const auto visit_edge = [&](std::size_t i, double xa, double ya, double a2, double xb,
+                              double yb, double b2) {
     if ((xa > 0 || xb > 0) && i != skip_a && i != skip_b) {
       const double dx = xb - xa, dy = yb - ya;
       // Most edges lie well outside the square [-reach, reach]^2 around q and so cannot
@@ -198,6 +192,64 @@ SweepHit PivotSweep(std::span<const Vec2> v, const Vec2& q, const Vec2& j, const
         }
       }
     }
+  };
+
+  // With the jaw envelope of this approach direction: only features that can pass the tests
+  // above are visited, in the same order, so the hit is the same. A vertex or far-end point
+  // that can be accepted lies at 0 < x <= reach (lateral key within [0, reach] of q's on j's
+  // side) and, turned less than the target, at height y < x tan(target) <= reach *
+  // min(1, y_t / x_t) above q; an edge with such a crossing has its key interval meeting that
+  // lateral window and an endpoint below that height. Margins of 1e-9 of the coordinates'
+  // scale cover the difference between the walk's relative coordinates and the envelope's
+  // absolute ones (~1e-16 relative) many times over.
+  if (envelope != nullptr && envelope->built() && envelope->a_P() == a && x_t > 0) {
+    const Vec2 d0 = LeftPerp(a);
+    const bool plus = j == d0;
+    if (plus || j == Vec2(-d0)) {
+      const double key_q = q.x() * -a.y() + q.y() * a.x();
+      const double along_q = q.x() * a.x() + q.y() * a.y();
+      const double margin = 1e-9 * (std::abs(key_q) + std::abs(along_q) + reach);
+      const double key_lo = plus ? key_q - margin : key_q - reach - margin;
+      const double key_hi = plus ? key_q + reach + margin : key_q + margin;
+      const double y_max = reach * std::min(1.0, y_t / x_t);
+      const JawEnvelope::Marked marked =
+          envelope->MarkNear(key_lo, key_hi, along_q + y_max * (1 + 1e-9) + margin);
+      for (std::size_t word = 0; word < marked.vertices.size(); ++word) {
+        std::uint64_t bits = marked.vertices[word] | marked.edges[word];
+        while (bits != 0) {
+          const std::size_t i = word * 64 + static_cast<std::size_t>(std::countr_zero(bits));
+          bits &= bits - 1;
+          double xa, ya;
+          to_frame(i, &xa, &ya);
+          const double a2 = xa * xa + ya * ya;
+          if ((marked.vertices[word] >> (i % 64)) & 1) visit_vertex(i, xa, ya, a2);
+          if ((marked.edges[word] >> (i % 64)) & 1) {
+            double xb, yb;
+            to_frame(Next(i, n), &xb, &yb);
+            visit_edge(i, xa, ya, a2, xb, yb, xb * xb + yb * yb);
+          }
+        }
+      }
+      return best;
+    }
+  }
+
+  double xa, ya;
+  to_frame(0, &xa, &ya);
+  const double x_first = xa, y_first = ya;
+  double a2 = xa * xa + ya * ya;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t i1 = i + 1 == n ? 0 : i + 1;
+    double xb, yb;
+    if (i1 == 0) {
+      xb = x_first;
+      yb = y_first;
+    } else {
+      to_frame(i1, &xb, &yb);
+    }
+    const double b2 = xb * xb + yb * yb;
+    visit_vertex(i, xa, ya, a2);
+    visit_edge(i, xa, ya, a2, xb, yb, b2);
     xa = xb;
     ya = yb;
     a2 = b2;
@@ -338,7 +390,7 @@ void PushFlush(const PerturbedPart& part, const Grasp& grasp,
 
 void PushCornerOnEdge(const PerturbedPart& part, const Grasp& grasp,
                              const FirstContact& contact, const Gripper& gripper,
-                             PushOutcome& out) {
+                             PushOutcome& out, const JawEnvelope* envelope) {
   const double w = gripper.width;
   const double mu = gripper.mu;
   const std::size_t n = part.v_P.size();
@@ -377,7 +429,7 @@ void PushCornerOnEdge(const PerturbedPart& part, const Grasp& grasp,
   // Sticking: C's side of the push line decides (M2).
   if (!(rel.dot(j) > 0)) return Fail(out, PushFailure::kRotatesAway);
   const SweepHit hit =
-      PivotSweep(part.v_P, q, j, a, w, cos_t, sin_t, e, e);
+      PivotSweep(part.v_P, q, j, a, w, cos_t, sin_t, e, e, envelope);
   const bool part_left = Cross(j, a) > 0;
   switch (hit.kind) {
     case SweepHit::Kind::kTarget:
@@ -411,7 +463,7 @@ void PushCornerOnEdge(const PerturbedPart& part, const Grasp& grasp,
 
 void PushVertexOnFace(const PerturbedPart& part, const Grasp& grasp,
                              const FirstContact& contact, const Gripper& gripper,
-                             PushOutcome& out) {
+                             PushOutcome& out, const JawEnvelope* envelope) {
   const double w = gripper.width;
   const double mu = gripper.mu;
   const std::size_t n = part.v_P.size();
@@ -450,7 +502,7 @@ void PushVertexOnFace(const PerturbedPart& part, const Grasp& grasp,
   const bool sticks = std::abs(l) <= mu * h;
   if (!sticks) return SlipOnEdge(part, out, e_c, q, s, sin_t, cos_t, sig_lo, gripper);
 
-  const SweepHit hit = PivotSweep(part.v_P, q, j, a, reach, cos_t, sin_t, ip, i);
+  const SweepHit hit = PivotSweep(part.v_P, q, j, a, reach, cos_t, sin_t, ip, i, envelope);
   const bool part_left = Cross(j, a) > 0;
   // Pivot exact only if C is still in the cone about the final jaw normal (M3).
   Vec2 u_final = Vec2::Zero();
@@ -492,7 +544,7 @@ void PushVertexOnFace(const PerturbedPart& part, const Grasp& grasp,
 }  // namespace
 
 PushOutcome Push(const PerturbedPart& part, const Grasp& grasp, const FirstContact& contact,
-                 const Gripper& gripper) {
+                 const Gripper& gripper, const JawEnvelope* envelope) {
   PushOutcome out;
   switch (contact.kind) {
     case FirstContact::Kind::kNone:
@@ -502,10 +554,10 @@ PushOutcome Push(const PerturbedPart& part, const Grasp& grasp, const FirstConta
       PushFlush(part, grasp, contact, gripper, out);
       return out;
     case FirstContact::Kind::kCornerOnEdge:
-      PushCornerOnEdge(part, grasp, contact, gripper, out);
+      PushCornerOnEdge(part, grasp, contact, gripper, out, envelope);
       return out;
     case FirstContact::Kind::kVertexOnFace:
-      PushVertexOnFace(part, grasp, contact, gripper, out);
+      PushVertexOnFace(part, grasp, contact, gripper, out, envelope);
       return out;
   }
   Fail(out, PushFailure::kNoContact);

@@ -11,6 +11,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <bit>
+#include <cstdint>
+#include <cstdio>
 #include <cmath>
 #include <map>
 #include <numbers>
@@ -19,6 +22,7 @@
 #include <vector>
 
 #include "core/first_contact.h"
+#include "core/jaw_envelope.h"
 
 namespace tolgrasp {
 namespace {
@@ -861,6 +865,82 @@ TEST(PushRule2c, ModelsAgreeOnEveryVerdictOnRandomCases) {
   EXPECT_GT(ok, 500);
   RecordProperty("tilt_slips", tilt_slips);
   RecordProperty("two_support_corner", two_support_corner);
+}
+
+}  // namespace
+}  // namespace tolgrasp
+
+namespace tolgrasp {
+namespace {
+
+// The pivot sweep through a jaw envelope (only the features it marks near the contact) must
+// give the same PushOutcome, field for field and bit for bit, as the full walk: random
+// 30-1,000-vertex star outlines, perturbed, random grasps sharing approach directions, both
+// models and a range of friction and widths. Not vacuous: many pivots end on a second vertex
+// and some on the jaw's far end.
+TEST(PushTest, PivotSweepWithEnvelopeMatchesWalk) {
+  std::mt19937_64 rng(0x9175e);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const auto bits = [](double x) { return std::bit_cast<std::uint64_t>(x); };
+  int pushes = 0, mismatches = 0, second_vertex = 0, far_end = 0, ok = 0;
+  JawEnvelope envelope;
+  const int sizes[] = {30, 100, 300, 1000};
+  for (int trial = 0; trial < 48; ++trial) {
+    const int n = sizes[trial % 4];
+    PerturbedPart part;
+    for (int i = 0; i < n; ++i) {
+      const double t = 2 * std::numbers::pi * (i + 0.5 * unit(rng)) / n;
+      const double r = 40 * (1 + 0.2 * std::cos(3 * t + trial) + 0.1 * std::cos(7 * t) +
+                             (n <= 100 ? 0.2 : 0.02) * (unit(rng) - 0.5));
+      part.v_P.emplace_back(r * std::cos(t), r * std::sin(t));
+    }
+    part.p_PC = Vec2(4 * (unit(rng) - 0.5), 4 * (unit(rng) - 0.5));
+    const Gripper gripper{20 + 40 * unit(rng), 0.2 + unit(rng),
+                          trial % 2 == 0 ? MechanicsModel::kDefault : MechanicsModel::kPaper};
+    for (int dir = 0; dir < 8; ++dir) {
+      const double ang = 2 * std::numbers::pi * unit(rng);
+      const Vec2 a(std::cos(ang), std::sin(ang));
+      envelope.Build(part.v_P, a);
+      for (int q = 0; q < 80; ++q) {
+        Grasp g;
+        g.a_P = a;
+        g.side = unit(rng) < 0.5 ? 1 : -1;
+        g.p_P = (unit(rng) - 0.5) * 80 * LeftPerp(a) - 60 * a;
+        const FirstContact contact = FindFirstContact(part.v_P, g, gripper.width);
+        if (contact.kind == FirstContact::Kind::kNone) continue;
+        const PushOutcome walk = Push(part, g, contact, gripper);
+        const PushOutcome fast = Push(part, g, contact, gripper, &envelope);
+        ++pushes;
+        ok += walk.ok ? 1 : 0;
+        second_vertex += walk.second_vertex >= 0 ? 1 : 0;
+        far_end += walk.far_end_edge >= 0 ? 1 : 0;
+        const bool same =
+            fast.ok == walk.ok && fast.failure == walk.failure && fast.slip == walk.slip &&
+            fast.second_vertex == walk.second_vertex && fast.far_end_edge == walk.far_end_edge &&
+            fast.aligned_edge == walk.aligned_edge && bits(fast.pivot_angle) == bits(walk.pivot_angle) &&
+            bits(fast.end_tilt) == bits(walk.end_tilt) && bits(fast.r) == bits(walk.r) &&
+            bits(fast.foot_s) == bits(walk.foot_s) && fast.jaw.edge == walk.jaw.edge &&
+            bits(fast.jaw.o_P.x()) == bits(walk.jaw.o_P.x()) &&
+            bits(fast.jaw.o_P.y()) == bits(walk.jaw.o_P.y()) &&
+            bits(fast.jaw.u_P.x()) == bits(walk.jaw.u_P.x()) &&
+            bits(fast.jaw.t_lo) == bits(walk.jaw.t_lo) && bits(fast.jaw.t_hi) == bits(walk.jaw.t_hi) &&
+            bits(fast.jaw.contact_lo) == bits(walk.jaw.contact_lo) &&
+            bits(fast.jaw.contact_hi) == bits(walk.jaw.contact_hi);
+        if (!same && ++mismatches <= 10) {
+          ADD_FAILURE() << "n " << n << " trial " << trial << ": walk " << ToString(walk.failure)
+                        << " v" << walk.second_vertex << " f" << walk.far_end_edge << ", fast "
+                        << ToString(fast.failure) << " v" << fast.second_vertex << " f"
+                        << fast.far_end_edge;
+        }
+      }
+    }
+  }
+  std::printf("pushes %d ok %d second-vertex %d far-end %d\n", pushes, ok, second_vertex, far_end);
+  EXPECT_EQ(mismatches, 0);
+  EXPECT_GT(pushes, 15000);
+  EXPECT_GT(second_vertex, 300);
+  EXPECT_GT(far_end, 20);
+  EXPECT_GT(ok, 300);
 }
 
 }  // namespace

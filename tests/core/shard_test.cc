@@ -69,6 +69,50 @@ TEST(ShardTest, CountsMatchTheReferenceEvaluatorPerPerturbation) {
   EXPECT_GT(total, 0u);  // the case is not vacuous
 }
 
+// Configuration 3 (d_C 0.09, rho 20, |Phi| 15) on a 120-vertex silhouette, both models:
+// EvaluateShard (grasps grouped by direction, jaw envelopes for f_C) gives the brute-force
+// reference's counts candidate by candidate.
+TEST(ShardTest, Config3OnASilhouetteMatchesTheReference) {
+  std::vector<Vec2> outline;
+  for (int i = 0; i < 120; ++i) {
+    const double t = 2 * std::numbers::pi * i / 120;
+    const double r = 50 * (1 + 0.12 * std::cos(3 * t + 0.4) + 0.06 * std::cos(5 * t + 1.3) +
+                           0.004 * ((i * 37) % 11 - 5));
+    outline.emplace_back(r * std::cos(t), r * std::sin(t));
+  }
+  Result<Part> part = MakePart("silhouette", outline, std::nullopt);
+  ASSERT_TRUE(part.ok()) << part.status().message();
+  for (const MechanicsModel model : {MechanicsModel::kDefault, MechanicsModel::kPaper}) {
+    JobModel job{*part, {}, {}, {}, 5};
+    const double sigma = 0.004 * job.part.outline.MaxRadius();
+    job.tolerance = ToleranceModel::Isotropic(outline.size(), sigma, sigma);
+    job.gripper = Gripper{DefaultGripperWidth(job.part.outline.Diameter()), 0.7, model};
+    CandidateParams params;
+    params.filter_fraction = 0.09;
+    params.density = 20;
+    params.angles = EvenAngles(15, 15 * std::numbers::pi / 180);
+    params.reachable_width = job.gripper.width;
+    job.candidates = GenerateCandidates(job.part, params).value();
+    const std::vector<std::uint32_t> active = All(job);
+    Result<ShardCounts> counts = EvaluateShard(job, {0, 6}, active, 2);
+    ASSERT_TRUE(counts.ok()) << counts.status().message();
+    const PerturbationSampler sampler(job.part, job.tolerance, job.seed);
+    std::vector<std::uint64_t> expected(active.size(), 0);
+    PerturbedPart perturbed;
+    for (std::uint64_t k = 0; k < 6; ++k) {
+      if (sampler.Sample(k, &perturbed) != PerturbationStatus::kValid) continue;
+      for (std::size_t g = 0; g < active.size(); ++g) {
+        expected[g] += GraspSucceedsReference(perturbed, job.candidates[g], job.gripper);
+      }
+    }
+    EXPECT_EQ(counts->successes, expected);
+    std::uint64_t total = 0;
+    for (std::uint64_t x : expected) total += x;
+    EXPECT_GT(total, 0u);
+    EXPECT_GT(job.candidates.size(), 1000u);
+  }
+}
+
 TEST(ShardTest, ThreadsAndSplitsGiveIdenticalCounts) {
   const JobModel job = LBracketJob(0.08);
   std::vector<std::uint32_t> active;
