@@ -8,17 +8,22 @@
 // |Phi| = 15: thousands of candidates) x 500 perturbations in under 1 s on 2 cores.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <map>
 #include <numbers>
+#include <random>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/candidates.h"
 #include "core/closure.h"
 #include "core/closure_intervals.h"
 #include "core/grasp_evaluator.h"
+#include "core/gripper.h"
 #include "core/part.h"
 #include "core/perturbation.h"
 #include "core/shard.h"
@@ -205,6 +210,125 @@ void BM_Config3Plan(benchmark::State& state) {
   state.counters["candidates"] = static_cast<double>(s.candidates.size());
   state.counters["threads"] = threads;
 }
+
+// MPEG-7-like silhouettes (issue 9 section 2): a star-shaped blob r(theta) = 50 (1 +
+// sum_{k=2..6} a_k cos(k theta + phase_k)) with a_k uniform in [0.05, 0.3] / k, vertex angles
+// jittered by 0.3 of their spacing and radii by 1%: concavities at several scales, like the
+// traced silhouettes. Deterministic: std::mt19937_64 seeded with 1009 * n, libstdc++'s
+// uniform_real_distribution.
+std::vector<Vec2> Silhouette(int n) {
+  std::mt19937_64 rng(1009u * static_cast<unsigned>(n));
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  double amp[7] = {}, phase[7] = {};
+  for (int k = 2; k <= 6; ++k) {
+    amp[k] = (0.05 + 0.25 * unit(rng)) / k;
+    phase[k] = 2 * std::numbers::pi * unit(rng);
+  }
+  std::vector<Vec2> v;
+  for (int i = 0; i < n; ++i) {
+    const double t = 2 * std::numbers::pi * (i + 0.3 * unit(rng)) / n;
+    double r = 1;
+    for (int k = 2; k <= 6; ++k) r += amp[k] * std::cos(k * t + phase[k]);
+    r *= 50 * (1 + 0.01 * (unit(rng) - 0.5));
+    v.emplace_back(r * std::cos(t), r * std::sin(t));
+  }
+  return v;
+}
+
+// Configuration 3 (examples/jobs/config3.json: d_C = 0.09, rho = 20, |Phi| = 15 over
+// +-15 degrees) on a silhouette of n vertices; isotropic sigma = 0.2% of r_max (vertices and
+// C), small enough for a 1,000-vertex outline's perturbations to stay simple; default
+// gripper (w = 25% of the diameter, mu = 0.7), reachability filter on. Candidates in
+// generation order (as EvaluateShard). Only valid perturbations are kept, so items = valid
+// evaluations.
+struct SilhouetteSetup {
+  Part part;
+  Gripper gripper;
+  std::vector<Grasp> candidates;
+  std::vector<PerturbedPart> perturbations;
+  double rejected_fraction = 0;
+};
+
+const SilhouetteSetup& GetSilhouetteSetup(int n) {
+  static std::map<int, SilhouetteSetup> cache;
+  auto it = cache.find(n);
+  if (it != cache.end()) return it->second;
+  Result<Part> part = MakePart("silhouette_" + std::to_string(n), Silhouette(n), std::nullopt);
+  if (!part.ok()) throw std::runtime_error(part.status().message());
+  SilhouetteSetup s{*part, {}, {}, {}, 0};
+  const double sigma = 0.002 * s.part.outline.MaxRadius();
+  const ToleranceModel tolerance = ToleranceModel::Isotropic(s.part.outline.size(), sigma, sigma);
+  s.gripper.width = DefaultGripperWidth(s.part.outline.Diameter());
+  s.gripper.mu = 0.7;
+  CandidateParams params;
+  params.filter_fraction = 0.09;
+  params.density = 20;
+  params.angles = EvenAngles(15, 15.0 * std::numbers::pi / 180.0);
+  params.reachable_width = s.gripper.width;
+  Result<std::vector<Grasp>> candidates = GenerateCandidates(s.part, params);
+  if (!candidates.ok()) throw std::runtime_error(candidates.status().message());
+  s.candidates = *candidates;
+  const PerturbationSampler sampler(s.part, tolerance, 42);
+  PerturbedPart p;
+  std::uint64_t tried = 0;
+  for (std::uint64_t k = 0; s.perturbations.size() < 16; ++k, ++tried) {
+    if (sampler.Sample(k, &p) == PerturbationStatus::kValid) s.perturbations.push_back(p);
+  }
+  s.rejected_fraction =
+      1.0 - static_cast<double>(s.perturbations.size()) / static_cast<double>(tried);
+  return cache.emplace(n, std::move(s)).first->second;
+}
+
+// Whole f_gamma on configuration 3, valid evaluations per second on one core. Args: vertices,
+// boundary boxes on (1) or off (0: f_C and the push's searches by their O(n) walks, the code
+// before issue 9 section 2; same answers, so the same success_rate).
+void BM_Config3Silhouette(benchmark::State& state) {
+  const SilhouetteSetup& s = GetSilhouetteSetup(static_cast<int>(state.range(0)));
+  GraspEvaluator evaluator(s.gripper, state.range(1) != 0);
+  std::uint64_t evaluations = 0, successes = 0;
+  for (auto _ : state) {
+    for (const PerturbedPart& p : s.perturbations) {
+      evaluator.Reset(p);
+      for (const Grasp& g : s.candidates) successes += evaluator.Succeeds(g) ? 1u : 0u;
+      evaluations += s.candidates.size();
+    }
+  }
+  benchmark::DoNotOptimize(successes);
+  state.SetItemsProcessed(static_cast<std::int64_t>(evaluations));
+  state.SetLabel(state.range(1) ? "boxes" : "walk");
+  state.counters["vertices"] = static_cast<double>(s.part.outline.size());
+  state.counters["candidates"] = static_cast<double>(s.candidates.size());
+  state.counters["success_rate"] =
+      evaluations ? static_cast<double>(successes) / static_cast<double>(evaluations) : 0;
+  state.counters["rejected"] = s.rejected_fraction;
+}
+
+// f_C alone on the same grasps: through the boundary boxes (built in Reset, as in
+// GraspEvaluator::Succeeds) against the walk.
+void BM_FirstContactSilhouette(benchmark::State& state) {
+  const SilhouetteSetup& s = GetSilhouetteSetup(static_cast<int>(state.range(0)));
+  GraspEvaluator evaluator(s.gripper, state.range(1) != 0);
+  std::uint64_t queries = 0;
+  double sink = 0;
+  for (auto _ : state) {
+    for (const PerturbedPart& p : s.perturbations) {
+      evaluator.Reset(p);
+      for (const Grasp& g : s.candidates) sink += evaluator.FirstContactOf(g).travel;
+      queries += s.candidates.size();
+    }
+  }
+  benchmark::DoNotOptimize(sink);
+  state.SetItemsProcessed(static_cast<std::int64_t>(queries));
+  state.SetLabel(state.range(1) ? "boxes" : "walk");
+  state.counters["vertices"] = static_cast<double>(s.part.outline.size());
+}
+
+BENCHMARK(BM_Config3Silhouette)
+    ->ArgsProduct({{100, 1000}, {0, 1}})
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FirstContactSilhouette)
+    ->ArgsProduct({{100, 1000}, {0, 1}})
+    ->Unit(benchmark::kMillisecond);
 
 // Args: outline index, density * 10, angle count.
 BENCHMARK(BM_FGamma)

@@ -131,6 +131,86 @@ FirstContact FindFirstContact(std::span<const Vec2> v_P, const Grasp& grasp, dou
                              best_index, best_u, best_along);
 }
 
+FirstContact FindFirstContact(const BoundaryBoxes& boxes, const Grasp& grasp, double width) {
+  const std::span<const Vec2> v_P = boxes.vertices();
+  const std::size_t n = v_P.size();
+  if (n < 3 || !(width > 0)) return FirstContact{};
+  // Exactly the walk's set-up and per-vertex arithmetic.
+  const Vec2 a_P = grasp.a_P;
+  const Vec2 d_P = grasp.jaw_dir_P();
+  const Vec2& p_P = grasp.p_P;
+  const double w = width;
+  const double dx = d_P.x(), dy = d_P.y(), ax = a_P.x(), ay = a_P.y();
+  const double lat_p = p_P.dot(d_P), along_p = p_P.dot(a_P);
+  const auto lat_of = [&](std::size_t k) { return v_P[k].x() * dx + v_P[k].y() * dy - lat_p; };
+  const auto along_of = [&](std::size_t k) {
+    return v_P[k].x() * ax + v_P[k].y() * ay - along_p;
+  };
+  // Best (along, walk position): vertex i at 3i, edge i's corner-0 crossing at 3i + 1, its
+  // corner-w crossing at 3i + 2. The walk keeps the first minimum in that order.
+  double best_along = std::numeric_limits<double>::infinity();
+  std::size_t best_pos = std::numeric_limits<std::size_t>::max();
+  std::size_t best_index = 0;
+  double best_u = 0;
+  bool hazard = false;
+  const auto consider = [&](double along, std::size_t pos, std::size_t index, double u) {
+    if (along < best_along || (along == best_along && pos < best_pos)) {
+      best_along = along;
+      best_pos = pos;
+      best_index = index;
+      best_u = u;
+    }
+  };
+  const auto visit = [&](std::size_t chunk) {
+    for (std::size_t i = boxes.first_edge(chunk); i < boxes.end_edge(chunk); ++i) {
+      const std::size_t i1 = i + 1 == n ? 0 : i + 1;
+      const double lat0 = lat_of(i), lat1 = lat_of(i1);
+      if ((lat0 < 0 && lat1 < 0) || (lat0 > w && lat1 > w)) continue;
+      const double along0 = along_of(i), along1 = along_of(i1);
+      if (lat0 >= 0 && lat0 <= w) consider(along0, 3 * i, i, lat0);
+      // The walk skips an edge whose endpoints both lie at or above its best so far; that
+      // changes its answer only if rounding puts a crossing below both endpoints (hazard:
+      // then the walk itself answers).
+      if (lat0 * lat1 < 0) {
+        const double along = along0 - lat0 * (along1 - along0) / (lat1 - lat0);
+        if (along < std::min(along0, along1)) hazard = true;
+        consider(along, 3 * i + 1, i, 0);
+      }
+      if ((lat0 - w) * (lat1 - w) < 0) {
+        const double along = along0 + (w - lat0) * (along1 - along0) / (lat1 - lat0);
+        if (along < std::min(along0, along1)) hazard = true;
+        consider(along, 3 * i + 2, i, w);
+      }
+    }
+  };
+  // A box is skipped when it misses the strip 0 <= lat <= w, or when all of it lies farther
+  // than the best so far (strictly: an exact tie at a lower walk position must still be seen).
+  // Margin: 1e-9 of the coordinates' scale, against the ~1e-16 relative rounding of the
+  // walk's dot products.
+  const auto skip = [&](const BoundaryBoxes::Box& box) {
+    const double margin = 1e-9 * (box.scale() + std::abs(lat_p) + std::abs(along_p) + w);
+    const double lat_c = box.centre(d_P) - lat_p, lat_e = box.extent(d_P);
+    if (lat_c + lat_e < -margin || lat_c - lat_e > w + margin) return true;
+    return box.centre(a_P) - box.extent(a_P) - along_p - margin > best_along;
+  };
+  // The chunk of the grasp's nominal contact edge first: the first contact is usually there
+  // or near, and a good early best lets the others be skipped.
+  const std::size_t start =
+      grasp.edge >= 0 && static_cast<std::size_t>(grasp.edge) < n
+          ? boxes.chunk_of_edge(static_cast<std::size_t>(grasp.edge))
+          : boxes.chunks();
+  if (start < boxes.chunks() && !skip(boxes.chunk_box(start))) visit(start);
+  boxes.ForEachChunk(skip, [&](std::size_t chunk) {
+    if (chunk != start) visit(chunk);
+  });
+  if (hazard) return FindFirstContact(v_P, grasp, width);
+  if (best_pos == std::numeric_limits<std::size_t>::max()) return FirstContact{};
+  return ResolveFirstContact(
+      v_P, grasp, width,
+      best_pos % 3 == 0 ? FirstContactWinner::kVertex : FirstContactWinner::kEdgeCorner,
+      best_index, best_u, best_along);
+}
+
 FirstContact ResolveFirstContact(std::span<const Vec2> v_P, const Grasp& grasp, double width,
                                  FirstContactWinner winner, std::size_t best_index,
                                  double best_u, double best_along) {

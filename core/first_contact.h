@@ -24,6 +24,7 @@
 #include <cstddef>
 #include <span>
 
+#include "core/boundary_boxes.h"
 #include "core/grasp.h"
 #include "core/vec2.h"
 
@@ -60,11 +61,19 @@ struct FirstContact {
 };
 
 // REQUIRES: v_P is a simple CCW polygon with >= 3 vertices; grasp.a_P is unit; width > 0.
-// The reference: one O(n) walk. JawEnvelope (core/jaw_envelope.h) answers the same query in
-// O(log n)-like time per grasp after an O(n) build per approach direction, bit-identically.
+// The reference: one O(n) walk.
 FirstContact FindFirstContact(std::span<const Vec2> v_P, const Grasp& grasp, double width);
 
-// The last step of f_C, shared by FindFirstContact and JawEnvelope so that both produce the
+// The same answer, bit for bit, from the boundary boxes of the part (built once per
+// perturbation): visits the chunk of the grasp's nominal contact edge (grasp.edge) first, then
+// only the chunks whose box meets the jaw's strip and may hold a travel <= the best so far
+// (typically O(sqrt n + chunk) work instead of O(n)). Every visited feature goes through the
+// walk's own arithmetic; the winner is the smallest (travel, walk position). When rounding
+// puts a corner crossing below both of its edge's endpoints -- the one case where the walk's
+// skipping of edges could change its answer -- it returns the walk's answer.
+FirstContact FindFirstContact(const BoundaryBoxes& boxes, const Grasp& grasp, double width);
+
+// The last step of f_C, shared by both FindFirstContact overloads so that both produce the
 // same bits from the same winner: the feature with the smallest travel `best_along` (a vertex
 // on the face at lateral position best_u, or edge best_index under the corner best_u = 0 or
 // w), its flush check on the adjacent edge(s), and the FirstContact fields.

@@ -1,9 +1,6 @@
 #include "core/grasp_evaluator.h"
 
 #include <algorithm>
-#include <bit>
-#include <cstdint>
-#include <span>
 #include <cmath>
 
 #include "core/format.h"
@@ -103,63 +100,23 @@ bool OnBoundary(const PerturbedPart& part, const Grasp& grasp, const Gripper& gr
   return false;
 }
 
-GraspEvaluator::GraspEvaluator(const Gripper& gripper, bool jaw_envelope)
-    : gripper_(gripper),
-      use_envelope_(jaw_envelope),
-      envelope_slots_(kEnvelopeSlots),
-      vertex_line_cache_(kVertexLineSlots) {}
-
-const JawEnvelope* GraspEvaluator::EnvelopeFor(const Grasp& grasp) {
-  const std::span<const Vec2> v = part_->v_P;
-  if (!use_envelope_ || v.size() < JawEnvelope::kMinVertices) return nullptr;
-  const auto same = [&](const EnvelopeSlot& slot) {
-    return slot.generation == generation_ &&
-           std::bit_cast<std::uint64_t>(slot.a_P.x()) ==
-               std::bit_cast<std::uint64_t>(grasp.a_P.x()) &&
-           std::bit_cast<std::uint64_t>(slot.a_P.y()) ==
-               std::bit_cast<std::uint64_t>(grasp.a_P.y());
-  };
-  std::size_t hit = kEnvelopeSlots;
-  if (same(envelope_slots_[envelope_last_])) {
-    hit = envelope_last_;
-  } else {
-    for (std::size_t k = 0; k < kEnvelopeSlots; ++k) {
-      if (same(envelope_slots_[k])) {
-        hit = k;
-        break;
-      }
-    }
-  }
-  if (hit == kEnvelopeSlots) {
-    // First sight of this direction: remember it; the walk answers this grasp.
-    EnvelopeSlot& slot = envelope_slots_[envelope_next_];
-    envelope_last_ = envelope_next_;
-    envelope_next_ = (envelope_next_ + 1) % kEnvelopeSlots;
-    slot.generation = generation_;
-    slot.a_P = grasp.a_P;
-    slot.built = false;
-    return nullptr;
-  }
-  envelope_last_ = hit;
-  EnvelopeSlot& slot = envelope_slots_[hit];
-  if (!slot.built) {
-    slot.envelope.Build(v, grasp.a_P);
-    slot.built = true;
-    ++envelopes_built_;
-  }
-  return &slot.envelope;
-}
+GraspEvaluator::GraspEvaluator(const Gripper& gripper, bool boundary_boxes)
+    : gripper_(gripper), use_boxes_(boundary_boxes), vertex_line_cache_(kVertexLineSlots) {}
 
 FirstContact GraspEvaluator::FirstContactOf(const Grasp& grasp) {
-  const JawEnvelope* envelope = EnvelopeFor(grasp);
-  return envelope != nullptr ? envelope->FirstContactOf(grasp, gripper_.width)
-                             : FindFirstContact(part_->v_P, grasp, gripper_.width);
+  return boxes_ready_ ? FindFirstContact(boxes_, grasp, gripper_.width)
+                      : FindFirstContact(part_->v_P, grasp, gripper_.width);
 }
 
 void GraspEvaluator::Reset(const PerturbedPart& part) {
   part_ = &part;
   ++generation_;
   if (edge_cache_.size() < part.v_P.size()) edge_cache_.resize(part.v_P.size());
+  boxes_ready_ = use_boxes_ && part.v_P.size() >= BoundaryBoxes::kMinVertices;
+  if (boxes_ready_) {
+    boxes_.Build(part.v_P);
+    ++boxes_built_;
+  }
 }
 
 bool GraspEvaluator::ClosesDirectly(const AlignedJaw& jaw) {
@@ -176,12 +133,9 @@ bool SameLine(const AlignedJaw& a, const AlignedJaw& b) {
 }  // namespace
 
 bool GraspEvaluator::Succeeds(const Grasp& grasp) {
-  const JawEnvelope* envelope = EnvelopeFor(grasp);
-  const FirstContact contact = envelope != nullptr
-                                   ? envelope->FirstContactOf(grasp, gripper_.width)
-                                   : FindFirstContact(part_->v_P, grasp, gripper_.width);
+  const FirstContact contact = FirstContactOf(grasp);
   if (contact.kind == FirstContact::Kind::kNone) return false;
-  const PushOutcome push = Push(*part_, grasp, contact, gripper_, envelope);
+  const PushOutcome push = Push(*part_, grasp, contact, gripper_, boxes_ready_ ? &boxes_ : nullptr);
   if (!push.ok) return false;
   const AlignedJaw& jaw = push.jaw;
   if (jaw.edge < 0 || static_cast<std::size_t>(jaw.edge) >= part_->v_P.size()) {

@@ -25,7 +25,7 @@
 #include "core/closure_intervals.h"
 #include "core/first_contact.h"
 #include "core/grasp.h"
-#include "core/jaw_envelope.h"
+#include "core/boundary_boxes.h"
 #include "core/gripper.h"
 #include "core/perturbation.h"
 #include "core/push.h"
@@ -69,23 +69,19 @@ GraspTrace ExplainGrasp(const PerturbedPart& part, const Grasp& grasp, const Gri
 inline constexpr double kBoundaryShift = 2e-9;
 bool OnBoundary(const PerturbedPart& part, const Grasp& grasp, const Gripper& gripper);
 
-// Not thread-safe: one evaluator per thread. Reset() per perturbation (O(1): the per-edge
-// closure caches are invalidated by a generation counter and keep their storage, so steady
-// state allocates nothing), then ask for any number of grasps. REQUIRES: the part passed to
+// Not thread-safe: one evaluator per thread. Reset() per perturbation (O(n) for the boundary
+// boxes below; the per-edge closure caches are invalidated by a generation counter and keep
+// their storage, so steady state allocates nothing), then ask for any number of grasps. REQUIRES: the part passed to
 // Reset outlives the calls to Succeeds; gripper valid (ValidateGripper).
 //
-// f_C per approach direction: the second grasp with the same approach direction a_P (bitwise)
-// on a perturbation builds a JawEnvelope for it (O(n)) and that grasp and every later one
-// with that a_P get their first contact from it (sub-linear), bit-identical to
-// FindFirstContact. The first grasp of a direction uses the walk, so a direction met once
-// costs nothing extra. kEnvelopeSlots directions are kept per perturbation, replaced round
-// robin: callers that evaluate grasps grouped by direction (EvaluateShard does) hit every
-// time; any order gives the same answers.
+// Per perturbation, Reset also builds the part's BoundaryBoxes (core/boundary_boxes.h; parts
+// of >= BoundaryBoxes::kMinVertices vertices): f_C and the push's searches then visit only the
+// boundary chunks that can matter to each grasp, with answers bit-identical to the walks.
 class GraspEvaluator {
  public:
-  // jaw_envelope = false: f_C by the O(n) walk for every grasp (the reference path, kept for
-  // benchmarks and tests; answers are identical).
-  explicit GraspEvaluator(const Gripper& gripper, bool jaw_envelope = true);
+  // boundary_boxes = false: f_C and the push by their O(n) walks for every grasp (the code
+  // before issue 9 section 2, kept for benchmarks and tests; answers are identical).
+  explicit GraspEvaluator(const Gripper& gripper, bool boundary_boxes = true);
   void Reset(const PerturbedPart& part);
   bool Succeeds(const Grasp& grasp);
   // f_C as Succeeds computes it (== FindFirstContact(part.v_P, grasp, gripper.width)).
@@ -98,8 +94,8 @@ class GraspEvaluator {
   // the edge alone).
   std::uint64_t intervals_built() const { return intervals_built_; }
   std::uint64_t direct_evaluations() const { return direct_evaluations_; }
-  // Jaw envelopes built (one per perturbation and approach direction met at least twice).
-  std::uint64_t envelopes_built() const { return envelopes_built_; }
+  // Perturbations whose boundary boxes were built (Reset on a part of >= kMinVertices).
+  std::uint64_t boxes_built() const { return boxes_built_; }
 
  private:
   struct EdgeCache {
@@ -110,23 +106,12 @@ class GraspEvaluator {
     bool prepared = true;          // two-vertex lines: intervals prepared (else only seen)
   };
   bool ClosesDirectly(const AlignedJaw& jaw);
-  // The envelope for grasp.a_P on this perturbation, built on the direction's second sight;
-  // nullptr on the first sight, for small parts, or with jaw_envelope = false.
-  const JawEnvelope* EnvelopeFor(const Grasp& grasp);
-
-  struct EnvelopeSlot {
-    std::uint64_t generation = 0;  // valid iff == generation_
-    Vec2 a_P = Vec2::Zero();       // approach direction seen
-    bool built = false;            // envelope built for it (on the second sight)
-    JawEnvelope envelope;
-  };
-  static constexpr std::size_t kEnvelopeSlots = 4;
 
   Gripper gripper_;
-  bool use_envelope_ = true;
-  std::vector<EnvelopeSlot> envelope_slots_;
-  std::size_t envelope_last_ = 0, envelope_next_ = 0;
-  std::uint64_t envelopes_built_ = 0;
+  bool use_boxes_ = true;
+  bool boxes_ready_ = false;  // boxes_ built for part_
+  BoundaryBoxes boxes_;
+  std::uint64_t boxes_built_ = 0;
   const PerturbedPart* part_ = nullptr;
   std::uint64_t generation_ = 0;
   std::vector<EdgeCache> edge_cache_;  // indexed by edge of the perturbed polygon

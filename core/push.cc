@@ -129,7 +129,7 @@ struct SweepHit {
 // rays from q, the target's own ray or rays turned further.
 SweepHit PivotSweep(std::span<const Vec2> v, const Vec2& q, const Vec2& j, const Vec2& a,
                     double reach, double x_t, double y_t, std::size_t skip_a,
-                    std::size_t skip_b, const JawEnvelope* envelope) {
+                    std::size_t skip_b, const BoundaryBoxes* boxes) {
   const std::size_t n = v.size();
   const double r2 = reach * reach;
   // Best candidate strictly before the target (by more than the tie tolerance).
@@ -194,44 +194,34 @@ SweepHit PivotSweep(std::span<const Vec2> v, const Vec2& q, const Vec2& j, const
     }
   };
 
-  // With the jaw envelope of this approach direction: only features that can pass the tests
-  // above are visited, in the same order, so the hit is the same. A vertex or far-end point
-  // that can be accepted lies at 0 < x <= reach (lateral key within [0, reach] of q's on j's
-  // side) and, turned less than the target, at height y < x tan(target) <= reach *
-  // min(1, y_t / x_t) above q; an edge with such a crossing has its key interval meeting that
-  // lateral window and an endpoint below that height. Margins of 1e-9 of the coordinates'
-  // scale cover the difference between the walk's relative coordinates and the envelope's
-  // absolute ones (~1e-16 relative) many times over.
-  if (envelope != nullptr && envelope->built() && envelope->a_P() == a && x_t > 0) {
-    const Vec2 d0 = LeftPerp(a);
-    const bool plus = j == d0;
-    if (plus || j == Vec2(-d0)) {
-      const double key_q = q.x() * -a.y() + q.y() * a.x();
-      const double along_q = q.x() * a.x() + q.y() * a.y();
-      const double margin = 1e-9 * (std::abs(key_q) + std::abs(along_q) + reach);
-      const double key_lo = plus ? key_q - margin : key_q - reach - margin;
-      const double key_hi = plus ? key_q + reach + margin : key_q + margin;
-      const double y_max = reach * std::min(1.0, y_t / x_t);
-      const JawEnvelope::Marked marked =
-          envelope->MarkNear(key_lo, key_hi, along_q + y_max * (1 + 1e-9) + margin);
-      for (std::size_t word = 0; word < marked.vertices.size(); ++word) {
-        std::uint64_t bits = marked.vertices[word] | marked.edges[word];
-        while (bits != 0) {
-          const std::size_t i = word * 64 + static_cast<std::size_t>(std::countr_zero(bits));
-          bits &= bits - 1;
-          double xa, ya;
-          to_frame(i, &xa, &ya);
-          const double a2 = xa * xa + ya * ya;
-          if ((marked.vertices[word] >> (i % 64)) & 1) visit_vertex(i, xa, ya, a2);
-          if ((marked.edges[word] >> (i % 64)) & 1) {
-            double xb, yb;
-            to_frame(Next(i, n), &xb, &yb);
-            visit_edge(i, xa, ya, a2, xb, yb, xb * xb + yb * yb);
-          }
-        }
+  // With the boundary boxes: only chunks whose box may hold a feature that can pass the
+  // tests above are visited, in the walk's order, so the hit is the same. An accepted vertex
+  // or far-end point lies within reach of q (|x - q| <= reach), at x > 0, and -- turned less
+  // than the target -- at height y < x tan(target) <= reach * min(1, y_t / x_t) above q. A
+  // box failing one of these by the margin (1e-9 of the coordinates' scale, against ~1e-16
+  // relative rounding) holds no such vertex and no edge with such a crossing.
+  if (boxes != nullptr && x_t > 0) {
+    const double y_max = reach * std::min(1.0, y_t / x_t);
+    const double x_q = q.dot(j), y_q = q.dot(a);
+    const auto skip = [&](const BoundaryBoxes::Box& box) {
+      const double margin = 1e-9 * (box.scale() + std::abs(q.x()) + std::abs(q.y()) + reach);
+      const double gap_x = std::max(0.0, std::abs(q.x() - box.cx) - box.hx);
+      const double gap_y = std::max(0.0, std::abs(q.y() - box.cy) - box.hy);
+      if (gap_x * gap_x + gap_y * gap_y > (reach + margin) * (reach + margin)) return true;
+      if (box.centre(j) + box.extent(j) - x_q < -margin) return true;
+      return box.centre(a) - box.extent(a) - y_q > y_max + margin;
+    };
+    boxes->ForEachChunk(skip, [&](std::size_t chunk) {
+      for (std::size_t i = boxes->first_edge(chunk); i < boxes->end_edge(chunk); ++i) {
+        double xa, ya, xb, yb;
+        to_frame(i, &xa, &ya);
+        to_frame(Next(i, n), &xb, &yb);
+        const double a2 = xa * xa + ya * ya;
+        visit_vertex(i, xa, ya, a2);
+        visit_edge(i, xa, ya, a2, xb, yb, xb * xb + yb * yb);
       }
-      return best;
-    }
+    });
+    return best;
   }
 
   double xa, ya;
@@ -286,23 +276,13 @@ bool CornerHoldsAtTwoSupportEnd(const Vec2& g, const Vec2& s, const Gripper& gri
 // (sigma - s0) sin - h cos >= 0}, in the frame (o, s, m) with m the outward normal of the
 // aligning edge? (M5; Cyrus-Beck clipping of each edge against B's half-planes.)
 bool Obstructed(std::span<const Vec2> v, const Vec2& o, const Vec2& s, const Vec2& m,
-                double s0, double s_max, double sin_t, double cos_t, double w) {
+                double s0, double s_max, double sin_t, double cos_t, double w,
+                const BoundaryBoxes* boxes) {
   const double h_min = kObstructionTol * w;
   const double h_top = w * sin_t;
   const std::size_t n = v.size();
-  Vec2 p0 = v[0] - o;
-  double sg0 = p0.dot(s), h0 = p0.dot(m);
-  const double sg_first = sg0, h_first = h0;
-  for (std::size_t i = 0; i < n; ++i) {
-    double sg1, h1;
-    if (i + 1 < n) {
-      const Vec2 p1 = v[i + 1] - o;
-      sg1 = p1.dot(s);
-      h1 = p1.dot(m);
-    } else {
-      sg1 = sg_first;
-      h1 = h_first;
-    }
+  // Does edge i (endpoints at (sg0, h0), (sg1, h1) in the frame) meet B?
+  const auto meets = [&](double sg0, double h0, double sg1, double h1) {
     // Half-planes f(P) >= 0 (f3 strict, but a boundary touch at h_min is harmless).
     const double f0[4] = {s_max - sg0, h0 - h_min, h_top - h0,
                           (sg0 - s0) * sin_t - h0 * cos_t};
@@ -319,7 +299,52 @@ bool Obstructed(std::span<const Vec2> v, const Vec2& o, const Vec2& s, const Vec
         t_out = std::min(t_out, f0[k] / (f0[k] - f1[k]));
       }
     }
-    if (!empty && t_in <= t_out) return true;
+    return !empty && t_in <= t_out;
+  };
+  const auto frame = [&](std::size_t k, double* sg, double* h) {
+    const Vec2 p = v[k] - o;
+    *sg = p.dot(s);
+    *h = p.dot(m);
+  };
+  if (boxes != nullptr) {
+    // Only chunks whose box meets B's bounding rectangle [s0, s_max] x [h_min, h_top] (B lies
+    // in it: h > h_min > 0 and f3 >= 0 give sigma > s0), by a margin of 1e-9 of the
+    // coordinates' scale: an edge in a box beyond one of its sides by more than that has both
+    // endpoints on the wrong side of the matching half-plane. The answer is a yes/no, so the
+    // order of the edges does not matter.
+    bool found = false;
+    const double s_o = o.dot(s), m_o = o.dot(m);
+    const auto skip = [&](const BoundaryBoxes::Box& box) {
+      if (found) return true;
+      const double margin = 1e-9 * (box.scale() + std::abs(o.x()) + std::abs(o.y()) + s_max +
+                                    std::abs(s0) + w);
+      const double sc = box.centre(s) - s_o, se = box.extent(s);
+      const double mc = box.centre(m) - m_o, me = box.extent(m);
+      return sc + se < s0 - margin || sc - se > s_max + margin || mc + me < h_min - margin ||
+             mc - me > h_top + margin;
+    };
+    boxes->ForEachChunk(skip, [&](std::size_t chunk) {
+      for (std::size_t i = boxes->first_edge(chunk); i < boxes->end_edge(chunk) && !found; ++i) {
+        double sg0, h0, sg1, h1;
+        frame(i, &sg0, &h0);
+        frame(Next(i, n), &sg1, &h1);
+        found = meets(sg0, h0, sg1, h1);
+      }
+    });
+    return found;
+  }
+  double sg0, h0;
+  frame(0, &sg0, &h0);
+  const double sg_first = sg0, h_first = h0;
+  for (std::size_t i = 0; i < n; ++i) {
+    double sg1, h1;
+    if (i + 1 < n) {
+      frame(i + 1, &sg1, &h1);
+    } else {
+      sg1 = sg_first;
+      h1 = h_first;
+    }
+    if (meets(sg0, h0, sg1, h1)) return true;
     sg0 = sg1;
     h0 = h1;
   }
@@ -331,7 +356,7 @@ bool Obstructed(std::span<const Vec2> v, const Vec2& o, const Vec2& s, const Vec
 // The jaw's far-from-C end may end anywhere in [sig_lo, max(0, sigma_f - mu r)].
 void SlipOnEdge(const PerturbedPart& part, PushOutcome& out, std::size_t e,
                        const Vec2& o, const Vec2& s, double sin_t, double cos_t,
-                       double sig_lo, const Gripper& gripper) {
+                       double sig_lo, const Gripper& gripper, const BoundaryBoxes* boxes) {
   const double w = gripper.width;
   const double mu = gripper.mu;
   const std::size_t n = part.v_P.size();
@@ -365,7 +390,7 @@ void SlipOnEdge(const PerturbedPart& part, PushOutcome& out, std::size_t e,
   if (sig_hi > std::max(end_a, end_b) - kCoverageTol * w) {
     return Fail(out, PushFailure::kSlipLeavesEdge);
   }
-  if (Obstructed(part.v_P, o, s, -n_in, 0.0, sig_hi + w, sin_t, cos_t, w)) {
+  if (Obstructed(part.v_P, o, s, -n_in, 0.0, sig_hi + w, sin_t, cos_t, w, boxes)) {
     return Fail(out, PushFailure::kSlipObstructed);
   }
   return AlignOnEdge(part, out, e, o, s, sig_lo, sig_hi, w, mu, /*slip=*/true);
@@ -390,7 +415,7 @@ void PushFlush(const PerturbedPart& part, const Grasp& grasp,
 
 void PushCornerOnEdge(const PerturbedPart& part, const Grasp& grasp,
                              const FirstContact& contact, const Gripper& gripper,
-                             PushOutcome& out, const JawEnvelope* envelope) {
+                             PushOutcome& out, const BoundaryBoxes* boxes) {
   const double w = gripper.width;
   const double mu = gripper.mu;
   const std::size_t n = part.v_P.size();
@@ -425,11 +450,11 @@ void PushCornerOnEdge(const PerturbedPart& part, const Grasp& grasp,
   if (!(d > 0)) {
     return Fail(out, sticks ? PushFailure::kRotatesAway : PushFailure::kSlipsAwayFromCom);
   }
-  if (!sticks) return SlipOnEdge(part, out, e, q, s, sin_t, cos_t, 0.0, gripper);
+  if (!sticks) return SlipOnEdge(part, out, e, q, s, sin_t, cos_t, 0.0, gripper, boxes);
   // Sticking: C's side of the push line decides (M2).
   if (!(rel.dot(j) > 0)) return Fail(out, PushFailure::kRotatesAway);
   const SweepHit hit =
-      PivotSweep(part.v_P, q, j, a, w, cos_t, sin_t, e, e, envelope);
+      PivotSweep(part.v_P, q, j, a, w, cos_t, sin_t, e, e, boxes);
   const bool part_left = Cross(j, a) > 0;
   switch (hit.kind) {
     case SweepHit::Kind::kTarget:
@@ -463,7 +488,7 @@ void PushCornerOnEdge(const PerturbedPart& part, const Grasp& grasp,
 
 void PushVertexOnFace(const PerturbedPart& part, const Grasp& grasp,
                              const FirstContact& contact, const Gripper& gripper,
-                             PushOutcome& out, const JawEnvelope* envelope) {
+                             PushOutcome& out, const BoundaryBoxes* boxes) {
   const double w = gripper.width;
   const double mu = gripper.mu;
   const std::size_t n = part.v_P.size();
@@ -500,9 +525,9 @@ void PushVertexOnFace(const PerturbedPart& part, const Grasp& grasp,
   out.aligned_edge = static_cast<int>(e_c);
   const double sig_lo = -(w - reach);
   const bool sticks = std::abs(l) <= mu * h;
-  if (!sticks) return SlipOnEdge(part, out, e_c, q, s, sin_t, cos_t, sig_lo, gripper);
+  if (!sticks) return SlipOnEdge(part, out, e_c, q, s, sin_t, cos_t, sig_lo, gripper, boxes);
 
-  const SweepHit hit = PivotSweep(part.v_P, q, j, a, reach, cos_t, sin_t, ip, i, envelope);
+  const SweepHit hit = PivotSweep(part.v_P, q, j, a, reach, cos_t, sin_t, ip, i, boxes);
   const bool part_left = Cross(j, a) > 0;
   // Pivot exact only if C is still in the cone about the final jaw normal (M3).
   Vec2 u_final = Vec2::Zero();
@@ -521,7 +546,7 @@ void PushVertexOnFace(const PerturbedPart& part, const Grasp& grasp,
   }
   const double l_f = rel.dot(u_final), h_f = Cross(u_final, rel);
   if (!(std::abs(l_f) <= mu * h_f)) {
-    return SlipOnEdge(part, out, e_c, q, s, sin_t, cos_t, sig_lo, gripper);
+    return SlipOnEdge(part, out, e_c, q, s, sin_t, cos_t, sig_lo, gripper, boxes);
   }
   if (hit.kind == SweepHit::Kind::kTarget) {
     out.pivot_angle = std::atan2(sin_t, cos_t);
@@ -544,7 +569,7 @@ void PushVertexOnFace(const PerturbedPart& part, const Grasp& grasp,
 }  // namespace
 
 PushOutcome Push(const PerturbedPart& part, const Grasp& grasp, const FirstContact& contact,
-                 const Gripper& gripper, const JawEnvelope* envelope) {
+                 const Gripper& gripper, const BoundaryBoxes* boxes) {
   PushOutcome out;
   switch (contact.kind) {
     case FirstContact::Kind::kNone:
@@ -554,10 +579,10 @@ PushOutcome Push(const PerturbedPart& part, const Grasp& grasp, const FirstConta
       PushFlush(part, grasp, contact, gripper, out);
       return out;
     case FirstContact::Kind::kCornerOnEdge:
-      PushCornerOnEdge(part, grasp, contact, gripper, out, envelope);
+      PushCornerOnEdge(part, grasp, contact, gripper, out, boxes);
       return out;
     case FirstContact::Kind::kVertexOnFace:
-      PushVertexOnFace(part, grasp, contact, gripper, out, envelope);
+      PushVertexOnFace(part, grasp, contact, gripper, out, boxes);
       return out;
   }
   Fail(out, PushFailure::kNoContact);

@@ -108,7 +108,7 @@
 #include "core/first_contact.h"
 #include "core/grasp.h"
 #include "core/gripper.h"
-#include "core/jaw_envelope.h"
+#include "core/boundary_boxes.h"
 #include "core/perturbation.h"
 
 namespace tolgrasp {
@@ -168,10 +168,10 @@ struct PushOutcome {
 };
 
 // REQUIRES: contact == FindFirstContact(part.v_P, grasp, gripper.width); gripper valid.
-// Allocation-free. `envelope`, if given, is a JawEnvelope of part.v_P; when it was built for
-// grasp.a_P the pivot sweep (M3) visits only the features it marks near the contact (the
-// others provably cannot be the second contact), with the same result as without it.
+// Allocation-free. `boxes`, if given, are the BoundaryBoxes of part.v_P: the pivot sweep (M3)
+// and the slip obstruction test (M5) then visit only the boundary chunks whose box can hold
+// what they look for (the others provably cannot), with the same result as without them.
 PushOutcome Push(const PerturbedPart& part, const Grasp& grasp, const FirstContact& contact,
-                 const Gripper& gripper, const JawEnvelope* envelope = nullptr);
+                 const Gripper& gripper, const BoundaryBoxes* boxes = nullptr);
 
 }  // namespace tolgrasp

@@ -1,14 +1,11 @@
 #include "core/shard.h"
 
 #include <algorithm>
-#include <bit>
-#include <cstdint>
 #include <exception>
 #include <mutex>
 #include <stdexcept>
 #include <string>
 #include <thread>
-#include <utility>
 
 #include "core/grasp_evaluator.h"
 #include "core/perturbation.h"
@@ -75,19 +72,6 @@ Result<ShardCounts> EvaluateShard(const JobModel& job, IndexRange range,
   std::vector<Grasp> grasps;
   grasps.reserve(active.size());
   for (std::uint32_t i : active) grasps.push_back(job.candidates[i]);
-  // Evaluation order: grasps grouped by approach direction (bitwise a_P), so that each
-  // perturbation builds one jaw envelope per direction (GraspEvaluator) and all the grasps on
-  // that S_C edge and angle query it in a row. Counts stay indexed by grasp, so the order
-  // never changes a result.
-  std::vector<std::uint32_t> order(grasps.size());
-  for (std::size_t g = 0; g < order.size(); ++g) order[g] = static_cast<std::uint32_t>(g);
-  const auto direction_key = [&](std::uint32_t g) {
-    return std::pair(std::bit_cast<std::uint64_t>(grasps[g].a_P.x()),
-                     std::bit_cast<std::uint64_t>(grasps[g].a_P.y()));
-  };
-  std::stable_sort(order.begin(), order.end(), [&](std::uint32_t x, std::uint32_t y) {
-    return direction_key(x) < direction_key(y);
-  });
   // Zero tolerance: boundary grasps never count as successes (every sample is the nominal part).
   std::vector<bool> boundary(grasps.size(), false);
   if (job.tolerance.IsZero() && range.size() > 0) {
@@ -137,7 +121,7 @@ Result<ShardCounts> EvaluateShard(const JobModel& job, IndexRange range,
             continue;
           }
           evaluator.Reset(part);
-          for (const std::uint32_t g : order) {
+          for (std::size_t g = 0; g < grasps.size(); ++g) {
             if (!boundary[g] && evaluator.Succeeds(grasps[g])) ++counts.successes[g];
           }
         }

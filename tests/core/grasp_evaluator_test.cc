@@ -247,10 +247,9 @@ std::vector<Vec2> Silhouette(int n, std::mt19937_64& rng) {
   return v;
 }
 
-// The fast path (jaw envelopes for f_C, closure intervals) against the reference on
-// 100-1,000-vertex silhouettes, perturbed, with configuration-3-like candidates (every grasp
-// of a direction in a row, as EvaluateShard orders them) and random poses; f_C's result is
-// compared field by field too.
+// The fast path (boundary boxes for f_C and the push's searches, closure intervals) against
+// the reference on 100-1,000-vertex silhouettes, perturbed, with configuration-3-like
+// candidates and random poses; f_C's result is compared field by field too.
 TEST(GraspEvaluatorTest, FastPathMatchesReferenceOnLargeOutlines) {
   std::mt19937_64 rng(0x1a79e);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
@@ -260,7 +259,7 @@ TEST(GraspEvaluatorTest, FastPathMatchesReferenceOnLargeOutlines) {
   constexpr int kLargeTriples = 40000;
 #endif
   int triples = 0, successes = 0, mismatches = 0, contact_mismatches = 0;
-  std::uint64_t envelopes = 0;
+  std::uint64_t boxes = 0;
   const int sizes[] = {100, 1000, 160, 400, 110};
   for (int part_index = 0; triples < kLargeTriples; ++part_index) {
     const int n = sizes[part_index % 5];
@@ -280,9 +279,6 @@ TEST(GraspEvaluatorTest, FastPathMatchesReferenceOnLargeOutlines) {
     Result<std::vector<Grasp>> candidates = GenerateCandidates(*part, params);
     ASSERT_TRUE(candidates.ok()) << candidates.status().message();
     std::vector<Grasp> grasps = *candidates;
-    std::stable_sort(grasps.begin(), grasps.end(), [](const Grasp& a, const Grasp& b) {
-      return std::pair(a.a_P.x(), a.a_P.y()) < std::pair(b.a_P.x(), b.a_P.y());
-    });
     for (int k = 0; k < 10; ++k) grasps.push_back(RandomPose(part->outline, rng));
     GraspEvaluator evaluator(gripper);
     PerturbedPart perturbed;
@@ -316,14 +312,14 @@ TEST(GraspEvaluatorTest, FastPathMatchesReferenceOnLargeOutlines) {
         }
       }
     }
-    envelopes += evaluator.envelopes_built();
+    boxes += evaluator.boxes_built();
   }
-  std::printf("large outlines: triples %d successes %d envelopes %llu\n", triples, successes,
-              static_cast<unsigned long long>(envelopes));
+  std::printf("large outlines: triples %d successes %d boxes %llu\n", triples, successes,
+              static_cast<unsigned long long>(boxes));
   EXPECT_EQ(mismatches, 0);
   EXPECT_EQ(contact_mismatches, 0);
   EXPECT_GT(successes, triples / 50);
-  EXPECT_GT(envelopes, 100u);  // the envelope path really ran
+  EXPECT_GT(boxes, 10u);  // the boundary-box path really ran
 }
 
 // The cache is per perturbation: after Reset on a different part the answers follow the new

@@ -22,7 +22,7 @@
 #include <vector>
 
 #include "core/first_contact.h"
-#include "core/jaw_envelope.h"
+#include "core/boundary_boxes.h"
 
 namespace tolgrasp {
 namespace {
@@ -873,17 +873,19 @@ TEST(PushRule2c, ModelsAgreeOnEveryVerdictOnRandomCases) {
 namespace tolgrasp {
 namespace {
 
-// The pivot sweep through a jaw envelope (only the features it marks near the contact) must
-// give the same PushOutcome, field for field and bit for bit, as the full walk: random
+// The pivot sweep and the slip obstruction test through boundary boxes (only the chunks that
+// can matter) must give the same PushOutcome, field for field and bit for bit, as the full
+// walks: random
 // 30-1,000-vertex star outlines, perturbed, random grasps sharing approach directions, both
-// models and a range of friction and widths. Not vacuous: many pivots end on a second vertex
-// and some on the jaw's far end.
-TEST(PushTest, PivotSweepWithEnvelopeMatchesWalk) {
+// models and a range of friction and widths. Not vacuous: many pivots end on a second vertex,
+// some on the jaw's far end, and slip pushes are both obstructed and not.
+TEST(PushTest, SearchesWithBoundaryBoxesMatchWalks) {
   std::mt19937_64 rng(0x9175e);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   const auto bits = [](double x) { return std::bit_cast<std::uint64_t>(x); };
-  int pushes = 0, mismatches = 0, second_vertex = 0, far_end = 0, ok = 0;
-  JawEnvelope envelope;
+  int pushes = 0, mismatches = 0, second_vertex = 0, far_end = 0, ok = 0, obstructed = 0;
+  int slip_clear = 0;
+  BoundaryBoxes boxes;
   const int sizes[] = {30, 100, 300, 1000};
   for (int trial = 0; trial < 48; ++trial) {
     const int n = sizes[trial % 4];
@@ -897,10 +899,10 @@ TEST(PushTest, PivotSweepWithEnvelopeMatchesWalk) {
     part.p_PC = Vec2(4 * (unit(rng) - 0.5), 4 * (unit(rng) - 0.5));
     const Gripper gripper{20 + 40 * unit(rng), 0.2 + unit(rng),
                           trial % 2 == 0 ? MechanicsModel::kDefault : MechanicsModel::kPaper};
+    boxes.Build(part.v_P);
     for (int dir = 0; dir < 8; ++dir) {
       const double ang = 2 * std::numbers::pi * unit(rng);
       const Vec2 a(std::cos(ang), std::sin(ang));
-      envelope.Build(part.v_P, a);
       for (int q = 0; q < 80; ++q) {
         Grasp g;
         g.a_P = a;
@@ -909,11 +911,13 @@ TEST(PushTest, PivotSweepWithEnvelopeMatchesWalk) {
         const FirstContact contact = FindFirstContact(part.v_P, g, gripper.width);
         if (contact.kind == FirstContact::Kind::kNone) continue;
         const PushOutcome walk = Push(part, g, contact, gripper);
-        const PushOutcome fast = Push(part, g, contact, gripper, &envelope);
+        const PushOutcome fast = Push(part, g, contact, gripper, &boxes);
         ++pushes;
         ok += walk.ok ? 1 : 0;
         second_vertex += walk.second_vertex >= 0 ? 1 : 0;
         far_end += walk.far_end_edge >= 0 ? 1 : 0;
+        obstructed += walk.failure == PushFailure::kSlipObstructed ? 1 : 0;
+        slip_clear += walk.slip && walk.failure != PushFailure::kSlipObstructed ? 1 : 0;
         const bool same =
             fast.ok == walk.ok && fast.failure == walk.failure && fast.slip == walk.slip &&
             fast.second_vertex == walk.second_vertex && fast.far_end_edge == walk.far_end_edge &&
@@ -935,12 +939,15 @@ TEST(PushTest, PivotSweepWithEnvelopeMatchesWalk) {
       }
     }
   }
-  std::printf("pushes %d ok %d second-vertex %d far-end %d\n", pushes, ok, second_vertex, far_end);
+  std::printf("pushes %d ok %d second-vertex %d far-end %d slip-obstructed %d slip-clear %d\n",
+              pushes, ok, second_vertex, far_end, obstructed, slip_clear);
   EXPECT_EQ(mismatches, 0);
   EXPECT_GT(pushes, 15000);
   EXPECT_GT(second_vertex, 300);
   EXPECT_GT(far_end, 20);
   EXPECT_GT(ok, 300);
+  EXPECT_GT(obstructed, 100);
+  EXPECT_GT(slip_clear, 100);
 }
 
 }  // namespace

@@ -70,8 +70,8 @@ TEST(ShardTest, CountsMatchTheReferenceEvaluatorPerPerturbation) {
 }
 
 // Configuration 3 (d_C 0.09, rho 20, |Phi| 15) on a 120-vertex silhouette, both models:
-// EvaluateShard (grasps grouped by direction, jaw envelopes for f_C) gives the brute-force
-// reference's counts candidate by candidate.
+// EvaluateShard (boundary boxes for f_C and the push) gives the brute-force reference's counts
+// candidate by candidate.
 TEST(ShardTest, Config3OnASilhouetteMatchesTheReference) {
   std::vector<Vec2> outline;
   for (int i = 0; i < 120; ++i) {

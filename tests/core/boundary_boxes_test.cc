@@ -1,9 +1,9 @@
-// JawEnvelope: f_C by the per-direction bucketed structure must equal FindFirstContact (the
-// O(n) walk) bit for bit -- kind, edge, vertex, contact point, travel, u and the flush
-// section -- on random star-shaped non-convex outlines of 24-1,000 vertices (perturbed and
-// not), on axis-parallel outlines full of exact ties, and on the candidate grasps of the
-// example-like parts, including the flush phi = 0 poses.
-#include "core/jaw_envelope.h"
+// BoundaryBoxes: f_C through the boxes (FindFirstContact(boxes, ...)) must equal the O(n)
+// walk FindFirstContact(v, ...) bit for bit -- kind, edge, vertex, contact point, travel, u
+// and the flush section -- on random star-shaped non-convex outlines of 3-1,000 vertices
+// (perturbed and not), on axis-parallel outlines full of exact ties, and on the candidate
+// grasps of real parameter sets, including the flush phi = 0 poses.
+#include "core/boundary_boxes.h"
 
 #include <gtest/gtest.h>
 
@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "core/candidates.h"
+#include "core/first_contact.h"
 #include "core/gripper.h"
 #include "core/part.h"
 #include "core/perturbation.h"
@@ -81,10 +82,10 @@ struct Stats {
   std::map<std::string, int> kinds;
 };
 
-void Check(const JawEnvelope& envelope, std::span<const Vec2> v, const Grasp& g, double w,
+void Check(const BoundaryBoxes& boxes, std::span<const Vec2> v, const Grasp& g, double w,
            Stats* stats, const std::string& where) {
   const FirstContact ref = FindFirstContact(v, g, w);
-  const FirstContact fast = envelope.FirstContactOf(g, w);
+  const FirstContact fast = FindFirstContact(boxes, g, w);
   ++stats->queries;
   ++stats->kinds[ToString(ref.kind)];
   const std::string d = Diff(fast, ref);
@@ -98,12 +99,12 @@ void Check(const JawEnvelope& envelope, std::span<const Vec2> v, const Grasp& g,
   }
 }
 
-TEST(JawEnvelopeTest, MatchesWalkOnRandomStarOutlines) {
+TEST(BoundaryBoxesTest, MatchesWalkOnRandomStarOutlines) {
   std::mt19937_64 rng(0xe17e10);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   std::normal_distribution<double> gauss(0.0, 1.0);
   Stats stats;
-  JawEnvelope envelope;
+  BoundaryBoxes boxes;
   const int sizes[] = {3, 5, 24, 25, 40, 100, 101, 250, 1000};
   for (int trial = 0; trial < 120; ++trial) {
     const int n = sizes[trial % 9];
@@ -111,27 +112,26 @@ TEST(JawEnvelopeTest, MatchesWalkOnRandomStarOutlines) {
     if (trial % 2 == 1) {  // a perturbation: vertices moved by Gaussians (0.5% of the radius)
       for (Vec2& p : v) p += Vec2(0.2 * gauss(rng), 0.2 * gauss(rng));
     }
+    boxes.Build(v);
     for (int dir = 0; dir < 6; ++dir) {
       const double ang = 2 * std::numbers::pi * unit(rng);
       const Vec2 a(std::cos(ang), std::sin(ang));
-      envelope.Build(v, a);
       for (int q = 0; q < 60; ++q) {
         Grasp g;
         g.a_P = a;
+        // The nominal contact edge only orders the search (any value, even out of range).
+        g.edge = static_cast<int>(unit(rng) * (n + 2)) - 1;
         g.side = unit(rng) < 0.5 ? 1 : -1;
         // Corner anywhere across the part's lateral extent, from outside or inside.
         g.p_P = (unit(rng) - 0.5) * 100 * LeftPerp(a) + (unit(rng) - 0.7) * 100 * a;
         if (q % 5 == 0) g.p_P = v[static_cast<std::size_t>(unit(rng) * n) % v.size()];
         const double w = q % 7 == 0 ? 1e-3 : 100 * unit(rng) * unit(rng);
-        Check(envelope, v, g, w, &stats, "star n=" + std::to_string(n));
+        Check(boxes, v, g, w, &stats, "star n=" + std::to_string(n));
       }
     }
   }
-  std::printf("queries %d, walk fallbacks %llu\n", stats.queries,
-              static_cast<unsigned long long>(envelope.fallbacks()));
   EXPECT_EQ(stats.mismatches, 0);
   EXPECT_GT(stats.queries, 40000);
-  EXPECT_LT(envelope.fallbacks(), static_cast<std::uint64_t>(stats.queries / 100));
   // Not vacuous: every contact kind except flush occurs often.
   EXPECT_GT(stats.kinds["corner-on-edge"], 2000);
   EXPECT_GT(stats.kinds["vertex-on-face"], 2000);
@@ -141,13 +141,13 @@ TEST(JawEnvelopeTest, MatchesWalkOnRandomStarOutlines) {
 // Axis-parallel outlines: exact ties of travel between many vertices and edges, corners
 // exactly on vertex lines (lat = 0 or w), flush contacts. The walk's first-found choice must
 // be reproduced.
-TEST(JawEnvelopeTest, MatchesWalkOnExactTies) {
+TEST(BoundaryBoxesTest, MatchesWalkOnExactTies) {
   Stats stats;
-  JawEnvelope envelope;
+  BoundaryBoxes boxes;
   const std::vector<Vec2> comb = DoubleComb(12);  // 98 vertices
+  boxes.Build(comb);
   for (const Vec2& a : {Vec2(0, 1), Vec2(0, -1), Vec2(1, 0), Vec2(-1, 0),
                         Vec2(std::sqrt(0.5), std::sqrt(0.5))}) {
-    envelope.Build(comb, a);
     for (int x = -4; x <= 56; ++x) {
       for (const double w : {1.0, 2.0, 3.0, 4.0, 6.5, 8.0, 20.0}) {
         for (const int side : {1, -1}) {
@@ -156,9 +156,10 @@ TEST(JawEnvelopeTest, MatchesWalkOnExactTies) {
           g.side = side;
           // Integer lateral positions: corners on vertex lines; start well outside.
           g.p_P = static_cast<double>(x) * LeftPerp(a) - 30 * a;
-          Check(envelope, comb, g, w, &stats, "comb");
+          g.edge = (x + 40) % 98;
+          Check(boxes, comb, g, w, &stats, "comb");
           g.p_P = (x + 0.5) * LeftPerp(a) - 30 * a;
-          Check(envelope, comb, g, w, &stats, "comb half");
+          Check(boxes, comb, g, w, &stats, "comb half");
         }
       }
     }
@@ -170,10 +171,10 @@ TEST(JawEnvelopeTest, MatchesWalkOnExactTies) {
 
 // The candidate grasps of real parameter sets on nominal and perturbed outlines (the order
 // and directions EvaluateShard uses): phi = 0 poses are flush on the nominal part.
-TEST(JawEnvelopeTest, MatchesWalkOnCandidateGrasps) {
+TEST(BoundaryBoxesTest, MatchesWalkOnCandidateGrasps) {
   std::mt19937_64 rng(20261221);
   Stats stats;
-  JawEnvelope envelope;
+  BoundaryBoxes boxes;
   const std::vector<std::vector<Vec2>> outlines = {DoubleComb(8), RandomStar(100, rng),
                                                    RandomStar(400, rng)};
   for (const auto& outline : outlines) {
@@ -197,34 +198,15 @@ TEST(JawEnvelopeTest, MatchesWalkOnCandidateGrasps) {
       } else if (sampler.Sample(k, &perturbed) != PerturbationStatus::kValid) {
         continue;
       }
+      boxes.Build(perturbed.v_P);
       for (const Grasp& g : *grasps) {
-        if (!envelope.built() || !(envelope.a_P() == g.a_P)) envelope.Build(perturbed.v_P, g.a_P);
-        Check(envelope, perturbed.v_P, g, w, &stats, "candidates k=" + std::to_string(k));
+        Check(boxes, perturbed.v_P, g, w, &stats, "candidates k=" + std::to_string(k));
       }
     }
   }
   EXPECT_EQ(stats.mismatches, 0);
   EXPECT_GT(stats.kinds["flush"], 50);
   EXPECT_GT(stats.kinds["corner-on-edge"], 1000);
-}
-
-// A grasp with another direction or an odd side is answered by the walk, still exactly.
-TEST(JawEnvelopeTest, OtherDirectionFallsBackToWalk) {
-  std::mt19937_64 rng(3);
-  const std::vector<Vec2> v = RandomStar(60, rng);
-  JawEnvelope envelope;
-  envelope.Build(v, Vec2(0, 1));
-  Grasp g;
-  g.a_P = Vec2(1, 0);
-  g.p_P = Vec2(-60, 3);
-  g.side = 1;
-  const FirstContact ref = FindFirstContact(v, g, 20);
-  ASSERT_NE(ref.kind, FirstContact::Kind::kNone);
-  EXPECT_EQ(Diff(envelope.FirstContactOf(g, 20), ref), "");
-  g.a_P = Vec2(0, 1);
-  g.p_P = Vec2(3, -60);
-  EXPECT_EQ(Diff(envelope.FirstContactOf(g, 20), FindFirstContact(v, g, 20)), "");
-  EXPECT_EQ(envelope.FirstContactOf(g, 0).kind, FirstContact::Kind::kNone);
 }
 
 }  // namespace
