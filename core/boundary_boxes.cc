@@ -43,12 +43,14 @@ void BoundaryBoxes::Build(std::span<const Vec2> v_P) {
   chunk_box_.resize(chunks);
   group_box_.resize(groups);
   Bounds group;
+  scale_ = 0;
   for (std::size_t c = 0; c < chunks; ++c) {
     Bounds chunk;
     const std::size_t last = std::min((c + 1) * kChunk, n);
     for (std::size_t i = c * kChunk; i < last; ++i) chunk.Add(v_P[i]);
     chunk.Add(v_P[last == n ? 0 : last]);  // the run's last edge ends there
     chunk_box_[c] = chunk.ToBox();
+    scale_ = std::max(scale_, chunk_box_[c].scale());
     group.Add(chunk);
     if ((c + 1) % kGroup == 0 || c + 1 == chunks) {
       group_box_[c / kGroup] = group.ToBox();

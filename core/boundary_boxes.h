@@ -62,6 +62,8 @@ class BoundaryBoxes {
   std::size_t chunk_of_edge(std::size_t edge) const { return edge / kChunk; }
   const Box& chunk_box(std::size_t chunk) const { return chunk_box_[chunk]; }
   const Box& group_box(std::size_t group) const { return group_box_[group]; }
+  // The largest Box::scale() of all boxes: one margin per query instead of one per box.
+  double scale() const { return scale_; }
 
   // Calls visit(chunk) for every chunk, in increasing order (the walks' order), except those
   // for which skip(box) is true for their group's box or their own box.
@@ -79,6 +81,7 @@ class BoundaryBoxes {
  private:
   std::span<const Vec2> v_P_;
   std::vector<Box> chunk_box_, group_box_;
+  double scale_ = 0;
 };
 
 }  // namespace tolgrasp

@@ -162,9 +162,11 @@ FirstContact FindFirstContact(const BoundaryBoxes& boxes, const Grasp& grasp, do
     }
   };
   const auto visit = [&](std::size_t chunk) {
+    double lat1 = lat_of(boxes.first_edge(chunk));
     for (std::size_t i = boxes.first_edge(chunk); i < boxes.end_edge(chunk); ++i) {
       const std::size_t i1 = i + 1 == n ? 0 : i + 1;
-      const double lat0 = lat_of(i), lat1 = lat_of(i1);
+      const double lat0 = lat1;
+      lat1 = lat_of(i1);
       if ((lat0 < 0 && lat1 < 0) || (lat0 > w && lat1 > w)) continue;
       const double along0 = along_of(i), along1 = along_of(i1);
       if (lat0 >= 0 && lat0 <= w) consider(along0, 3 * i, i, lat0);
@@ -187,8 +189,8 @@ FirstContact FindFirstContact(const BoundaryBoxes& boxes, const Grasp& grasp, do
   // than the best so far (strictly: an exact tie at a lower walk position must still be seen).
   // Margin: 1e-9 of the coordinates' scale, against the ~1e-16 relative rounding of the
   // walk's dot products.
+  const double margin = 1e-9 * (boxes.scale() + std::abs(lat_p) + std::abs(along_p) + w);
   const auto skip = [&](const BoundaryBoxes::Box& box) {
-    const double margin = 1e-9 * (box.scale() + std::abs(lat_p) + std::abs(along_p) + w);
     const double lat_c = box.centre(d_P) - lat_p, lat_e = box.extent(d_P);
     if (lat_c + lat_e < -margin || lat_c - lat_e > w + margin) return true;
     return box.centre(a_P) - box.extent(a_P) - along_p - margin > best_along;

@@ -203,8 +203,8 @@ SweepHit PivotSweep(std::span<const Vec2> v, const Vec2& q, const Vec2& j, const
   if (boxes != nullptr && x_t > 0) {
     const double y_max = reach * std::min(1.0, y_t / x_t);
     const double x_q = q.dot(j), y_q = q.dot(a);
+    const double margin = 1e-9 * (boxes->scale() + std::abs(q.x()) + std::abs(q.y()) + reach);
     const auto skip = [&](const BoundaryBoxes::Box& box) {
-      const double margin = 1e-9 * (box.scale() + std::abs(q.x()) + std::abs(q.y()) + reach);
       const double gap_x = std::max(0.0, std::abs(q.x() - box.cx) - box.hx);
       const double gap_y = std::max(0.0, std::abs(q.y() - box.cy) - box.hy);
       if (gap_x * gap_x + gap_y * gap_y > (reach + margin) * (reach + margin)) return true;
@@ -212,13 +212,15 @@ SweepHit PivotSweep(std::span<const Vec2> v, const Vec2& q, const Vec2& j, const
       return box.centre(a) - box.extent(a) - y_q > y_max + margin;
     };
     boxes->ForEachChunk(skip, [&](std::size_t chunk) {
+      double xb, yb;
+      to_frame(boxes->first_edge(chunk), &xb, &yb);
+      double b2 = xb * xb + yb * yb;
       for (std::size_t i = boxes->first_edge(chunk); i < boxes->end_edge(chunk); ++i) {
-        double xa, ya, xb, yb;
-        to_frame(i, &xa, &ya);
+        const double xa = xb, ya = yb, a2 = b2;
         to_frame(Next(i, n), &xb, &yb);
-        const double a2 = xa * xa + ya * ya;
+        b2 = xb * xb + yb * yb;
         visit_vertex(i, xa, ya, a2);
-        visit_edge(i, xa, ya, a2, xb, yb, xb * xb + yb * yb);
+        visit_edge(i, xa, ya, a2, xb, yb, b2);
       }
     });
     return best;
@@ -314,10 +316,10 @@ bool Obstructed(std::span<const Vec2> v, const Vec2& o, const Vec2& s, const Vec
     // order of the edges does not matter.
     bool found = false;
     const double s_o = o.dot(s), m_o = o.dot(m);
+    const double margin = 1e-9 * (boxes->scale() + std::abs(o.x()) + std::abs(o.y()) + s_max +
+                                  std::abs(s0) + w);
     const auto skip = [&](const BoundaryBoxes::Box& box) {
       if (found) return true;
-      const double margin = 1e-9 * (box.scale() + std::abs(o.x()) + std::abs(o.y()) + s_max +
-                                    std::abs(s0) + w);
       const double sc = box.centre(s) - s_o, se = box.extent(s);
       const double mc = box.centre(m) - m_o, me = box.extent(m);
       return sc + se < s0 - margin || sc - se > s_max + margin || mc + me < h_min - margin ||
