@@ -324,10 +324,10 @@ void BM_FirstContactSilhouette(benchmark::State& state) {
 }
 
 BENCHMARK(BM_Config3Silhouette)
-    ->ArgsProduct({{100, 1000}, {0, 1}})
+    ->ArgsProduct({{24, 40, 100, 1000}, {0, 1}})
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FirstContactSilhouette)
-    ->ArgsProduct({{100, 1000}, {0, 1}})
+    ->ArgsProduct({{24, 40, 100, 1000}, {0, 1}})
     ->Unit(benchmark::kMillisecond);
 
 // Args: outline index, density * 10, angle count.
