@@ -1,8 +1,6 @@
 #include "core/push.h"
 
 #include <algorithm>
-#include <bit>
-#include <cstdint>
 #include <cmath>
 #include <cstddef>
 #include <initializer_list>
