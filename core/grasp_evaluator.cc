@@ -100,13 +100,23 @@ bool OnBoundary(const PerturbedPart& part, const Grasp& grasp, const Gripper& gr
   return false;
 }
 
-GraspEvaluator::GraspEvaluator(const Gripper& gripper)
-    : gripper_(gripper), vertex_line_cache_(kVertexLineSlots) {}
+GraspEvaluator::GraspEvaluator(const Gripper& gripper, bool boundary_boxes)
+    : gripper_(gripper), use_boxes_(boundary_boxes), vertex_line_cache_(kVertexLineSlots) {}
+
+FirstContact GraspEvaluator::FirstContactOf(const Grasp& grasp) {
+  return boxes_ready_ ? FindFirstContact(boxes_, grasp, gripper_.width)
+                      : FindFirstContact(part_->v_P, grasp, gripper_.width);
+}
 
 void GraspEvaluator::Reset(const PerturbedPart& part) {
   part_ = &part;
   ++generation_;
   if (edge_cache_.size() < part.v_P.size()) edge_cache_.resize(part.v_P.size());
+  boxes_ready_ = use_boxes_ && part.v_P.size() >= BoundaryBoxes::kMinVertices;
+  if (boxes_ready_) {
+    boxes_.Build(part.v_P);
+    ++boxes_built_;
+  }
 }
 
 bool GraspEvaluator::ClosesDirectly(const AlignedJaw& jaw) {
@@ -123,9 +133,9 @@ bool SameLine(const AlignedJaw& a, const AlignedJaw& b) {
 }  // namespace
 
 bool GraspEvaluator::Succeeds(const Grasp& grasp) {
-  const FirstContact contact = FindFirstContact(part_->v_P, grasp, gripper_.width);
+  const FirstContact contact = FirstContactOf(grasp);
   if (contact.kind == FirstContact::Kind::kNone) return false;
-  const PushOutcome push = Push(*part_, grasp, contact, gripper_);
+  const PushOutcome push = Push(*part_, grasp, contact, gripper_, boxes_ready_ ? &boxes_ : nullptr);
   if (!push.ok) return false;
   const AlignedJaw& jaw = push.jaw;
   if (jaw.edge < 0 || static_cast<std::size_t>(jaw.edge) >= part_->v_P.size()) {

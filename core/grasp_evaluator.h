@@ -25,6 +25,7 @@
 #include "core/closure_intervals.h"
 #include "core/first_contact.h"
 #include "core/grasp.h"
+#include "core/boundary_boxes.h"
 #include "core/gripper.h"
 #include "core/perturbation.h"
 #include "core/push.h"
@@ -68,15 +69,23 @@ GraspTrace ExplainGrasp(const PerturbedPart& part, const Grasp& grasp, const Gri
 inline constexpr double kBoundaryShift = 2e-9;
 bool OnBoundary(const PerturbedPart& part, const Grasp& grasp, const Gripper& gripper);
 
-// Not thread-safe: one evaluator per thread. Reset() per perturbation (O(1): the per-edge
-// closure caches are invalidated by a generation counter and keep their storage, so steady
-// state allocates nothing), then ask for any number of grasps. REQUIRES: the part passed to
+// Not thread-safe: one evaluator per thread. Reset() per perturbation (O(n) for the boundary
+// boxes below; the per-edge closure caches are invalidated by a generation counter and keep
+// their storage, so steady state allocates nothing), then ask for any number of grasps. REQUIRES: the part passed to
 // Reset outlives the calls to Succeeds; gripper valid (ValidateGripper).
+//
+// Per perturbation, Reset also builds the part's BoundaryBoxes (core/boundary_boxes.h; parts
+// of >= BoundaryBoxes::kMinVertices vertices): f_C and the push's searches then visit only the
+// boundary chunks that can matter to each grasp, with answers bit-identical to the walks.
 class GraspEvaluator {
  public:
-  explicit GraspEvaluator(const Gripper& gripper);
+  // boundary_boxes = false: f_C and the push by their O(n) walks for every grasp (the code
+  // before issue 9 section 2, kept for benchmarks and tests; answers are identical).
+  explicit GraspEvaluator(const Gripper& gripper, bool boundary_boxes = true);
   void Reset(const PerturbedPart& part);
   bool Succeeds(const Grasp& grasp);
+  // f_C as Succeeds computes it (== FindFirstContact(part.v_P, grasp, gripper.width)).
+  FirstContact FirstContactOf(const Grasp& grasp);
 
   // Counters since construction (for benchmarks and tests): closure interval sets prepared
   // (per edge and per repeated edge == -1 line), and jaws whose closure was evaluated directly
@@ -85,6 +94,8 @@ class GraspEvaluator {
   // the edge alone).
   std::uint64_t intervals_built() const { return intervals_built_; }
   std::uint64_t direct_evaluations() const { return direct_evaluations_; }
+  // Perturbations whose boundary boxes were built (Reset on a part of >= kMinVertices).
+  std::uint64_t boxes_built() const { return boxes_built_; }
 
  private:
   struct EdgeCache {
@@ -97,6 +108,10 @@ class GraspEvaluator {
   bool ClosesDirectly(const AlignedJaw& jaw);
 
   Gripper gripper_;
+  bool use_boxes_ = true;
+  bool boxes_ready_ = false;  // boxes_ built for part_
+  BoundaryBoxes boxes_;
+  std::uint64_t boxes_built_ = 0;
   const PerturbedPart* part_ = nullptr;
   std::uint64_t generation_ = 0;
   std::vector<EdgeCache> edge_cache_;  // indexed by edge of the perturbed polygon
