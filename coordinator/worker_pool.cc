@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <set>
 
 #include "proto/log.h"
@@ -68,18 +69,29 @@ std::vector<std::string> ResolveDns(const std::string& name_port) {
 // The workers a file: target names now. PATH is a file of "host:port" lines, or a directory
 // whose regular files each hold such lines (one file per worker: how a Slurm job array's tasks
 // register, each adding its own file and removing it when it ends). Blank lines and '#'
-// comments are skipped; a malformed line, or a file or directory that cannot be read, names
-// nothing (logged), so the workers it named leave the pool as if they had left DNS.
-std::vector<std::string> ResolveFile(const std::string& path) {
+// comments are skipped; a malformed line names nothing (logged). A directory or file that cannot
+// be read gives nullopt (logged): the caller keeps the workers it named last time, so a listing
+// error on a shared file system does not empty the pool for a resolve interval.
+std::optional<std::vector<std::string>> ResolveFile(const std::string& path) {
   namespace fs = std::filesystem;
   std::vector<fs::path> files;
   std::error_code error;
-  if (fs::is_directory(path, error)) {
-    for (const auto& entry : fs::directory_iterator(path, error)) {
+  const bool directory = fs::is_directory(path, error);
+  if (directory) {
+    // The non-throwing iteration: a readdir error (NFS's ESTALE while tasks come and go) must
+    // not end the pool's thread; the listing is then treated as unreadable.
+    fs::directory_iterator it(path, error);
+    for (; !error && it != fs::directory_iterator(); it.increment(error)) {
+      std::error_code type_error;
       // Dot files are the writers' temporaries (written, then renamed into place).
-      if (entry.is_regular_file(error) && !entry.path().filename().string().starts_with(".")) {
-        files.push_back(entry.path());
+      if (it->is_regular_file(type_error) && !it->path().filename().string().starts_with(".")) {
+        files.push_back(it->path());
       }
+    }
+    if (error) {
+      log::Event("coordinator", "worker directory unreadable",
+                 {{"dir", path}, {"error", error.message()}});
+      return std::nullopt;
     }
   } else {
     files.emplace_back(path);
@@ -88,7 +100,14 @@ std::vector<std::string> ResolveFile(const std::string& path) {
   for (const fs::path& file : files) {
     std::ifstream in(file);
     if (!in) {
-      log::Event("coordinator", "worker list unreadable", {{"file", file.string()}});
+      if (!directory) {
+        log::Event("coordinator", "worker list unreadable", {{"file", file.string()}});
+        return std::nullopt;
+      }
+      // In a directory, a worker's file removed between the listing and the read: it has left.
+      if (fs::exists(file, error)) {
+        log::Event("coordinator", "worker list unreadable", {{"file", file.string()}});
+      }
       continue;
     }
     std::string line;
@@ -108,7 +127,7 @@ std::vector<std::string> ResolveFile(const std::string& path) {
       addresses.insert(line);
     }
   }
-  return {addresses.begin(), addresses.end()};
+  return std::vector<std::string>(addresses.begin(), addresses.end());
 }
 
 // Waits for a set of asynchronous callbacks.
@@ -236,9 +255,11 @@ void WorkerPool::Resolve() {
         wanted.insert(std::move(address));
       }
     } else if (target.starts_with(kFilePrefix)) {
-      for (std::string& address : ResolveFile(target.substr(kFilePrefix.size()))) {
-        wanted.insert(std::move(address));
-      }
+      std::optional<std::vector<std::string>> listed = ResolveFile(target.substr(kFilePrefix.size()));
+      if (listed) {
+        file_targets_[target] = std::move(*listed);
+      }  // else unreadable: keep what it named last time (empty if it never was readable)
+      for (const std::string& address : file_targets_[target]) wanted.insert(address);
     } else {
       wanted.insert(target);
     }

@@ -21,6 +21,7 @@
 #include <condition_variable>
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -124,6 +125,8 @@ class WorkerPool {
   mutable std::mutex mu_;
   std::condition_variable cv_;
   std::vector<std::shared_ptr<Worker>> workers_;  // guarded by mu_
+  // What each file: target named at its last successful read (Resolve's thread only).
+  std::map<std::string, std::vector<std::string>> file_targets_;
   bool stop_ = false;                             // guarded by mu_
   std::thread thread_;
 };

@@ -931,7 +931,9 @@ TEST(PushTest, SearchesWithBoundaryBoxesMatchWalks) {
   int slip_clear = 0;
   BoundaryBoxes boxes;
   const int sizes[] = {30, 100, 300, 1000};
-  for (int trial = 0; trial < 48; ++trial) {
+  // 96 trials: since issue 7's default model (no slip closure, the slide overshoot) fewer slip
+  // pushes reach the obstruction test, so more outlines are needed to exercise it.
+  for (int trial = 0; trial < 96; ++trial) {
     const int n = sizes[trial % 4];
     PerturbedPart part;
     for (int i = 0; i < n; ++i) {
@@ -986,11 +988,11 @@ TEST(PushTest, SearchesWithBoundaryBoxesMatchWalks) {
   std::printf("pushes %d ok %d second-vertex %d far-end %d slip-obstructed %d slip-clear %d\n",
               pushes, ok, second_vertex, far_end, obstructed, slip_clear);
   EXPECT_EQ(mismatches, 0);
-  EXPECT_GT(pushes, 15000);
-  EXPECT_GT(second_vertex, 300);
-  EXPECT_GT(far_end, 20);
-  EXPECT_GT(ok, 300);
-  EXPECT_GT(obstructed, 100);
+  EXPECT_GT(pushes, 30000);
+  EXPECT_GT(second_vertex, 600);
+  EXPECT_GT(far_end, 40);
+  EXPECT_GT(ok, 600);
+  EXPECT_GT(obstructed, 50);
   EXPECT_GT(slip_clear, 100);
 }
 
