@@ -438,11 +438,15 @@ SimOutcome SimulatePushGrasp(const PerturbedPart& part, const Grasp& grasp,
   };
   run(0.05);
   const std::vector<Vec2> ref = vertices_in_gripper();
+  // Each test starts from this settled state (restored below), so creep under the small test
+  // does not carry into the standard one.
+  std::unique_ptr<mjData, DataDeleter> squeezed_state(mj_makeData(m));
+  mj_copyData(squeezed_state.get(), m, d);
   const double mu = std::max(gripper.mu, 0.0);
   const double F = o.squeeze_force;
   const Vec2 u = LeftPerp(a);
   // The small test (small_test_scale x the standard wrenches) first, then the standard one;
-  // each measured against the same reference pose.
+  // each from the same settled state (mj_copyData) and measured against its pose.
   struct Wrench { Vec2 f; double tz; };
   const auto test = [&](double scale, double* worst) {
     const double ft = scale * o.test_force * mu * F, fn = scale * o.test_force * F;
@@ -450,6 +454,9 @@ SimOutcome SimulatePushGrasp(const PerturbedPart& part, const Grasp& grasp,
     const Wrench wrenches[] = {{ft * u, 0}, {-ft * u, 0}, {-fn * a, 0}, {fn * a, 0},
                                {Vec2::Zero(), tz}, {Vec2::Zero(), -tz}};
     *worst = 0;
+    const double time_now = d->time;  // the recorded trajectory's time stays monotonic
+    mj_copyData(d, m, squeezed_state.get());
+    d->time = time_now;
     for (const Wrench& wr : wrenches) {
       mjtNum* x = d->xfrc_applied + 6 * part_body;
       x[0] = wr.f.x();
