@@ -387,11 +387,14 @@ void SlipOnEdge(const PerturbedPart& part, PushOutcome& out, std::size_t e,
   const double sig_hi = gripper.model == MechanicsModel::kPaper
                             ? sig_band
                             : std::max(0.0, sig_f - (1 - kSlideOvershoot) * mu * r);
-  // Entering the sticking band the push line takes over the vote on the rotation sense
+  // Inside the sticking band the push line takes over the vote on the rotation sense
   // (Mason's voting theorem); it must still turn e onto the jaw at every angle <= theta:
-  // offset from the foot at entry > r tan(theta).
-  const double d_entry = std::min(sig_f, mu * r);
-  if (!(d_entry * cos_t > r * sin_t)) return Fail(out, PushFailure::kSlipNotGuaranteed);
+  // offset from the foot > r tan(theta) wherever the slide may stop, i.e. at the closest stop:
+  // the band's entry mu r (paper), or (1 - kSlideOvershoot) mu r (default).
+  const double d_stop =
+      std::min(sig_f, gripper.model == MechanicsModel::kPaper ? mu * r
+                                                              : (1 - kSlideOvershoot) * mu * r);
+  if (!(d_stop * cos_t > r * sin_t)) return Fail(out, PushFailure::kSlipNotGuaranteed);
   // The corner slides on e from 0 to sig_hi: e must reach that far (its end towards s), by the
   // coverage margin (a corner reaching the end within 1e-9 w may leave it: conservative).
   const double end_a = (va - o).dot(s), end_b = (vb - o).dot(s);

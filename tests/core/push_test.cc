@@ -129,6 +129,63 @@ TEST(PushTest, SlipRangeSucceeds) {
   }
 }
 
+// The rotation sense where the slide may stop (M5 with the slide overshoot). As
+// SlipRangeSucceeds but the jaw tilted 25 deg (tan 25 = 0.466 < mu: no rule 2c), r tan 25 =
+// 0.933, i.e. r sin 25 = 0.845 against the foot offset d cos 25. The paper's slide stops at the
+// band's entry, d = mu r = 1.4: 1.4 cos 25 = 1.269 > 0.845, e0 turns onto the jaw: success
+// over [2, 3.6]. The default's slide may stop (1 - kSlideOvershoot) mu r = 0.7 from the foot:
+// 0.7 cos 25 = 0.634 < 0.845, there the push line turns the part away: slip-not-guaranteed.
+// (At 10 deg, 0.7 cos 10 = 0.689 > 2 sin 10 = 0.347: SlipRangeSucceeds holds in both.)
+TEST(PushTest, SlipRotationSenseHoldsWhereTheOvershootStops) {
+  const PerturbedPart part = MakePart(kRect, kRectC);
+  const Grasp g = CornerGrasp({2, 0}, Dir(-25 * kDeg));
+  const PushRun p = EvaluateModel(part, g, 4.0, 0.7, MechanicsModel::kPaper);
+  const PushRun d = EvaluateModel(part, g, 4.0, 0.7, MechanicsModel::kDefault);
+  ASSERT_EQ(p.contact.kind, FirstContact::Kind::kCornerOnEdge);
+  ASSERT_TRUE(p.push.ok) << ToString(p.push.failure);
+  EXPECT_TRUE(p.push.slip);
+  EXPECT_NEAR(p.push.jaw.t_lo, 2.0, kTol);
+  EXPECT_NEAR(p.push.jaw.t_hi, 3.6, kTol);
+  EXPECT_FALSE(d.push.ok);
+  EXPECT_TRUE(d.push.slip);
+  EXPECT_FALSE(d.push.tilt_slips);
+  EXPECT_EQ(d.push.failure, PushFailure::kSlipNotGuaranteed) << ToString(d.push.failure);
+  // The boundary: the default passes while 0.7 cos(theta) > 2 sin(theta), tan(theta) < 0.35.
+  const double theta_max = std::atan(0.35);
+  const PushRun below = EvaluateModel(part, CornerGrasp({2, 0}, Dir(-(theta_max - 0.01))), 4.0,
+                                      0.7, MechanicsModel::kDefault);
+  const PushRun above = EvaluateModel(part, CornerGrasp({2, 0}, Dir(-(theta_max + 0.01))), 4.0,
+                                      0.7, MechanicsModel::kDefault);
+  EXPECT_TRUE(below.push.ok) << ToString(below.push.failure);
+  EXPECT_EQ(above.push.failure, PushFailure::kSlipNotGuaranteed) << ToString(above.push.failure);
+}
+
+// The slide overshoot lengthens the region the slip must find clear (M5, B up to sigma_hi + w
+// from q): a verdict it changes. The rectangle with a dip beyond s = 8: v0 (0,0) v1 (8,0)
+// v2 (9,-0.3) v3 (10,0) v4 (10,4) v5 (0,4), C = (5,2), mu = 0.7, corner at q = (2,0), jaw
+// tilted 10 deg, w = 4. D = 3 > mu r = 1.4 slides. The jaw (q to q + 4 (cos 10, -sin 10),
+// ending at x = 5.94) meets nothing else first. B: 0 <= sigma <= sigma_hi + 4, 0 < h <=
+// 4 sin 10 = 0.695, h <= sigma tan 10.
+//  - paper: sigma_hi = 3 - 1.4 = 1.6, B ends at sigma = 5.6, x = 7.6 < 8 where e1 dips below
+//    e0's line: clear; placements [2, 3.6], foot 5 in (3.6, min(t + 4, 8)): success.
+//  - default: sigma_hi = 3 - 0.7 = 2.3, B ends at sigma = 6.3, x = 8.3: e1 there has depth
+//    0.09 <= min(0.695, 6.3 tan 10 = 1.11): slip-obstructed. (The rotation check passes:
+//    0.7 cos 10 = 0.689 > 2 sin 10 = 0.347; the slide ends at x = 4.3 < 8 on e0.)
+TEST(PushTest, SlideOvershootReachesAnObstruction) {
+  const std::vector<Vec2> dip = {{0, 0}, {8, 0}, {9, -0.3}, {10, 0}, {10, 4}, {0, 4}};
+  const PerturbedPart part = MakePart(dip, kRectC);
+  const Grasp g = CornerGrasp({2, 0}, Dir(-10 * kDeg));
+  const PushRun p = EvaluateModel(part, g, 4.0, 0.7, MechanicsModel::kPaper);
+  const PushRun d = EvaluateModel(part, g, 4.0, 0.7, MechanicsModel::kDefault);
+  ASSERT_EQ(p.contact.kind, FirstContact::Kind::kCornerOnEdge);
+  ASSERT_EQ(p.contact.edge, 0);
+  ASSERT_TRUE(p.push.ok) << ToString(p.push.failure);
+  EXPECT_TRUE(p.push.slip);
+  EXPECT_NEAR(p.push.jaw.t_hi, 3.6, kTol);
+  EXPECT_EQ(d.push.failure, PushFailure::kSlipObstructed) << ToString(d.push.failure);
+  // Without the dip (kRect) the default succeeds over [2, 4.3] (SlipRangeSucceeds).
+}
+
 // Slide overshoot (default model). C = (3.9, 2) on the rectangle, corner at (2, 0), jaw tilted
 // 10 deg: D = 1.9 > mu r = 1.4, so the corner slides; the paper's slide ends entering the
 // sticking band, at s = 3.9 - 1.4 = 2.5, the default's kSlideOvershoot = 0.5 of mu r further,
@@ -857,6 +914,7 @@ TEST(PushRule2d, CornerAtTwoSupportEndIsWithinItsCone) {
 TEST(PushRule2c, ModelsAgreeOnEveryVerdictOnRandomCases) {
   std::mt19937_64 rng(27182);
   int tilt_slips = 0, two_support_corner = 0, ok = 0, slips = 0, slips_ok = 0;
+  int tilt_slips_m5 = 0, slips_only_paper = 0;
   for (int trial = 0; trial < 20000; ++trial) {
     const Case c = RandomCase(rng);
     const PushRun p = EvaluateModel(c.part, c.grasp, c.w, c.mu, MechanicsModel::kPaper);
@@ -864,7 +922,31 @@ TEST(PushRule2c, ModelsAgreeOnEveryVerdictOnRandomCases) {
     SCOPED_TRACE("trial " + std::to_string(trial));
     if (p.push.slip || d.push.slip) {
       ++slips;
+      // The default fails or agrees: never ok where the paper fails.
       EXPECT_TRUE(!d.push.ok || p.push.ok) << ToString(p.push.failure);
+      if (d.push.tilt_slips) {
+        // A tilt slip (C in the cone, tan(theta) >= mu, C ahead of the corner) enters M5,
+        // whose rotation check cannot pass (offset <= mu r <= r tan(theta)); the paper sticks
+        // and its push line fails the same inequality.
+        ++tilt_slips_m5;
+        EXPECT_FALSE(p.push.slip);
+        EXPECT_FALSE(p.push.tilt_slips);
+        EXPECT_EQ(p.push.failure, PushFailure::kRotatesAway) << ToString(p.push.failure);
+        EXPECT_EQ(d.push.failure, PushFailure::kSlipNotGuaranteed) << ToString(d.push.failure);
+      } else if (!d.push.ok && p.push.ok) {
+        // Only the longer slide (or its rotation check where it may stop) fails the default.
+        ++slips_only_paper;
+        EXPECT_TRUE(d.push.slip);
+        EXPECT_TRUE(d.push.failure == PushFailure::kSlipNotGuaranteed ||
+                    d.push.failure == PushFailure::kSlipObstructed ||
+                    d.push.failure == PushFailure::kSlipLeavesEdge ||
+                    d.push.failure == PushFailure::kSlipRangeFails)
+            << ToString(d.push.failure);
+      } else if (!d.push.ok) {
+        // Both fail; both slid, on the same edge (the paper's reason may come earlier in M5).
+        EXPECT_TRUE(p.push.slip);
+        EXPECT_EQ(p.push.aligned_edge, d.push.aligned_edge);
+      }
       if (d.push.ok) {
         ++slips_ok;
         EXPECT_EQ(p.push.jaw.o_P, d.push.jaw.o_P);
@@ -906,7 +988,12 @@ TEST(PushRule2c, ModelsAgreeOnEveryVerdictOnRandomCases) {
   EXPECT_GT(two_support_corner, 20);
   EXPECT_GT(ok, 500);
   EXPECT_GT(slips_ok, 20);
+  EXPECT_GT(tilt_slips_m5, 50);
+  EXPECT_GT(slips_only_paper, 5);
+  std::printf("slips %d slips_ok %d tilt_slips %d tilt_slips_m5 %d slips_only_paper %d\n", slips,
+              slips_ok, tilt_slips, tilt_slips_m5, slips_only_paper);
   RecordProperty("slips", slips);
+  RecordProperty("tilt_slips_m5", tilt_slips_m5);
   RecordProperty("tilt_slips", tilt_slips);
   RecordProperty("two_support_corner", two_support_corner);
 }
@@ -920,8 +1007,8 @@ namespace {
 // The pivot sweep and the slip obstruction test through boundary boxes (only the chunks that
 // can matter) must give the same PushOutcome, field for field and bit for bit, as the full
 // walks: random
-// 30-1,000-vertex star outlines, perturbed, random grasps sharing approach directions, both
-// models and a range of friction and widths. Not vacuous: many pivots end on a second vertex,
+// 30-1,000-vertex star outlines, perturbed, random grasps sharing approach directions, each
+// under both models, and a range of friction and widths. Not vacuous: many pivots end on a second vertex,
 // some on the jaw's far end, and slip pushes are both obstructed and not.
 TEST(PushTest, SearchesWithBoundaryBoxesMatchWalks) {
   std::mt19937_64 rng(0x9175e);
@@ -941,8 +1028,7 @@ TEST(PushTest, SearchesWithBoundaryBoxesMatchWalks) {
       part.v_P.emplace_back(r * std::cos(t), r * std::sin(t));
     }
     part.p_PC = Vec2(4 * (unit(rng) - 0.5), 4 * (unit(rng) - 0.5));
-    const Gripper gripper{20 + 40 * unit(rng), 0.2 + unit(rng),
-                          trial % 2 == 0 ? MechanicsModel::kDefault : MechanicsModel::kPaper};
+    const double width = 20 + 40 * unit(rng), mu = 0.2 + unit(rng);
     boxes.Build(part.v_P);
     for (int dir = 0; dir < 8; ++dir) {
       const double ang = 2 * std::numbers::pi * unit(rng);
@@ -952,33 +1038,40 @@ TEST(PushTest, SearchesWithBoundaryBoxesMatchWalks) {
         g.a_P = a;
         g.side = unit(rng) < 0.5 ? 1 : -1;
         g.p_P = (unit(rng) - 0.5) * 80 * LeftPerp(a) - 60 * a;
-        const FirstContact contact = FindFirstContact(part.v_P, g, gripper.width);
+        const FirstContact contact = FindFirstContact(part.v_P, g, width);
         if (contact.kind == FirstContact::Kind::kNone) continue;
-        const PushOutcome walk = Push(part, g, contact, gripper);
-        const PushOutcome fast = Push(part, g, contact, gripper, &boxes);
-        ++pushes;
-        ok += walk.ok ? 1 : 0;
-        second_vertex += walk.second_vertex >= 0 ? 1 : 0;
-        far_end += walk.far_end_edge >= 0 ? 1 : 0;
-        obstructed += walk.failure == PushFailure::kSlipObstructed ? 1 : 0;
-        slip_clear += walk.slip && walk.failure != PushFailure::kSlipObstructed ? 1 : 0;
-        const bool same =
-            fast.ok == walk.ok && fast.failure == walk.failure && fast.slip == walk.slip &&
-            fast.second_vertex == walk.second_vertex && fast.far_end_edge == walk.far_end_edge &&
-            fast.aligned_edge == walk.aligned_edge && bits(fast.pivot_angle) == bits(walk.pivot_angle) &&
-            bits(fast.end_tilt) == bits(walk.end_tilt) && bits(fast.r) == bits(walk.r) &&
-            bits(fast.foot_s) == bits(walk.foot_s) && fast.jaw.edge == walk.jaw.edge &&
-            bits(fast.jaw.o_P.x()) == bits(walk.jaw.o_P.x()) &&
-            bits(fast.jaw.o_P.y()) == bits(walk.jaw.o_P.y()) &&
-            bits(fast.jaw.u_P.x()) == bits(walk.jaw.u_P.x()) &&
-            bits(fast.jaw.t_lo) == bits(walk.jaw.t_lo) && bits(fast.jaw.t_hi) == bits(walk.jaw.t_hi) &&
-            bits(fast.jaw.contact_lo) == bits(walk.jaw.contact_lo) &&
-            bits(fast.jaw.contact_hi) == bits(walk.jaw.contact_hi);
-        if (!same && ++mismatches <= 10) {
-          ADD_FAILURE() << "n " << n << " trial " << trial << ": walk " << ToString(walk.failure)
-                        << " v" << walk.second_vertex << " f" << walk.far_end_edge << ", fast "
-                        << ToString(fast.failure) << " v" << fast.second_vertex << " f"
-                        << fast.far_end_edge;
+        // Both models on every grasp (the default's stricter M5 stops most of its slips
+        // before the obstruction test).
+        for (const MechanicsModel model : {MechanicsModel::kDefault, MechanicsModel::kPaper}) {
+          const Gripper gripper{width, mu, model};
+          const PushOutcome walk = Push(part, g, contact, gripper);
+          const PushOutcome fast = Push(part, g, contact, gripper, &boxes);
+          ++pushes;
+          ok += walk.ok ? 1 : 0;
+          second_vertex += walk.second_vertex >= 0 ? 1 : 0;
+          far_end += walk.far_end_edge >= 0 ? 1 : 0;
+          obstructed += walk.failure == PushFailure::kSlipObstructed ? 1 : 0;
+          slip_clear += walk.slip && walk.failure != PushFailure::kSlipObstructed ? 1 : 0;
+          const bool same =
+              fast.ok == walk.ok && fast.failure == walk.failure && fast.slip == walk.slip &&
+              fast.second_vertex == walk.second_vertex &&
+              fast.far_end_edge == walk.far_end_edge && fast.aligned_edge == walk.aligned_edge &&
+              bits(fast.pivot_angle) == bits(walk.pivot_angle) &&
+              bits(fast.end_tilt) == bits(walk.end_tilt) && bits(fast.r) == bits(walk.r) &&
+              bits(fast.foot_s) == bits(walk.foot_s) && fast.jaw.edge == walk.jaw.edge &&
+              bits(fast.jaw.o_P.x()) == bits(walk.jaw.o_P.x()) &&
+              bits(fast.jaw.o_P.y()) == bits(walk.jaw.o_P.y()) &&
+              bits(fast.jaw.u_P.x()) == bits(walk.jaw.u_P.x()) &&
+              bits(fast.jaw.t_lo) == bits(walk.jaw.t_lo) &&
+              bits(fast.jaw.t_hi) == bits(walk.jaw.t_hi) &&
+              bits(fast.jaw.contact_lo) == bits(walk.jaw.contact_lo) &&
+              bits(fast.jaw.contact_hi) == bits(walk.jaw.contact_hi);
+          if (!same && ++mismatches <= 10) {
+            ADD_FAILURE() << "n " << n << " trial " << trial << ": walk "
+                          << ToString(walk.failure) << " v" << walk.second_vertex << " f" << walk.far_end_edge << ", fast "
+                          << ToString(fast.failure) << " v" << fast.second_vertex << " f"
+                          << fast.far_end_edge;
+          }
         }
       }
     }

@@ -6,7 +6,11 @@
 // (docs/model.md "Rule 2b", "Friction margin", "Slide overshoot": no slip closure, rule 1 with
 // a 5% friction margin, a slipping push may run half of mu r into the sticking band), which
 // lower counts, never raise them (e.g. gusseted bracket config1: 743 -> 39 successes, its
-// grasps closed by slip closure on the 45-degree gusset, which MuJoCo did not hold). Written by:
+// grasps closed by slip closure on the 45-degree gusset, which MuJoCo did not hold). Regenerated
+// after the slip push's rotation check moved to the closest stop of the overshooting slide
+// ((1 - kSlideOvershoot) mu r from C's foot, docs/model.md "Slide overshoot"): identical, no
+// count changed (these jobs approach within 15 deg of an edge normal, tan 15 = 0.27 <
+// 0.5 mu = 0.35 at mu 0.7, where the check at the closer stop still passes). Written by:
 //   tolgrasp plan examples/parts/PART.json --job examples/jobs/JOB.json --model MODEL -n N --out r.json
 // A change of mechanics that alters a count must update them and say why in docs/model.md.
 #include <gtest/gtest.h>
