@@ -227,6 +227,88 @@ TEST(GraspEvaluatorTest, FastPathMatchesReferenceOnRandomTriples) {
   EXPECT_GT(count("push:slip-range-fails"), 10);
 }
 
+// The default model is the paper's with rules that only take successes away (no slip closure,
+// the friction margin, the slide overshoot and the rotation check where it may stop, rules 2c
+// and 2d): on the random triples of FastPathMatchesReferenceOnRandomTriples (same generator),
+// each grasp evaluated under both models with the same w and mu, the default never succeeds
+// where the paper fails. (Fast path; it matches the reference by the test above.) Not vacuous:
+// both succeed often, and the paper alone succeeds through each of those rules somewhere.
+TEST(GraspEvaluatorTest, DefaultModelSucceedsOnlyWherePaperDoesOnRandomTriples) {
+  std::mt19937_64 rng(0x5eed2026);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const auto brackets = Brackets();
+  int triples = 0, both = 0, paper_only = 0, default_only = 0;
+  std::map<std::string, int> paper_only_by;
+  int part_index = 0;
+  while (triples < kTriples) {
+    const bool use_bracket = part_index % 3 == 0;
+    const std::vector<Vec2> outline =
+        use_bracket ? brackets[static_cast<std::size_t>(part_index / 3) % brackets.size()]
+                    : RandomStar(rng);
+    ++part_index;
+    Result<Part> part = MakePart("random", outline, std::nullopt);
+    if (!part.ok()) continue;
+    const double r_max = part->outline.MaxRadius();
+    const double sigma = r_max * (0.002 + 0.03 * unit(rng));
+    const ToleranceModel tolerance =
+        ToleranceModel::Isotropic(part->outline.size(), sigma, sigma * (1 + 2 * unit(rng)));
+    const PerturbationSampler sampler(*part, tolerance, rng());
+    const double w = part->outline.Diameter() * (0.1 + 0.4 * unit(rng));
+    const double mu = unit(rng) < 0.1 ? 0.0 : 0.1 + 0.9 * unit(rng);
+    const Gripper paper{w, mu, MechanicsModel::kPaper};
+    const Gripper def{w, mu, MechanicsModel::kDefault};
+    CandidateParams params;
+    params.density = 1.0 + 2 * unit(rng);
+    params.angles = EvenAngles(5, 15.0 * std::numbers::pi / 180.0);
+    params.both_sides_at_zero = unit(rng) < 0.5;
+    Result<std::vector<Grasp>> candidates = GenerateCandidates(*part, params);
+    ASSERT_TRUE(candidates.ok()) << candidates.status().message();
+    std::vector<Grasp> grasps = *candidates;
+    for (int k = 0; k < 20; ++k) grasps.push_back(RandomPose(part->outline, rng));
+
+    GraspEvaluator eval_paper(paper), eval_default(def);
+    PerturbedPart perturbed;
+    for (std::uint64_t k = 0; k < 6 && triples < kTriples; ++k) {
+      if (k == 0 && use_bracket) {
+        perturbed.v_P = part->outline.vertices();
+        perturbed.p_PC = part->p_PC;
+      } else if (sampler.Sample(k, &perturbed) != PerturbationStatus::kValid) {
+        continue;
+      }
+      eval_paper.Reset(perturbed);
+      eval_default.Reset(perturbed);
+      for (const Grasp& grasp : grasps) {
+        ++triples;
+        const bool p = eval_paper.Succeeds(grasp);
+        const bool d = eval_default.Succeeds(grasp);
+        both += p && d;
+        if (d && !p) {
+          ++default_only;
+          if (default_only <= 10) {
+            ADD_FAILURE() << "part " << part_index << " k " << k << " grasp p=("
+                          << grasp.p_P.x() << ", " << grasp.p_P.y() << ") phi " << grasp.phi
+                          << " side " << grasp.side << ": default succeeds, paper fails ("
+                          << ExplainGrasp(perturbed, grasp, paper).verdict << ")";
+          }
+        }
+        if (p && !d) {
+          ++paper_only;
+          const GraspTrace t = ExplainGrasp(perturbed, grasp, def);
+          ++paper_only_by[t.push.ok ? "closure" : std::string("push:") + ToString(t.push.failure)];
+        }
+      }
+    }
+  }
+  std::string summary;
+  for (const auto& [key, count] : paper_only_by) summary += key + "=" + std::to_string(count) + " ";
+  std::printf("triples %d both %d paper_only %d default_only %d\npaper only: %s\n", triples, both,
+              paper_only, default_only, summary.c_str());
+  EXPECT_EQ(default_only, 0);
+  EXPECT_GT(both, triples / 50);
+  EXPECT_GT(paper_only_by["closure"], 10);
+  EXPECT_GT(paper_only_by["push:slip-not-guaranteed"], 10);
+}
+
 // An MPEG-7-like silhouette of n vertices: a star-shaped blob r(theta) with a few random
 // harmonics (concavities of several scales) and 1% radial jitter, CCW.
 std::vector<Vec2> Silhouette(int n, std::mt19937_64& rng) {
