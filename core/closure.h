@@ -125,10 +125,14 @@ inline constexpr double kSectionTol = 1e-9;
 
 // Default model only (issue 7, docs/model.md "Friction margin"): rule 1's corner-on-edge test
 // is |dh| <= (1 - kFrictionMargin) mu |ds|. Force closure at a fixed squeeze F resists only
-// wrenches up to its margin times F; a corner exactly on its cone's edge has none. With this
-// margin jaw 2's corner keeps a tangential reserve of at least 0.05 mu F (to first order), the
-// size of the simulation's lateral hold test (0.05 mu F, of which jaw 2 carries at most all).
-// The paper model uses |dh| <= mu |ds|.
+// wrenches up to its margin times F; a corner exactly on its cone's edge has none. With jaw 2's
+// squeeze F fixed and the edge's slope x = |dh / ds| = tan(beta), the lateral force jaw 2's
+// corner can take in the bad direction is F tan(atan(mu) - beta) = F (mu - x) / (1 + mu x); at
+// x = (1 - kFrictionMargin) mu that is 0.05 mu F / (1 + 0.95 mu^2): 0.034 mu F at mu = 0.7,
+// less than the simulation's lateral hold test (0.05 mu F, of which jaw 2 carries at most
+// all). So 0.05 is not derived from that test: it is calibrated (the MuJoCo validation,
+// docs/results.md "Validation in MuJoCo"); changing it means re-validating. The paper model
+// uses |dh| <= mu |ds|.
 inline constexpr double kFrictionMargin = 0.05;
 
 enum class ClosureMode : std::uint8_t { kNone, kFriction, kConvexVertex, kSlip };

@@ -12,7 +12,10 @@ namespace tolgrasp {
 //   kDefault: the conservative model (Q a lower bound wherever the paper's rule can be
 //     optimistic): no slip closure -- a steep corner under jaw 2 tips the part instead of
 //     sliding it into closure (MECHANICS.md section 5 item 3, force balance while sliding;
-//     issue 7's MuJoCo sweep found no angle limit that separates held from not held).
+//     issue 7's MuJoCo sweep found no angle limit that separates held from not held); rule 1
+//     with a friction margin (|dh| <= (1 - kFrictionMargin) mu |ds|, core/closure.h); a
+//     slipping push may slide kSlideOvershoot of mu r into the sticking band (core/push.h),
+//     its rotation sense checked where it may stop; rules 2c/2d on tilted sticking corners.
 //   kPaper: the paper's Section IV-A3 as written: slip closure by translation along the jaws,
 //     with no limit on the slid edge's angle.
 enum class MechanicsModel : std::uint8_t { kDefault, kPaper };

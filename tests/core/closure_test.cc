@@ -106,9 +106,10 @@ TEST(ClosureTest, SteepFarEdgeFrictionOrSlip) {
 // is 26.57 - 14.04 = 12.53 deg and the force line meets jaw 1's line at s = 2 + 2 tan(12.53
 // deg) = 2.44, outside the band [1, 2]: no translation equilibrium, the part tips. The previous
 // limit alpha <= 2 atan(mu) (28.07 deg here) credited this slide; the MuJoCo sweep found slides
-// within that limit not held. Every steep corner fails in the default (mu 0.2, 0.25, 0.5 with
-// 0.45; at 0.5 the edge is exactly on the cone), the paper slides into
-// closure. And the review's case, mu = 0.15 on a 20.2 degree edge: (0,0) (4,0)
+// within that limit not held. Every steep corner fails in the default (here mu = 0, 0.2, 0.25
+// and 0.45, all below the edge's slope 0.5), where the paper slides into closure; at mu = 0.5
+// the edge is exactly on the cone: friction closure in the paper, steep by the 5% friction
+// margin in the default. And the review's case, mu = 0.15 on a 20.2 degree edge: (0,0) (4,0)
 // (4, 1 + 4 tan 20.2deg) (0,1).
 TEST(ClosureTest, DefaultModelCreditsNoSlipClosure) {
   const std::vector<Vec2> v = {{0, 0}, {4, 0}, {4, 3}, {0, 1}};
@@ -167,10 +168,10 @@ TEST(ClosureTest, FrictionMarginOfTheDefault) {
   }
 }
 
-// Rule 3 end at a reflex vertex (the paper model; the default has no slip closure). (0,0) (6,0) (6,1) (1,2) (0,3), jaw 1 on the
-// bottom (section [0, 6]), w = 2, mu = 0.5 (cone 26.57 deg, 2 atan = 53.13 deg). At t = 0.5
+// Rule 3 end at a reflex vertex (the paper model; the default has no slip closure).
+// (0,0) (6,0) (6,1) (1,2) (0,3), jaw 1 on the bottom (section [0, 6]), w = 2, mu = 0.5 (cone 26.57 deg). At t = 0.5
 // (band [0.5, 2.5]) the highest point is the left corner on edge 3 ((1,2)->(0,3), slope 1, 45
-// deg: steep, below 53.13 deg) at h = 2.5. It slides down to v3 = (1, 2), t' = 1. v3 is reflex
+// deg: steep, > 26.57 deg) at h = 2.5. It slides down to v3 = (1, 2), t' = 1. v3 is reflex
 // (cross of (-5,1), (-1,1) = -4 < 0): the corner comes to rest against edge 2 ((6,1)->(1,2),
 // slope 0.2 <= 0.5) at s = 1, inside [0, 6]: rule 1 on edge 2, slip closure ending in friction
 // closure. Before the change: slip_end_fails (vertex_not_convex).
@@ -227,8 +228,9 @@ TEST(ClosureTest, SectionEndTieCloses) {
 
 // Ties at a band end (2e): a slide of the RIGHT corner ends at t' = s(v_end) - w, and t' + w
 // need not round back to s(v_end). (0,0) (4,0) (4,3) (0.1,1) (0,0.5), jaw 1 on the bottom,
-// w = 0.7, mu = 0.3: at t = 1 the right corner on edge 2 ((4,3)->(0.1,1), 27.15 deg, steep,
-// below 2 atan(0.3) = 33.40 deg) slides to v3 = (0.1, 1), t' = 0.1 - 0.7 = -0.6, where
+// w = 0.7, mu = 0.3, the paper model (the default credits no slip closure, rule 2b): at t = 1
+// the right corner on edge 2 ((4,3)->(0.1,1), 27.15 deg, steep: > atan(0.3) = 16.70 deg)
+// slides to v3 = (0.1, 1), t' = 0.1 - 0.7 = -0.6, where
 // (0.1 - 0.7) + 0.7 = 0.09999999999999998 < 0.1. v3 (convex, cross 1.75) must be in the band
 // [t', t' + w] at its right end: convex-vertex closure. Before the change v3 fell out of the
 // band by one ulp, jaw 2 met edge 3 (slope 5, steep): slip_end_fails.
@@ -374,7 +376,7 @@ TEST(ClosureTest, ZeroFrictionRules) {
   EXPECT_EQ(slip.mode, ClosureMode::kSlip);
   EXPECT_DOUBLE_EQ(slip.slip_end_t, -1.0);
   EXPECT_EQ(slip.slip_end_mode, ClosureMode::kConvexVertex);
-  // The default model: with mu = 0 every tilted edge makes alpha > 2 atan(0) = 0: tips.
+  // The default model credits no slip closure (rule 2b): the steep corner fails, slip_tips.
   EXPECT_EQ(At(v, jaw, 0.25, 1.0, 0.0).failure, ClosureFailure::kSlipTips);
   EXPECT_EQ(At(v, jaw, 1.5, 1.0, 0.0).mode, ClosureMode::kConvexVertex);
 }

@@ -416,7 +416,7 @@ TEST(GraspEvaluatorTest, ResetInvalidatesCache) {
   Result<std::vector<Grasp>> grasps = GenerateCandidates(*part, params);
   ASSERT_TRUE(grasps.ok());
   // The paper model: the wedge's 45 degree top closes only by slip closure, which the default
-  // model fails (45 > 2 atan(0.3) = 33.4 degrees), and the parts must disagree somewhere.
+  // model never credits (rule 2b), and the parts must disagree somewhere.
   const Gripper gripper{10, 0.3, MechanicsModel::kPaper};
   PerturbedPart a, b;
   a.v_P = box;

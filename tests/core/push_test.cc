@@ -328,7 +328,11 @@ TEST(PushTest, VertexOnFacePivotsOntoComSideEdge) {
 // l_f = (7.6 + 3)/sqrt17 = 2.571 > 0.7 h_f = 0.7 (12 - 1.9)/sqrt17 = 1.715. Slip analysis on
 // e0: sigma_f = 2.571, r = 2.450, sigma_hi = 2.571 - 1.715 = 0.856; entry offset
 // min(2.571, 1.715) cos > r sin (1.664 > 0.594); e0 long enough; e4 lies inside e0's line,
-// B empty. Range sigma in [-1, 0.856] = t; foot 2.571 in (0.856, min(-1 + 4, 4.123)).
+// B empty. Range sigma in [-1, 0.856] = t; foot 2.571 in (0.856, min(-1 + 4, 4.123)). That is
+// the paper model; the default's slide may run kSlideOvershoot = 0.5 of mu h_f further:
+// sigma_hi = 2.571 - 0.857 = 1.714 (10.6 / sqrt17 - 0.35 * 10.1 / sqrt17), and its rotation
+// check at that closer stop still passes (0.857 cos 14.04 = 0.832 > 0.594); foot 2.571 in
+// (1.714, 3).
 TEST(PushTest, VertexOnFaceLosingStickBecomesSlipRange) {
   const std::vector<Vec2> pent = {{0, 0}, {4, 1}, {4, 5}, {-4, 5}, {-4, 1}};
   const PerturbedPart part = MakePart(pent, {1.9, 3});
@@ -336,7 +340,6 @@ TEST(PushTest, VertexOnFaceLosingStickBecomesSlipRange) {
   g.p_P = {-1, -3};
   g.a_P = {0, 1};
   g.side = -1;
-  // The paper model; the default's slide runs half of mu r further: 10.6 / s17 - 0.35 * ...
   const PushRun r = EvaluateModel(part, g, 4.0, 0.7, MechanicsModel::kPaper);
   ASSERT_TRUE(r.push.ok) << ToString(r.push.failure);
   EXPECT_TRUE(r.push.slip);
