@@ -86,6 +86,10 @@ struct Scheduler::Task {
   Clock::time_point not_before{};      // retry backoff: not dispatched before this
   std::vector<std::string> failed_on;  // worker addresses, to retry elsewhere
   std::uint32_t spec_resends = 0;      // sent again with the spec after "job unknown"
+  // Answered "job unknown": the next launch carries the spec whatever the worker (the one
+  // Dispatch picks may be another, believed to hold the job and as likely to have lost it), so a
+  // shard bounces at most once per "job unknown" and never name-only twice in a row.
+  bool spec_next = false;
   std::vector<Call*> copies;           // in flight (owned by calls_)
   Clock::time_point first_start;
   bool backed_up = false;
@@ -111,7 +115,12 @@ struct Scheduler::Job {
   // once a worker has been sent the spec (docs/operations.md "Shards name their job").
   const std::string job_hash;
   std::unordered_set<std::string> spec_sent;  // worker addresses that were sent the spec
-  std::unordered_set<std::string> spec_always;  // ... that need it on every shard (older ones)
+  // ... that need it on every shard: older ones, and those that twice answered "job unknown"
+  // after a call that carried the spec came back ok (--cache-mb 0, a spec larger than the cache, LRU
+  // thrashing): naming the job to them again would only bounce.
+  std::unordered_set<std::string> spec_always;
+  std::unordered_set<std::string> spec_held;  // ... that answered ok a call carrying the spec
+  std::unordered_set<std::string> spec_lost;  // ... that then answered "job unknown" once
 
   std::uint64_t unit_index = 0;  // units completed so far = index of the current one
   WorkUnit unit;
@@ -558,10 +567,11 @@ void Scheduler::Launch(Job& job, std::size_t task_index, std::shared_ptr<WorkerP
   // The name, the range and the active list: O(active), never O(part). The whole spec goes
   // only to a worker not yet sent it for this job (or that said it lost it: OnCallDone).
   call->request = job.unit_request;
-  if (job.spec_always.contains(call->worker->address) ||
-      job.spec_sent.insert(call->worker->address).second) {
+  const bool spec_first = job.spec_sent.insert(call->worker->address).second;
+  if (job.spec_always.contains(call->worker->address) || task.spec_next || spec_first) {
     *call->request.mutable_job() = job.stored.request.job();
   }
+  task.spec_next = false;
   call->request.set_shard(next_shard_id_++);
   call->request.mutable_range()->set_begin(task.range.begin);
   call->request.mutable_range()->set_end(task.range.end);
@@ -596,7 +606,10 @@ void Scheduler::OnCallDone(Call* call, grpc::Status status) {
     calls_.erase(owned);
 
     auto it = jobs_.find(call->job_id);
-    Job* job_ptr = it != jobs_.end() && it->second->stored.state == v1::JOB_STATE_RUNNING &&
+    // After Stop's write nothing is reduced any more (it would be dropped, or complete a unit
+    // and end a job during Stop): the restart resumes from what the store holds.
+    Job* job_ptr = !stopping_ && it != jobs_.end() &&
+                           it->second->stored.state == v1::JOB_STATE_RUNNING &&
                            call->unit == it->second->unit_index
                        ? it->second.get()
                        : nullptr;
@@ -665,6 +678,7 @@ void Scheduler::OnCallDone(Call* call, grpc::Status status) {
       Job& job = *job_ptr;
       Task& task = job.tasks[call->task];
       std::erase(task.copies, call);
+      if (ok && call->request.has_job()) job.spec_held.insert(call->worker->address);
       if (task.state == Task::State::kRunning && ok) {
         ShardCounts counts;
         const v1::ShardResponse& r = call->response;
@@ -711,10 +725,18 @@ void Scheduler::OnCallDone(Call* call, grpc::Status status) {
         }
       } else if (task.state == Task::State::kRunning && job_unknown &&
                  task.spec_resends < options_.max_losses) {
-        // Bounded by --max-losses all the same; the next launch to that worker carries the spec.
+        // Bounded by --max-losses all the same; the next launch of this shard carries the spec
+        // (task.spec_next), and so does the next one to that worker.
         ++task.spec_resends;
+        task.spec_next = true;
         job.spec_sent.erase(call->worker->address);
-        if (needs_spec_always) job.spec_always.insert(call->worker->address);
+        // Lost after it held it: once may be a restart or an eviction, twice is a worker that
+        // cannot keep the job (--cache-mb 0, a spec larger than its cache, LRU thrashing).
+        const std::string& address = call->worker->address;
+        if (needs_spec_always || (job.spec_held.erase(address) > 0 &&
+                                  !job.spec_lost.insert(address).second)) {
+          job.spec_always.insert(address);
+        }
         log::Event("coordinator",
                    "shard sent again with the job's spec (not an attempt): " + failure,
                    {{"job", job.stored.id},
@@ -726,6 +748,11 @@ void Scheduler::OnCallDone(Call* call, grpc::Status status) {
           job.pending.push_front(call->task);
         }
       } else if (task.state == Task::State::kRunning && !call->cancelled) {
+        if (job_unknown) {  // resends exhausted: an attempt now, but never name-only again
+          task.spec_next = true;
+          job.spec_sent.erase(call->worker->address);
+          job.spec_always.insert(call->worker->address);
+        }
         task.failed_on.push_back(call->worker->address);
         task.last_error = failure;
         const char* kind;
@@ -788,12 +815,17 @@ void Scheduler::OnCallDone(Call* call, grpc::Status status) {
   Perform(actions);
 }
 
-void Scheduler::StoreShards(Actions& actions) {
+void Scheduler::StoreShards(Actions& actions, OnWriteError on_error) {
   if (unstored_.empty()) return;
   std::vector<ShardRow> rows;
   rows.swap(unstored_);
   const Status s = store_.InsertShards(rows);
   if (s.ok()) return;
+  if (on_error == OnWriteError::kDropRows) {
+    log::Event("coordinator", "database write failed at shutdown: shards dropped, recomputed on restart",
+               {{"shards", std::to_string(rows.size())}, {"error", s.message()}});
+    return;
+  }
   std::vector<std::string> ids;
   for (const ShardRow& row : rows) {
     if (std::find(ids.begin(), ids.end(), row.job) == ids.end()) ids.push_back(row.job);
@@ -956,7 +988,9 @@ void Scheduler::Stop() {
     std::lock_guard lock(mu_);
     if (stopping_ && !ticker_.joinable()) return;
     stopping_ = true;
-    StoreShards(actions);  // what came back is kept for the restart
+    // What came back is kept for the restart; if it cannot be written, the restart recomputes
+    // it (the jobs stay RUNNING).
+    StoreShards(actions, OnWriteError::kDropRows);
     for (auto& [raw, call] : calls_) {
       call->cancelled = true;
       actions.cancel.push_back(call);

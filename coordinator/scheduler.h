@@ -127,7 +127,9 @@ class Scheduler {
   Status Restore(const StoredJob& job);
   // Cancels a queued or running job; returns its state afterwards (nullopt: not active here).
   std::optional<v1::JobState> Cancel(const std::string& id);
-  // Progress of an active job (nullopt: not active; look in the store).
+  // Progress of an active job (nullopt: not active; look in the store). perturbations_done and
+  // shards_done count the shards reduced so far, buffered ones included (unstored_, written at
+  // the next tick's group commit): after a crash, Watch may go back by up to one tick's worth.
   std::optional<v1::ProgressEvent> Progress(const std::string& id) const;
   std::size_t ActiveJobs() const;
   // The result of a job that ended DONE while its result could not be stored yet.
@@ -144,7 +146,10 @@ class Scheduler {
   // by the owner of a simulated clock.
   void Tick();
   // Cancels every call in flight and waits for their callbacks; jobs stay RUNNING in the store
-  // so a restart resumes them.
+  // so a restart resumes them. The shards reduced so far are written once; if that write fails
+  // they are dropped (a restart computes them again), the jobs are not failed. Results that
+  // arrive after that write are dropped too, so no unit completes and no job ends during Stop:
+  // what the store holds is exactly what a restart resumes from.
   void Stop();
 
  private:
@@ -168,8 +173,10 @@ class Scheduler {
   void CompleteUnit(Job& job, Actions& actions);
   void Finish(Job& job);
   // Writes every buffered shard (unstored_) in one transaction; if that fails, FAILS every job
-  // with a shard in it. REQUIRES: mu_ held.
-  void StoreShards(Actions& actions);
+  // with a shard in it (kFailJobs), or drops the rows and leaves the jobs RUNNING (kDropRows:
+  // Stop, where a restart recomputes them). REQUIRES: mu_ held.
+  enum class OnWriteError { kFailJobs, kDropRows };
+  void StoreShards(Actions& actions, OnWriteError on_error = OnWriteError::kFailJobs);
   void Fail(Job& job, const std::string& error, Actions& actions);
   void EndJob(Job& job, Actions& actions);  // cancels its calls, drops it from the run list
   void PromoteQueued();

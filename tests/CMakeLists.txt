@@ -4,6 +4,7 @@
 #   tests/analysis/  the studies (bound, compare, sweep, tradeoff) run in-process
 #   tests/coordinator/  the coordinator's sharding and SQLite store (links its library)
 #   tests/e2e/    real processes and gRPC servers on loopback (need TOLGRASP_BUILD_SERVICES)
+#   tests/worker/ the worker's library in-process (its job cache)
 #   tests/faults/ the same, for the slow failure-model tests (label `faults`)
 #   tests/import/ DXF import: pure geometry, and drawings written by ezdxf at test time
 #   tests/deploy/ the deployment scripts deploy/test/*.sh (container, Slurm, k8s, .deb)
@@ -61,6 +62,8 @@ if(TOLGRASP_BUILD_SERVICES)
   tolgrasp_test_folder(coordinator coordinator 120 tolgrasp_coordinator_lib)
   # database_file_test starts the real coordinator on prepared --db files.
   add_dependencies(database_file_test tolgrasp tolgrasp-worker tolgrasp-coordinator)
+  # tests/worker/: the worker's library in-process (its job cache).
+  tolgrasp_test_folder(worker worker 120 tolgrasp_worker_lib)
   tolgrasp_test_folder(e2e e2e 300 tolgrasp_proto tolgrasp_core)
   # tests/faults/: real processes too, each test slower than ~20 s (rolling restarts, a full
   # disk, a coordinator restart under a waiting client); `ctest -LE faults` leaves them out.

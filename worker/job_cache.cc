@@ -17,6 +17,38 @@ std::shared_ptr<const CachedJob> JobCache::LookupLocked(const std::string& diges
   return it->second->job;
 }
 
+namespace {
+
+// Ends a resolution however resolve() ends: a throw (bad_alloc on a huge spec) erases the
+// "resolving" entry and answers its waiters with an error, so the name can be resolved again
+// and no later Get or Find meets a broken promise.
+class ResolutionGuard {
+ public:
+  ResolutionGuard(std::mutex& mu, std::map<std::string, std::shared_future<JobCache::Value>>& map,
+                  const std::string& digest, std::promise<JobCache::Value>& promise)
+      : mu_(mu), map_(map), digest_(digest), promise_(promise) {}
+  ResolutionGuard(const ResolutionGuard&) = delete;
+  ResolutionGuard& operator=(const ResolutionGuard&) = delete;
+  ~ResolutionGuard() {
+    if (done_) return;
+    {
+      std::lock_guard lock(mu_);
+      map_.erase(digest_);
+    }
+    promise_.set_value(JobCache::Value(Status::Internal("resolving the job failed (threw)")));
+  }
+  void Done() { done_ = true; }
+
+ private:
+  std::mutex& mu_;
+  std::map<std::string, std::shared_future<JobCache::Value>>& map_;
+  const std::string& digest_;
+  std::promise<JobCache::Value>& promise_;
+  bool done_ = false;
+};
+
+}  // namespace
+
 JobCache::Value JobCache::Get(const std::string& digest, const Resolver& resolve) {
   std::promise<Value> promise;
   {
@@ -29,10 +61,15 @@ JobCache::Value JobCache::Get(const std::string& digest, const Resolver& resolve
     if (const auto it = resolving_.find(digest); it != resolving_.end()) {
       std::shared_future<Value> pending = it->second;
       lock.unlock();
-      return pending.get();
+      Value value = pending.get();
+      // Another request's resolution failed (its spec did not hash to the name, or it threw):
+      // that says nothing of this request's own spec, which is resolved in turn.
+      if (value.ok()) return value;
+      return Get(digest, resolve);
     }
     resolving_.emplace(digest, promise.get_future().share());
   }
+  ResolutionGuard guard(mu_, resolving_, digest, promise);
   Value resolved = resolve();
   {
     std::lock_guard lock(mu_);
@@ -49,6 +86,7 @@ JobCache::Value JobCache::Get(const std::string& digest, const Resolver& resolve
       }
     }
   }
+  guard.Done();
   promise.set_value(resolved);
   return resolved;
 }

@@ -44,10 +44,14 @@ class JobCache {
   using Value = Result<std::shared_ptr<const CachedJob>>;
   using Resolver = std::function<Value()>;
   // The entry named `digest`, resolving (and caching, if ok and it fits) on a miss. Errors are
-  // not cached. An entry larger than the whole cache is returned but not kept.
+  // not cached. An entry larger than the whole cache is returned but not kept. The name is
+  // marked "resolving" before resolve() runs, so a resolver may itself check that its input
+  // deserves the name (the worker hashes the spec there). A Get that waited on another's
+  // resolution and got an error resolves with its own resolver. If resolve() throws, the mark is
+  // removed and the waiters get an error before the exception propagates.
   Value Get(const std::string& digest, const Resolver& resolve);
   // The entry named `digest` if cached (or being resolved by a Get: then waits for it and
-  // returns its outcome); nullptr if unknown.
+  // returns its outcome); nullptr if unknown or if that resolution failed.
   std::shared_ptr<const CachedJob> Find(const std::string& digest);
 
   struct Stats {

@@ -10,6 +10,7 @@
 #include "proto/drain.h"
 #include "proto/grpc_server.h"
 #include "proto/job_digest.h"
+#include "proto/log.h"
 
 namespace tolgrasp::worker {
 namespace {
@@ -96,14 +97,32 @@ grpc::Status WorkerService::FindJob(const v1::ShardRequest& request,
       }
       return grpc::Status::OK;
     }
-    // Hashed here, never taken on trust: a name enters the cache only with its own spec.
-    const std::string own = JobDigest(request.job());
-    if (own != name) {
-      return {grpc::StatusCode::INVALID_ARGUMENT,
-              "job_hash: " + DigestHex(name) + " is not the SHA-256 of the job sent (" +
-                  DigestHex(own) + "); refused"};
+    // Marked "resolving" under the claimed name first, so the name-only shards the coordinator
+    // sends with it (one per slot at a job's start) wait for this spec instead of answering
+    // "job unknown"; hashed inside the resolver, never taken on trust: a name enters the cache
+    // only with its own spec.
+    bool mismatch = false;
+    std::string own;
+    found = cache_.Get(name, [&]() -> Result<std::shared_ptr<const CachedJob>> {
+      own = JobDigest(request.job());
+      if (own != name) {
+        mismatch = true;
+        return Status::InvalidArgument("job_hash: not the SHA-256 of the job sent");
+      }
+      return resolve();
+    });
+    if (mismatch) {
+      // The sender's bytes hash to the name, ours of the re-serialized spec do not: protobuf
+      // writes the fields it does not know last, so a coordinator that knows a JobSpec field
+      // this worker does not (a rolling upgrade) names the job differently. The spec is
+      // authoritative for this call: evaluated from it, cached under no name (not the claimed
+      // one, which it may not be; not our own, which the coordinator never sends).
+      log::Event("worker",
+                 "job_hash is not the SHA-256 of the job as this worker serializes it: shard "
+                 "evaluated from the spec sent, nothing cached",
+                 {{"job_hash", DigestHex(name)}, {"own_hash", DigestHex(own)}});
+      found = resolve();
     }
-    found = cache_.Get(own, resolve);
   } else {
     // The older protocol: the whole job on every shard. Cached under the same names.
     if (!request.has_job()) {

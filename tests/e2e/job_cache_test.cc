@@ -68,6 +68,36 @@ TEST(JobCache, EveryMissIsAnsweredWithTheFullSpecAndTheResultIsIdentical) {
   EXPECT_EQ(info.job_cache_entries(), 0u);
 }
 
+std::size_t Count(const std::string& text, const std::string& what) {
+  std::size_t n = 0;
+  for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) {
+    ++n;
+  }
+  return n;
+}
+
+// Two workers that cache nothing, two slots each, 60 shards and little patience (--max-losses 1,
+// --max-attempts 2): a shard sent again after "job unknown" carries the spec whatever worker
+// Dispatch hands it to, and a worker that lost the job twice after holding it gets the spec with
+// every shard. So no shard fails, the job equals the local plan, and the bounces are bounded by
+// the workers and their slots (at most 2 losses + 2 in flight per worker), not by the shards.
+TEST(JobCache, WorkersThatCacheNothingBounceABoundedNumberOfShards) {
+  TempDir dir;
+  const std::vector<std::string> job = {
+      ExamplePart("l_bracket"), "--perturbations", "1200", "--density", "4", "--seed", "8"};
+  const std::string local = Local(dir, job, dir.File("local.json"));
+  auto w0 = StartWorker(dir, "worker-0", {"--cache-mb", "0"});
+  auto w1 = StartWorker(dir, "worker-1", {"--cache-mb", "0"});
+  const std::string workers = w0->WaitForAddress() + "," + w1->WaitForAddress();
+  auto coordinator = StartCoordinator(
+      dir, workers, {"--worker-slots", "2", "--max-losses", "1", "--max-attempts", "2"});
+  const std::string c = coordinator->WaitForAddress();
+  EXPECT_EQ(Submit(dir, c, job, {"--shard-size", "20"}, dir.File("remote.json")), local);
+  const std::string log = ReadFile(coordinator->log_path());
+  EXPECT_EQ(log.find("shard failed"), std::string::npos) << log;
+  EXPECT_LE(Count(log, "shard sent again with the job's spec"), 8u) << log;
+}
+
 // The worker is killed part-way and a new process takes its address with an empty cache: the
 // coordinator still names the job, the new worker does not know it, gets the spec, and the
 // result is the local plan's.
@@ -218,23 +248,60 @@ class WorkerProtocol : public ::testing::Test {
   v1::JobSpec job_, other_;
 };
 
-TEST_F(WorkerProtocol, AMismatchedSpecIsRefusedAndNeverCached) {
-  v1::ShardResponse response;
-  // The spec of one job under the name of another: refused, naming the field.
+TEST_F(WorkerProtocol, AMismatchedSpecIsEvaluatedAsSentAndNeverCached) {
+  v1::ShardResponse response, own;
+  // The spec of one job under the name of another: the spec is authoritative for the call (the
+  // counts are the job's own), and it is cached under no name.
   grpc::Status s = Call(Request(&job_, JobDigest(other_)), &response);
-  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
-  EXPECT_NE(s.error_message().find("job_hash: "), std::string::npos) << s.error_message();
+  ASSERT_TRUE(s.ok()) << s.error_message();
   // ... so the other name is still unknown, and so is the job's own.
-  s = Call(Request(nullptr, JobDigest(other_)), &response);
+  s = Call(Request(nullptr, JobDigest(other_)), &own);
   EXPECT_EQ(s.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
   EXPECT_EQ(s.error_message(), "job unknown: " + DigestHex(JobDigest(other_)));
-  s = Call(Request(nullptr, JobDigest(job_)), &response);
+  s = Call(Request(nullptr, JobDigest(job_)), &own);
   EXPECT_EQ(s.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+  EXPECT_EQ(WorkerInfo(address_).job_cache_entries(), 0u);
+  s = Call(Request(&job_, JobDigest(job_)), &own);
+  ASSERT_TRUE(s.ok()) << s.error_message();
+  EXPECT_EQ(std::vector<std::uint64_t>(response.successes().begin(), response.successes().end()),
+            std::vector<std::uint64_t>(own.successes().begin(), own.successes().end()));
   // A name that is no SHA-256 at all.
   s = Call(Request(nullptr, "short"), &response);
   EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   EXPECT_NE(s.error_message().find("job_hash: "), std::string::npos) << s.error_message();
-  EXPECT_EQ(WorkerInfo(address_).job_cache_entries(), 0u);
+}
+
+// A rolling upgrade: the coordinator knows a JobSpec field (here number 20) this worker does
+// not. It serializes the field in number order, before `model` (40); the worker keeps it as an
+// unknown field and writes it last, so the worker's hash differs from the name. The shard is
+// evaluated from the spec sent (not refused: the scheduler would fail the job), and the name is
+// not cached, so it can never stand for what the worker understood of the spec.
+TEST_F(WorkerProtocol, ASpecWithAFieldThisWorkerDoesNotKnowIsEvaluatedButNotCached) {
+  v1::JobSpec known = job_;
+  known.set_model("default");
+  v1::JobSpec tail;
+  tail.set_model("default");
+  v1::JobSpec head = known;
+  head.clear_model();
+  // Field 20, varint 7: tag (20 << 3 | 0) = 160 = 0xA0 0x01.
+  const std::string sender = head.SerializeAsString() + std::string("\xA0\x01\x07", 3) +
+                             tail.SerializeAsString();
+  v1::JobSpec received;
+  ASSERT_TRUE(received.ParseFromString(sender));
+  const std::string name = Sha256(sender);
+  ASSERT_NE(JobDigest(received), name) << "the unknown field did not move";
+  v1::ShardResponse newer, plain;
+  grpc::Status s = Call(Request(&received, name), &newer);
+  ASSERT_TRUE(s.ok()) << s.error_message();
+  s = Call(Request(&known, JobDigest(known)), &plain);
+  ASSERT_TRUE(s.ok()) << s.error_message();
+  EXPECT_EQ(std::vector<std::uint64_t>(newer.successes().begin(), newer.successes().end()),
+            std::vector<std::uint64_t>(plain.successes().begin(), plain.successes().end()));
+  EXPECT_EQ(newer.evaluated(), plain.evaluated());
+  // The sender's name was not entered; only the plain spec's own name is cached.
+  s = Call(Request(nullptr, name), &newer);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::FAILED_PRECONDITION) << s.error_message();
+  EXPECT_EQ(WorkerInfo(address_).job_cache_entries(), 1u);
 }
 
 TEST_F(WorkerProtocol, NamedShardsCountExactlyAsFullOnesAndOldRequestsStillWork) {
