@@ -87,4 +87,63 @@ grpc::Status CheckMessageSize(const v1::SubmitRequest& request, std::size_t cand
                    "); make the part or candidate list smaller");
 }
 
+grpc::Status CheckCollection(const v1::SubmitRequest& request, const ScheduleOptions& schedule,
+                             std::uint64_t max_shards) {
+  const auto invalid = [](std::string message) {
+    return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, std::move(message));
+  };
+  if (request.shards() > max_shards) {
+    return {grpc::StatusCode::RESOURCE_EXHAUSTED,
+            "shards: " + std::to_string(request.shards()) +
+                " exceeds the limit max_shards = " + std::to_string(max_shards)};
+  }
+  switch (request.mode()) {
+    case v1::COLLECTION_MODE_UNSPECIFIED:
+    case v1::COLLECTION_MODE_SYNC:
+      if (request.first() != 0) {
+        return invalid("first: only meaningful with mode first-k, got " +
+                       std::to_string(request.first()));
+      }
+      return grpc::Status::OK;
+    case v1::COLLECTION_MODE_FIRST_K:
+      break;
+    default:
+      return invalid("mode: unknown collection mode " + std::to_string(request.mode()));
+  }
+  const std::uint32_t n = request.shards(), k = request.first();
+  if (n == 0) return invalid("shards: first-k needs the number of shards n >= 1, got 0");
+  if (k == 0 || k > n) {
+    return invalid("first: must be in [1, shards = " + std::to_string(n) + "], got " +
+                   std::to_string(k));
+  }
+  if (request.shard_size() != 0) {
+    return invalid("shard_size: first-k cuts each round into `shards` shards; got shard_size " +
+                   std::to_string(request.shard_size()));
+  }
+  const auto& rounds = schedule.perturbations_per_round;
+  for (std::size_t m = 0; m < rounds.size(); ++m) {
+    if (rounds[m] < n) {
+      return invalid("shards: " + std::to_string(n) + " shards do not fit round " +
+                     std::to_string(m) + " of " + std::to_string(rounds[m]) +
+                     " perturbations (perturbations_per_round[" + std::to_string(m) + "])");
+    }
+  }
+  // Trace cuts the same blocks as convergence.
+  if ((schedule.convergence.enabled || schedule.trace) &&
+      schedule.convergence.check_every < n) {
+    return invalid("shards: " + std::to_string(n) +
+                   " shards do not fit a convergence block of convergence.check_every = " +
+                   std::to_string(schedule.convergence.check_every) + " perturbations");
+  }
+  std::uint64_t total = 0;
+  for (std::uint64_t m : rounds) total += m;
+  const std::uint64_t confirmation = PerturbationIndexEnd(schedule) - total;  // 0 or C
+  if (confirmation > 0 && confirmation < n) {
+    return invalid("shards: " + std::to_string(n) +
+                   " shards do not fit the confirmation unit of confirmation.perturbations = " +
+                   std::to_string(confirmation) + " perturbations");
+  }
+  return grpc::Status::OK;
+}
+
 }  // namespace tolgrasp::coordinator

@@ -27,6 +27,13 @@ struct AdmissionLimits {
   std::uint64_t max_message_bytes = 64ull * 1024 * 1024;  // (--max-message-mb)
 };
 
+// The collection fields (mode, shards, first, shard_size) against the job's schedule, as the
+// service checks them at Submit and the simulator (sim_cluster.h) before a run: OK,
+// INVALID_ARGUMENT naming the field and value, or RESOURCE_EXHAUSTED for shards > max_shards
+// (--max-shards). The one definition, so the simulator refuses exactly what the service does.
+grpc::Status CheckCollection(const v1::SubmitRequest& request, const ScheduleOptions& schedule,
+                             std::uint64_t max_shards);
+
 // Shards of the unit [begin, end) under the request's sync or first-k cut; 0 when the
 // coordinator chooses the cut (sync with neither shard_size nor shards).
 std::uint64_t RequestedShards(const v1::SubmitRequest& request, std::uint64_t unit_size);

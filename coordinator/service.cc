@@ -70,65 +70,6 @@ CoordinatorService::CoordinatorService(Scheduler& scheduler, JobStore& store, Wo
           scheduler_, [this](const std::string& id) { return NextWatchEvent(id); },
           options_.watch_min_period, options_.watch_heartbeat) {}
 
-grpc::Status CoordinatorService::ValidateCollection(const v1::SubmitRequest& request,
-                                                    const ResolvedJob& job) const {
-  const auto invalid = [](std::string message) {
-    return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, std::move(message));
-  };
-  if (request.shards() > options_.max_shards) {
-    return {grpc::StatusCode::RESOURCE_EXHAUSTED,
-            "shards: " + std::to_string(request.shards()) +
-                " exceeds the limit max_shards = " + std::to_string(options_.max_shards)};
-  }
-  switch (request.mode()) {
-    case v1::COLLECTION_MODE_UNSPECIFIED:
-    case v1::COLLECTION_MODE_SYNC:
-      if (request.first() != 0) {
-        return invalid("first: only meaningful with mode first-k, got " +
-                       std::to_string(request.first()));
-      }
-      return grpc::Status::OK;
-    case v1::COLLECTION_MODE_FIRST_K:
-      break;
-    default:
-      return invalid("mode: unknown collection mode " + std::to_string(request.mode()));
-  }
-  const std::uint32_t n = request.shards(), k = request.first();
-  if (n == 0) return invalid("shards: first-k needs the number of shards n >= 1, got 0");
-  if (k == 0 || k > n) {
-    return invalid("first: must be in [1, shards = " + std::to_string(n) + "], got " +
-                   std::to_string(k));
-  }
-  if (request.shard_size() != 0) {
-    return invalid("shard_size: first-k cuts each round into `shards` shards; got shard_size " +
-                   std::to_string(request.shard_size()));
-  }
-  const auto& rounds = job.schedule.perturbations_per_round;
-  for (std::size_t m = 0; m < rounds.size(); ++m) {
-    if (rounds[m] < n) {
-      return invalid("shards: " + std::to_string(n) + " shards do not fit round " +
-                     std::to_string(m) + " of " + std::to_string(rounds[m]) +
-                     " perturbations (perturbations_per_round[" + std::to_string(m) + "])");
-    }
-  }
-  // Trace cuts the same blocks as convergence.
-  if ((job.schedule.convergence.enabled || job.schedule.trace) &&
-      job.schedule.convergence.check_every < n) {
-    return invalid("shards: " + std::to_string(n) +
-                   " shards do not fit a convergence block of convergence.check_every = " +
-                   std::to_string(job.schedule.convergence.check_every) + " perturbations");
-  }
-  std::uint64_t total = 0;
-  for (std::uint64_t m : rounds) total += m;
-  const std::uint64_t confirmation = PerturbationIndexEnd(job.schedule) - total;  // 0 or C
-  if (confirmation > 0 && confirmation < n) {
-    return invalid("shards: " + std::to_string(n) +
-                   " shards do not fit the confirmation unit of confirmation.perturbations = " +
-                   std::to_string(confirmation) + " perturbations");
-  }
-  return grpc::Status::OK;
-}
-
 grpc::Status CoordinatorService::Submit(grpc::ServerContext* context,
                                         const v1::SubmitRequest* request,
                                         v1::SubmitResponse* response) {
@@ -139,7 +80,10 @@ grpc::Status CoordinatorService::Submit(grpc::ServerContext* context,
   }
   tolgrasp::Result<ResolvedJob> resolved = ResolveJob(request->job(), options_.limits);
   if (!resolved.ok()) return ToGrpcStatus(resolved.status());
-  if (grpc::Status s = ValidateCollection(*request, resolved.value()); !s.ok()) return s;
+  if (grpc::Status s = CheckCollection(*request, resolved->schedule, options_.max_shards);
+      !s.ok()) {
+    return s;
+  }
   if (grpc::Status s = CheckShardCounts(*request, resolved->schedule, options_.admission);
       !s.ok()) {
     return s;

@@ -67,7 +67,6 @@ class CoordinatorService final
   // What a Watch stream of `job_id` sends next (watch_hub.h).
   WatchHub::Next NextWatchEvent(const std::string& job_id);
   // Checks mode, shards, first and shard_size against the resolved schedule.
-  grpc::Status ValidateCollection(const v1::SubmitRequest& request, const ResolvedJob& job) const;
 
   // Authenticates the call and checks that the caller may access job `id`: OK, or
   // UNAUTHENTICATED, NOT_FOUND, PERMISSION_DENIED.

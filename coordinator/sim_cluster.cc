@@ -293,31 +293,6 @@ Status CheckOptions(const SimOptions& o) {
   return Status::Ok();
 }
 
-// What the service checks of the collection fields before accepting a job (service.cc).
-Status CheckCollection(const v1::SubmitRequest& request, const ResolvedJob& job) {
-  if (request.mode() != v1::COLLECTION_MODE_FIRST_K) {
-    if (request.first() != 0) {
-      return Status::InvalidArgument("first: only meaningful with mode first-k, got " +
-                                     std::to_string(request.first()));
-    }
-    return Status::Ok();
-  }
-  const std::uint32_t n = request.shards(), k = request.first();
-  if (n == 0) return Status::InvalidArgument("shards: first-k needs n >= 1, got 0");
-  if (k == 0 || k > n) {
-    return Status::InvalidArgument("first: must be in [1, shards = " + std::to_string(n) +
-                                   "], got " + std::to_string(k));
-  }
-  for (std::uint64_t m : job.schedule.perturbations_per_round) {
-    if (m < n) {
-      return Status::InvalidArgument("shards: " + std::to_string(n) +
-                                     " shards do not fit a round of " + std::to_string(m) +
-                                     " perturbations");
-    }
-  }
-  return Status::Ok();
-}
-
 }  // namespace
 
 Result<SimWorkload> SimWorkload::Measure(const ResolvedJob& job, std::uint64_t indices,
@@ -447,7 +422,11 @@ Result<SimJobResult> SimCluster::Run(const v1::SubmitRequest& request) {
   if (Status s = CheckOptions(options_); !s.ok()) return s;
   Result<ResolvedJob> resolved = ResolveJob(request.job(), options_.scheduler.limits);
   if (!resolved.ok()) return resolved.status();
-  if (Status s = CheckCollection(request, resolved.value()); !s.ok()) return s;
+  // The service's own check (admission.h), with its default --max-shards.
+  if (grpc::Status s = CheckCollection(request, resolved->schedule, AdmissionLimits{}.max_shards);
+      !s.ok()) {
+    return Status::InvalidArgument(s.error_message());
+  }
   if (grpc::Status s = CheckShardCounts(request, resolved->schedule, AdmissionLimits{}); !s.ok()) {
     return Status::InvalidArgument(s.error_message());
   }

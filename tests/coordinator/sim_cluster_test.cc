@@ -11,6 +11,7 @@
 #include <sstream>
 #include <utility>
 
+#include "coordinator/admission.h"
 #include "core/planner.h"
 #include "proto/convert.h"
 
@@ -265,6 +266,29 @@ TEST(SimCluster, BadOptionsAreNamed) {
   run = SimCluster(Measured(spec), Quiet(2)).Run(Sync(Spec({200}, 1.0), 2));
   ASSERT_FALSE(run.ok());
   EXPECT_NE(run.status().message().find("workload"), std::string::npos);
+}
+
+// The simulator refuses a request exactly as the service does (one check, admission.h): first-k
+// with a shard_size, a mode the schema does not know, and n larger than a convergence block --
+// each of which the simulator used to run.
+TEST(SimCluster, RefusesWhatTheServiceRefuses) {
+  const v1::JobSpec spec = Spec({100}, 1.0);
+  v1::SubmitRequest with_size = FirstK(spec, 10, 3);
+  with_size.set_shard_size(10);
+  v1::SubmitRequest unknown_mode = Sync(spec, 2);
+  unknown_mode.set_mode(static_cast<v1::CollectionMode>(77));
+  v1::JobSpec converging = spec;
+  converging.mutable_convergence()->set_enabled(true);
+  converging.mutable_convergence()->set_check_every(20);
+  const v1::SubmitRequest big_n = FirstK(converging, 50, 3);
+  for (const v1::SubmitRequest& request : {with_size, unknown_mode, big_n}) {
+    const ResolvedJob job = Resolve(request.job());
+    const grpc::Status service = CheckCollection(request, job.schedule, AdmissionLimits{}.max_shards);
+    ASSERT_FALSE(service.ok());
+    Result<SimJobResult> run = SimCluster(Measured(spec), Quiet(2)).Run(request);
+    ASSERT_FALSE(run.ok()) << service.error_message();
+    EXPECT_EQ(run.status().message(), service.error_message());
+  }
 }
 
 // The transcription of Table II against the paper's own summary of it (Section VI-E): the
