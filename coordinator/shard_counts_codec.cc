@@ -1,5 +1,6 @@
 #include "coordinator/shard_counts_codec.h"
 
+#include <algorithm>
 #include <cstdint>
 
 #include "proto/tolgrasp.pb.h"
@@ -122,7 +123,9 @@ Result<ShardCounts> DecodeShardCounts(std::string_view bytes, std::size_t max_co
   if (n > max_counts) {
     return Damaged(std::to_string(n) + " counts, more than " + std::to_string(max_counts));
   }
-  counts.successes.reserve(n);
+  // At most one literal per byte: a damaged header cannot make this reserve more than the row
+  // holds (runs, a few bytes for many counts, grow the vector as they are read).
+  counts.successes.reserve(static_cast<std::size_t>(std::min<std::uint64_t>(n, bytes.size())));
   while (counts.successes.size() < n) {
     unsigned kind = 0;
     std::uint64_t v = 0;
