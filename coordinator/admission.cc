@@ -129,8 +129,7 @@ grpc::Status CheckCollection(const v1::SubmitRequest& request, const ScheduleOpt
     }
   }
   // Trace cuts the same blocks as convergence.
-  if ((schedule.convergence.enabled || schedule.trace) &&
-      schedule.convergence.check_every < n) {
+  if ((schedule.convergence.enabled || schedule.trace) && schedule.convergence.check_every < n) {
     return invalid("shards: " + std::to_string(n) +
                    " shards do not fit a convergence block of convergence.check_every = " +
                    std::to_string(schedule.convergence.check_every) + " perturbations");

@@ -116,8 +116,8 @@ struct Scheduler::Job {
   const std::string job_hash;
   std::unordered_set<std::string> spec_sent;  // worker addresses that were sent the spec
   // ... that need it on every shard: older ones, and those that twice answered "job unknown"
-  // after a call that carried the spec came back ok (--cache-mb 0, a spec larger than the cache, LRU
-  // thrashing): naming the job to them again would only bounce.
+  // after a call that carried the spec came back ok (--cache-mb 0, a spec larger than the cache,
+  // LRU thrashing): naming the job to them again would only bounce.
   std::unordered_set<std::string> spec_always;
   std::unordered_set<std::string> spec_held;  // ... that answered ok a call carrying the spec
   std::unordered_set<std::string> spec_lost;  // ... that then answered "job unknown" once
@@ -733,8 +733,8 @@ void Scheduler::OnCallDone(Call* call, grpc::Status status) {
         // Lost after it held it: once may be a restart or an eviction, twice is a worker that
         // cannot keep the job (--cache-mb 0, a spec larger than its cache, LRU thrashing).
         const std::string& address = call->worker->address;
-        if (needs_spec_always || (job.spec_held.erase(address) > 0 &&
-                                  !job.spec_lost.insert(address).second)) {
+        if (needs_spec_always ||
+            (job.spec_held.erase(address) > 0 && !job.spec_lost.insert(address).second)) {
           job.spec_always.insert(address);
         }
         log::Event("coordinator",
@@ -822,7 +822,8 @@ void Scheduler::StoreShards(Actions& actions, OnWriteError on_error) {
   const Status s = store_.InsertShards(rows);
   if (s.ok()) return;
   if (on_error == OnWriteError::kDropRows) {
-    log::Event("coordinator", "database write failed at shutdown: shards dropped, recomputed on restart",
+    log::Event("coordinator",
+               "database write failed at shutdown: shards dropped, recomputed on restart",
                {{"shards", std::to_string(rows.size())}, {"error", s.message()}});
     return;
   }

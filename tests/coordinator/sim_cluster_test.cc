@@ -283,7 +283,8 @@ TEST(SimCluster, RefusesWhatTheServiceRefuses) {
   const v1::SubmitRequest big_n = FirstK(converging, 50, 3);
   for (const v1::SubmitRequest& request : {with_size, unknown_mode, big_n}) {
     const ResolvedJob job = Resolve(request.job());
-    const grpc::Status service = CheckCollection(request, job.schedule, AdmissionLimits{}.max_shards);
+    const grpc::Status service =
+        CheckCollection(request, job.schedule, AdmissionLimits{}.max_shards);
     ASSERT_FALSE(service.ok());
     Result<SimJobResult> run = SimCluster(Measured(spec), Quiet(2)).Run(request);
     ASSERT_FALSE(run.ok()) << service.error_message();

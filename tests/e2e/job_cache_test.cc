@@ -284,8 +284,8 @@ TEST_F(WorkerProtocol, ASpecWithAFieldThisWorkerDoesNotKnowIsEvaluatedButNotCach
   v1::JobSpec head = known;
   head.clear_model();
   // Field 20, varint 7: tag (20 << 3 | 0) = 160 = 0xA0 0x01.
-  const std::string sender = head.SerializeAsString() + std::string("\xA0\x01\x07", 3) +
-                             tail.SerializeAsString();
+  const std::string sender =
+      head.SerializeAsString() + std::string("\xA0\x01\x07", 3) + tail.SerializeAsString();
   v1::JobSpec received;
   ASSERT_TRUE(received.ParseFromString(sender));
   const std::string name = Sha256(sender);

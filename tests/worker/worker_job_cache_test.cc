@@ -1,13 +1,13 @@
 // The worker's job cache (worker/job_cache.h) when a resolution throws: the name must not stay
 // "resolving" forever with a broken promise, so later and waiting requests for it still work.
+#include <gtest/gtest.h>
+
 #include <atomic>
 #include <chrono>
 #include <fstream>
 #include <new>
 #include <sstream>
 #include <thread>
-
-#include <gtest/gtest.h>
 
 #include "worker/job_cache.h"
 
@@ -27,7 +27,8 @@ JobCache::Value Job() {
     spec.set_perturbations(10);
     return ResolveJob(spec).value().model;
   }();
-  return std::shared_ptr<const CachedJob>(std::make_shared<const CachedJob>(CachedJob{model, 7, 1}));
+  return std::shared_ptr<const CachedJob>(
+      std::make_shared<const CachedJob>(CachedJob{model, 7, 1}));
 }
 
 TEST(JobCacheUnit, AResolverThatThrowsLeavesTheNameResolvableAgain) {
