@@ -75,6 +75,8 @@ if(TOLGRASP_BUILD_SERVICES)
     get_filename_component(name ${source} NAME_WE)
     add_dependencies(${name} tolgrasp tolgrasp-worker tolgrasp-coordinator)
   endforeach()
+  # scheduler_stop_test runs the coordinator's Scheduler in-process against a real worker.
+  target_link_libraries(scheduler_stop_test PRIVATE tolgrasp_coordinator_lib)
   # security_test hashes its bearer tokens the way the tokens file expects (SHA-256).
   find_package(OpenSSL REQUIRED)
   target_link_libraries(security_test PRIVATE OpenSSL::Crypto)
