@@ -33,8 +33,11 @@
 // Shards name their job (ShardRequest.job_hash): a worker is sent the job's spec with its first
 // shard of the job and only the name afterwards; a worker that answers "job unknown" (restarted,
 // evicted) gets the shard again with the spec, counted neither as an attempt nor as a loss (at
-// most --max-losses times per shard), and one of an earlier version that answers "job: missing"
-// gets the spec with every later shard of the job.
+// most --max-losses times per shard). That resend carries the spec whatever worker it goes to
+// (Task::spec_next), so no shard goes name-only twice in a row; a worker that answers "job
+// unknown" twice after answering a call that carried the spec (--cache-mb 0, a spec larger than
+// its cache, LRU thrashing), and one of an earlier version that answers "job: missing", get the
+// spec with every later shard of the job.
 // Seams: RPCs go through a ShardTransport and every reading of time through a TimeSource (gRPC and
 // the real clocks in production; a simulated cluster on virtual time in
 // coordinator/sim_cluster.h), so the same decisions can be replayed on hundreds of nodes.
