@@ -606,6 +606,9 @@ void Scheduler::OnCallDone(Call* call, grpc::Status status) {
     calls_.erase(owned);
 
     auto it = jobs_.find(call->job_id);
+    if (stopping_ && it != jobs_.end() && call->unit == it->second->unit_index) {
+      std::erase(it->second->tasks[call->task].copies, call);  // no dangling copy after Stop
+    }
     // After Stop's write nothing is reduced any more (it would be dropped, or complete a unit
     // and end a job during Stop): the restart resumes from what the store holds.
     Job* job_ptr = !stopping_ && it != jobs_.end() &&
