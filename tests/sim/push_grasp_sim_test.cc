@@ -196,6 +196,32 @@ TEST(PushGraspSim, HalvingThePushSpeedChangesNothing) {
   }
 }
 
+// The two hold tests each start from the squeezed state (restored with mj_copyData): the
+// standard test's displacement is bit for bit the same whatever the small test before it did
+// (0.2, 0.9 or 0 x the wrenches), on a held grasp and on a sliding one. Contrast: the small
+// test's own displacement does change with its size (0.9 against 0.2).
+TEST(PushGraspSim, HoldTestsStartFromTheSameSqueezedState) {
+  const PerturbedPart part = Rectangle();
+  const Gripper gripper{10, 0.3, MechanicsModel::kDefault};
+  int compared = 0;
+  for (const Grasp& grasp : {FromBelow(25, 0, +1), FromBelow(30, -10, +1)}) {
+    SimOptions big, none;
+    big.small_test_scale = 0.9;
+    none.small_test_scale = 0;
+    const SimOutcome a = SimulatePushGrasp(part, grasp, gripper);
+    const SimOutcome b = SimulatePushGrasp(part, grasp, gripper, big);
+    const SimOutcome c = SimulatePushGrasp(part, grasp, gripper, none);
+    ASSERT_EQ(a.reason, b.reason);
+    ASSERT_EQ(a.reason, c.reason);
+    if (a.reason == "squeezed_out" || a.reason == "jaw1_lost" || a.reason == "jaw2_lost") continue;
+    EXPECT_EQ(a.test_displacement, b.test_displacement);
+    EXPECT_EQ(a.test_displacement, c.test_displacement);
+    EXPECT_GT(b.test_displacement_small, a.test_displacement_small);
+    ++compared;
+  }
+  EXPECT_GE(compared, 1);
+}
+
 TEST(PushGraspSim, DeterministicAndMissesReportedAsNoContact) {
   const PerturbedPart part = Rectangle();
   const Gripper gripper{10, 0.3, MechanicsModel::kDefault};
