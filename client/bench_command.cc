@@ -28,6 +28,7 @@
 #include "client/plan_options.h"
 #include "client/remote_client.h"
 #include "client/result_output.h"
+#include "client/sample_stats.h"
 
 namespace tolgrasp::cli {
 namespace {
@@ -44,23 +45,6 @@ struct BenchCommand {
   std::string csv_path, svg_path;
   bool quiet = false;
 };
-
-struct Stat {
-  double mean = 0, sd = 0;
-};
-
-Stat Summarize(const std::vector<double>& values) {
-  Stat s;
-  if (values.empty()) return s;
-  for (double v : values) s.mean += v;
-  s.mean /= static_cast<double>(values.size());
-  if (values.size() > 1) {
-    double sq = 0;
-    for (double v : values) sq += (v - s.mean) * (v - s.mean);
-    s.sd = std::sqrt(sq / static_cast<double>(values.size() - 1));
-  }
-  return s;
-}
 
 struct Row {
   int nodes = 0;

@@ -30,6 +30,7 @@
 #include "client/local_cluster.h"
 #include "client/plan_options.h"
 #include "client/result_output.h"
+#include "client/sample_stats.h"
 #include "coordinator/sim_cluster.h"
 #include "core/adaptive_plan.h"
 #include "proto/tolgrasp.grpc.pb.h"
@@ -173,23 +174,6 @@ std::string JsonString(const std::string& text) {
     }
   }
   return out + "\"";
-}
-
-struct Stat {
-  double mean = 0, sd = 0;
-};
-
-Stat Summarize(const std::vector<double>& values) {
-  Stat s;
-  if (values.empty()) return s;
-  for (double v : values) s.mean += v;
-  s.mean /= static_cast<double>(values.size());
-  if (values.size() > 1) {
-    double sq = 0;
-    for (double v : values) sq += (v - s.mean) * (v - s.mean);
-    s.sd = std::sqrt(sq / static_cast<double>(values.size() - 1));
-  }
-  return s;
 }
 
 struct Row {

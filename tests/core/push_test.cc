@@ -1021,8 +1021,8 @@ TEST(PushTest, SearchesWithBoundaryBoxesMatchWalks) {
   int slip_clear = 0;
   BoundaryBoxes boxes;
   const int sizes[] = {30, 100, 300, 1000};
-  // 96 trials: since issue 7's default model (no slip closure, the slide overshoot) fewer slip
-  // pushes reach the obstruction test, so more outlines are needed to exercise it.
+  // 96 outlines, both models on each grasp: under issue 7's default model (the overshooting
+  // slide's rotation check) few slip pushes reach the obstruction test, so it needs many.
   for (int trial = 0; trial < 96; ++trial) {
     const int n = sizes[trial % 4];
     PerturbedPart part;
