@@ -23,12 +23,12 @@
 #include <string>
 #include <vector>
 
+#include "client/bench_common.h"
 #include "client/commands.h"
 #include "client/local_cluster.h"
 #include "client/plan_options.h"
 #include "client/remote_client.h"
 #include "client/result_output.h"
-#include "client/sample_stats.h"
 
 namespace tolgrasp::cli {
 namespace {
@@ -200,25 +200,7 @@ void WriteSvg(const std::string& path, const std::vector<Row>& rows) {
 }
 
 void RunBench(const BenchCommand& command) {
-  std::vector<int> nodes;
-  {
-    std::stringstream list(command.nodes);
-    std::string item;
-    while (std::getline(list, item, ',')) {
-      std::size_t used = 0;
-      int n = 0;
-      try {
-        n = std::stoi(item, &used);
-      } catch (const std::exception&) {
-        used = 0;
-      }
-      if (used != item.size() || n < 1 || n > 100000) {
-        throw UsageError("--nodes: expected node counts >= 1 like 1,2,4, got '" + item + "'");
-      }
-      nodes.push_back(n);
-    }
-  }
-  if (nodes.empty()) throw UsageError("--nodes: give at least one node count");
+  std::vector<int> nodes = ParseNodeList(command.nodes);
   std::vector<std::string> modes;
   if (command.mode == "both") {
     modes = {"sync", "first-k"};

@@ -25,12 +25,12 @@
 #include <string>
 #include <vector>
 
+#include "client/bench_common.h"
 #include "client/chart.h"
 #include "client/commands.h"
 #include "client/local_cluster.h"
 #include "client/plan_options.h"
 #include "client/result_output.h"
-#include "client/sample_stats.h"
 #include "coordinator/sim_cluster.h"
 #include "core/adaptive_plan.h"
 #include "proto/tolgrasp.grpc.pb.h"
@@ -72,24 +72,7 @@ struct SimulateCommand {
 };
 
 std::vector<int> ParseNodes(const std::string& text) {
-  std::vector<int> nodes;
-  std::stringstream list(text);
-  std::string item;
-  while (std::getline(list, item, ',')) {
-    std::size_t used = 0;
-    int n = 0;
-    try {
-      n = std::stoi(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used != item.size() || n < 1 || n > 100000) {
-      throw UsageError("--nodes: expected node counts in [1, 100000] like 10,50,500, got '" + item +
-                       "'");
-    }
-    nodes.push_back(n);
-  }
-  if (nodes.empty()) throw UsageError("--nodes: give at least one node count");
+  std::vector<int> nodes = ParseNodeList(text);
   nodes.push_back(1);  // the base of every speedup
   std::sort(nodes.begin(), nodes.end());
   nodes.erase(std::unique(nodes.begin(), nodes.end()), nodes.end());
