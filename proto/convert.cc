@@ -776,6 +776,24 @@ Result<std::vector<Grasp>> ResolveCandidates(v1::JobSpec* spec, const Part& part
   Result<std::vector<Grasp>> candidates = GenerateCandidates(part, params, candidate_limits);
   if (!candidates.ok()) return candidates.status();
   if (candidates->empty()) {
+    // Say why: with reachability on, count the poses it dropped (every one of them lands on
+    // another feature first, e.g. the tips of a star or the rim of deep notches).
+    if (params.reachable_width > 0) {
+      CandidateParams unfiltered = params;
+      unfiltered.reachable_width = 0;
+      Result<std::vector<Grasp>> raw = GenerateCandidates(part, unfiltered, candidate_limits);
+      if (raw.ok() && !raw->empty()) {
+        return Invalid("candidates",
+                       "no candidate grasp is reachable: on every one of the " +
+                           std::to_string(raw->size()) + " poses a jaw of width " +
+                           Num(params.reachable_width) +
+                           " first touches another feature of the part (its contact point "
+                           "lies in a notch or between spikes); a narrower gripper.width, a "
+                           "larger candidates.angle_range or a higher candidates.density may "
+                           "reach some",
+                       "0 of " + std::to_string(raw->size()) + " poses reachable");
+      }
+    }
     return Invalid("candidates", "no candidate grasps were generated", "0 candidates");
   }
   return candidates;

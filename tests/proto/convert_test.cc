@@ -524,6 +524,27 @@ TEST(ResolveJobErrors, CandidateLimit) {
   ExpectError(spec, "candidates", Status::Code::kResourceExhausted, limits);
 }
 
+// A 12-point star with deep notches: every pose's jaw (25% of the diameter) lands on the tips
+// first, so reachability keeps nothing. The error says so and counts the poses it dropped; a
+// jaw narrow enough to reach into the notches plans.
+TEST(ResolveJobErrors, NoReachableCandidateSaysWhy) {
+  v1::JobSpec spec = BaseJob();
+  v1::Part* part = spec.mutable_part();
+  part->clear_vertices();
+  for (int i = 0; i < 24; ++i) {
+    const double r = i % 2 == 0 ? 50.0 : 10.0;
+    AddVertex(part, r * std::cos(std::numbers::pi * i / 12), r * std::sin(std::numbers::pi * i / 12));
+  }
+  Result<ResolvedJob> job = ResolveJob(spec);
+  ASSERT_FALSE(job.ok());
+  EXPECT_EQ(job.status().code(), Status::Code::kInvalidArgument);
+  const std::string& message = job.status().message();
+  EXPECT_EQ(message.rfind("candidates: no candidate grasp is reachable", 0), 0u) << message;
+  EXPECT_NE(message.find("got 0 of 240 poses reachable"), std::string::npos) << message;
+  spec.mutable_gripper()->set_width(1);
+  ResolveOk(spec);
+}
+
 TEST(ResolveJobErrors, PerturbationsZeroOrOverLimit) {
   v1::JobSpec spec = BaseJob();
   spec.set_perturbations(0);
