@@ -4,24 +4,26 @@
 # at configuration 1 (examples/jobs/config1.json: rho 1.5, |Phi| 5, N = 500):
 #   1. the full run (every candidate on [0, N)) gives every candidate's full-run Q and Q*;
 #   2. every setting of each schedule (the paper's rounds/keep-fraction grid, thompson with an
-#      evaluation budget of m x |G_1|, lucb at several epsilon) is planned on the same job and
-#      seed; its g*'s full-run Q over Q* is its quality;
+#      evaluation budget of m x |G_1|, lucb at an absolute epsilon, and lucb / thompson /
+#      top-two with the relative stopping rule at 3%) is planned on the same job and seed; its
+#      g*'s full-run Q over Q* is its quality;
 #   3. per schedule, the best setting is the one of fewest mean evaluations whose worst-case
 #      quality over all 100 instances is >= 0.97 (within 3% of Q*).
 # Evaluations are the selection's (the confirmation, identical for every adaptive schedule,
 # is off: --confirm 0). Usage: bench/bandit.sh [BUILD_DIR] [CONFIG]  (default build/release,
-# examples/jobs/config1.json). Writes out/bandit/ (runs.csv, table.md). ~10-20 min on 2 cores.
+# examples/jobs/config1.json). Writes out/bandit/ (runs.csv, table.md). ~30 min on 2 cores.
+# OUT=dir and PERTURBATIONS=N (default: the job's) override the output and N.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build="${1:-build/release}"
 config="${2:-examples/jobs/config1.json}"
-out=out/bandit
+out="${OUT:-out/bandit}"
 mkdir -p "$out/parts" "$out/runs"
-exec python3 - "$build/client/tolgrasp" "$config" "$out" <<'PY'
+exec python3 - "$build/client/tolgrasp" "$config" "$out" "${PERTURBATIONS:-}" <<'PY'
 import csv, json, math, os, random, subprocess, sys
 from concurrent.futures import ThreadPoolExecutor
 
-bin, config, out = sys.argv[1:4]
+bin, config, out, n_override = sys.argv[1:5]
 seeds = [1, 2, 3, 4, 5]
 
 parts = [f"examples/parts/{p}.json" for p in
@@ -45,15 +47,26 @@ for i in range(10):
                "tolerance": {"vertex_sigma": 0.8, "com_sigma": 1.5}}, open(path, "w"))
     parts.append(path)
 
-pruning = [(r, k) for r in ["10,490", "20,480", "50,450", "5,45,450", "10,40,450", "20,80,400"]
+# The paper's grid at N = 500; with PERTURBATIONS=N every round scales by N / 500.
+scale = int(n_override) / 500 if n_override else 1
+pruning = [(",".join(str(round(int(m) * scale)) for m in r.split(",")), k)
+           for r in ["10,490", "20,480", "50,450", "5,45,450", "10,40,450", "20,80,400"]
            for k in [0.02, 0.05, 0.1, 0.2]]
-budgets = [2, 3, 5, 8, 12, 20]       # thompson: max evaluations = m x |G_1|
-epsilons = [0.02, 0.05, 0.1, 0.15, 0.2]  # lucb
+budgets = [5, 12, 20]          # thompson: max evaluations = m x |G_1|
+epsilons = [0.02, 0.15]        # lucb, absolute epsilon on population bounds
+# The relative rule on the full run's Q (docs/model.md, "Bandit schedules"): --epsilon 0
+# --epsilon-relative 0.03 is exactly the table's criterion (quality >= 0.97) with probability
+# >= 1 - delta; (schedule, bound, delta).
+relative = [("lucb", "population", 0.05), ("lucb", "full-run", 0.05), ("lucb", "full-run", 0.5),
+            ("thompson", "full-run", 0.5), ("top-two", "full-run", 0.05),
+            ("top-two", "full-run", 0.5)]
 
 def plan(args, name):
     path = f"{out}/runs/{name}.json"
     if not os.path.exists(path):
-        subprocess.run([bin, "plan", *args, "--job", config, "--confirm", "0", "--quiet",
+        extra = ["--perturbations", n_override] if n_override and "--rounds" not in args else []
+        subprocess.run(["nice", "-n", "10", bin, "plan", *args, *extra, "--job", config,
+                        "--confirm", "0", "--quiet",
                         "--threads", "1", "--out", path + ".tmp"], check=True)
         os.replace(path + ".tmp", path)
     r = json.load(open(path))
@@ -66,7 +79,7 @@ def instance(part, seed):
     q = [float(c["q"]) for c in full["candidates"]]
     k = len(q)
     q_star = max(q)
-    rows = [("full", "N=500", full_evals, 1.0)]
+    rows = [("full", f"N={n_override or 500}", full_evals, 1.0)]
     def add(method, setting, args, name):
         best, evals, _ = plan(base + args, f"{stem}_{seed}_{name}")
         rows.append((method, setting, evals, q[best] / q_star if q_star > 0 else 1.0))
@@ -79,6 +92,10 @@ def instance(part, seed):
     for e in epsilons:
         add("lucb", f"--delta 0.05 --epsilon {e}", ["--schedule", "lucb", "--epsilon", str(e)],
             f"lucb_{e}")
+    for sched, bound, delta in relative:
+        add(sched, f"--bound {bound} --epsilon-relative 0.03 --epsilon 0 --delta {delta}",
+            ["--schedule", sched, "--bound", bound, "--epsilon-relative", "0.03", "--epsilon", "0",
+             "--delta", str(delta)], f"{sched}_rel_{bound}_{delta}")
     return [(stem, seed, k, q_star) + row for row in rows]
 
 jobs = [(p, s) for p in parts for s in seeds]
@@ -113,7 +130,7 @@ with open(f"{out}/table.md", "w") as f:
     f.write(f"{len(valid)} instances ({len(parts)} outlines x {len(seeds)} seeds, Q* > 0), {config}\n\n")
     f.write("| schedule | best setting | mean evaluations | vs rounds | worst quality | mean quality |\n")
     f.write("|---|---|---:|---:|---:|---:|\n")
-    for m in ["full", "rounds", "thompson", "lucb"]:
+    for m in ["full", "rounds", "thompson", "lucb", "top-two"]:
         s = best[m][1]
         f.write(f"| {m} | `{s[1]}` | {s[2]:.0f} | {s[2] / prune:.3f} | {s[3]:.3f} | {s[4]:.4f} |\n")
     f.write("\nEvery setting:\n\n| schedule | setting | mean evaluations | worst quality | mean quality |\n|---|---|---:|---:|---:|\n")

@@ -111,7 +111,7 @@ void AddJobFlags(CLI::App* command, JobFlags* flags) {
                       "K: candidates confirmed, by selection rank, g* first (default 5)");
   command->add_option("--schedule", flags->schedule,
                       "Selection schedule: rounds (the paper's --rounds / --keep-fraction, "
-                      "default), thompson or lucb (bandits: docs/model.md)");
+                      "default), thompson, lucb or top-two (bandits: docs/model.md)");
   command->add_option("--batch", flags->bandit_batch,
                       "Bandit: candidates evaluated per step (default 8)");
   command->add_option("--block", flags->bandit_block,
@@ -125,6 +125,13 @@ void AddJobFlags(CLI::App* command, JobFlags* flags) {
                       "1 - delta (default 0.05)");
   command->add_option("--epsilon", flags->bandit_epsilon,
                       "Bandit stopping rule: tolerance on Q, absolute (default 0.02)");
+  command->add_option("--epsilon-relative", flags->bandit_epsilon_relative,
+                      "Bandit stopping rule: tolerance relative to the challenger's Q, added "
+                      "to --epsilon: stop when (1 - r) U_a - epsilon <= L_g* (default 0)");
+  command->add_option("--bound", flags->bandit_bound,
+                      "Bandit stopping rule: what the bounds bound: population (each grasp's "
+                      "success probability, default) or full-run (the Q the full run on all N "
+                      "perturbations gives it; exact at N)");
   command->add_option("--max-evaluations", flags->bandit_max_evaluations,
                       "Bandit: stop the selection after this many grasp evaluations (default "
                       "0: no budget but N)");
@@ -311,6 +318,7 @@ v1::JobSpec BuildJobSpec(const JobFlags& flags) {
   }
   const bool bandit_flag = flags.bandit_batch || flags.bandit_block || flags.bandit_initial ||
                            flags.bandit_delta || flags.bandit_epsilon ||
+                           flags.bandit_epsilon_relative || !flags.bandit_bound.empty() ||
                            flags.bandit_max_evaluations;
   if (!flags.schedule.empty() || bandit_flag) {
     v1::BanditSchedule* bandit = spec.mutable_bandit();
@@ -329,10 +337,14 @@ v1::JobSpec BuildJobSpec(const JobFlags& flags) {
     }
     if (flags.bandit_delta) bandit->set_delta(*flags.bandit_delta);
     if (flags.bandit_epsilon) bandit->set_epsilon(*flags.bandit_epsilon);
+    if (flags.bandit_epsilon_relative) bandit->set_epsilon_relative(*flags.bandit_epsilon_relative);
+    if (!flags.bandit_bound.empty()) bandit->set_bound(flags.bandit_bound);
     if (flags.bandit_max_evaluations) bandit->set_max_evaluations(*flags.bandit_max_evaluations);
-    if (bandit_flag && bandit->schedule() != "thompson" && bandit->schedule() != "lucb") {
-      throw UsageError("--schedule: --batch, --block, --warmup, --delta, --epsilon and "
-                       "--max-evaluations need --schedule thompson or lucb, got " +
+    if (bandit_flag && bandit->schedule() != "thompson" && bandit->schedule() != "lucb" &&
+        bandit->schedule() != "top-two") {
+      throw UsageError("--schedule: --batch, --block, --warmup, --delta, --epsilon, "
+                       "--epsilon-relative, --bound and --max-evaluations need --schedule "
+                       "thompson, lucb or top-two, got " +
                        (bandit->schedule().empty() ? std::string("no --schedule")
                                                    : "\"" + bandit->schedule() + "\""));
     }

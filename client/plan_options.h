@@ -48,13 +48,15 @@ struct JobFlags {
   std::optional<std::int64_t> check_every;     // --check-every (convergence.check_every)
   std::optional<std::int64_t> confirm;         // --confirm C (confirmation.perturbations)
   std::optional<std::int64_t> confirm_top;     // --confirm-top K (confirmation.top)
-  // Bandit schedules (JobSpec.bandit): --schedule rounds|thompson|lucb and its options.
+  // Bandit schedules (JobSpec.bandit): --schedule rounds|thompson|lucb|top-two and its options.
   std::string schedule;                        // --schedule
   std::optional<std::int64_t> bandit_batch;    // --batch (bandit.batch)
   std::optional<std::int64_t> bandit_block;    // --block (bandit.block)
   std::optional<std::int64_t> bandit_initial;  // --warmup (bandit.initial)
   std::optional<double> bandit_delta;          // --delta (bandit.delta)
   std::optional<double> bandit_epsilon;        // --epsilon (bandit.epsilon)
+  std::optional<double> bandit_epsilon_relative;  // --epsilon-relative (bandit.epsilon_relative)
+  std::string bandit_bound;                    // --bound (bandit.bound)
   std::optional<std::uint64_t> bandit_max_evaluations;  // --max-evaluations
   bool trace = false;  // set by commands whose --trace FILE asks for JobSpec.trace
   // --verbose: BuildJobSpec prints what it did to the inputs (a closing duplicate dropped,

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <numbers>
 #include <numeric>
 #include <stdexcept>
@@ -61,9 +60,14 @@ const char* ScheduleKindName(ScheduleKind kind) {
   switch (kind) {
     case ScheduleKind::kThompson: return "thompson";
     case ScheduleKind::kLucb: return "lucb";
+    case ScheduleKind::kTopTwo: return "top-two";
     case ScheduleKind::kRounds: break;
   }
   return "rounds";
+}
+
+const char* BanditBoundName(BanditBound bound) {
+  return bound == BanditBound::kFullRun ? "full-run" : "population";
 }
 
 Status ValidateBandit(const BanditOptions& o) {
@@ -79,6 +83,11 @@ Status ValidateBandit(const BanditOptions& o) {
   if (!std::isfinite(o.epsilon) || !(o.epsilon >= 0) || !(o.epsilon < 1)) {
     return Status::InvalidArgument("bandit.epsilon: must be in [0, 1), got " +
                                    FormatDouble(o.epsilon));
+  }
+  if (!std::isfinite(o.epsilon_relative) || !(o.epsilon_relative >= 0) ||
+      !(o.epsilon_relative < 1)) {
+    return Status::InvalidArgument("bandit.epsilon_relative: must be in [0, 1), got " +
+                                   FormatDouble(o.epsilon_relative));
   }
   return Status::Ok();
 }
@@ -107,6 +116,82 @@ KlInterval KlConfidenceInterval(std::uint64_t successes, std::uint64_t trials, d
       (t * Kl(p, mid) <= beta ? lo : hi) = mid;
     }
     interval.upper = hi;
+  }
+  return interval;
+}
+
+HypergeometricTails HypergeometricTail(std::uint64_t x, std::uint64_t population,
+                                       std::uint64_t marked, std::uint64_t draws) {
+  HypergeometricTails tails;
+  if (marked > population || draws > population) return tails;
+  // Support [lo, hi]; the pmf is log-concave, so terms fall monotonically away from the mode.
+  const std::uint64_t lo = draws + marked > population ? draws + marked - population : 0;
+  const std::uint64_t hi = std::min(draws, marked);
+  if (x < lo) return HypergeometricTails{0, 1};
+  if (x > hi) return HypergeometricTails{1, 0};
+  const double n = static_cast<double>(population), k = static_cast<double>(marked),
+               t = static_cast<double>(draws);
+  // The mode floor((t + 1)(k + 1) / (n + 2)), clamped to the support.
+  std::uint64_t mode = static_cast<std::uint64_t>(std::floor((t + 1) * (k + 1) / (n + 2)));
+  mode = std::clamp(mode, lo, hi);
+  // pmf(y + 1) / pmf(y) = (k - y)(t - y) / ((y + 1)(n - k - t + y + 1)); terms relative to
+  // pmf(mode) = 1, so no term exceeds 1. The tails are ratios of sums of the same terms.
+  constexpr double kNegligible = 1e-30;
+  double below = 0, above = 0, total = 1;  // sums over y <= x and y >= x of the terms
+  if (mode <= x) below += 1;
+  if (mode >= x) above += 1;
+  double term = 1;
+  for (std::uint64_t y = mode; y < hi; ++y) {  // term for y + 1
+    const double yy = static_cast<double>(y);
+    term *= (k - yy) * (t - yy) / ((yy + 1) * (n - k - t + yy + 1));
+    if (term < kNegligible) break;
+    total += term;
+    if (y + 1 <= x) below += term;
+    if (y + 1 >= x) above += term;
+  }
+  term = 1;
+  for (std::uint64_t y = mode; y > lo; --y) {  // term for y - 1
+    const double yy = static_cast<double>(y);
+    term *= yy * (n - k - t + yy) / ((k - yy + 1) * (t - yy + 1));
+    if (term < kNegligible) break;
+    total += term;
+    if (y - 1 <= x) below += term;
+    if (y - 1 >= x) above += term;
+  }
+  tails.at_most = std::min(1.0, below / total);
+  tails.at_least = std::min(1.0, above / total);
+  return tails;
+}
+
+CountInterval FullRunCountInterval(std::uint64_t successes, std::uint64_t trials,
+                                   std::uint64_t population, double alpha_half) {
+  if (trials > population || successes > trials) return CountInterval{0, population};
+  const std::uint64_t untried = population - trials;
+  // S in [s, s + untried]. P(X <= s | S) falls and P(X >= s | S) rises with S (monotone
+  // likelihood ratio), so each end is a bisection over integers; an end is kept whenever its
+  // tail is > alpha_half, so the interval contains every S the data do not reject.
+  CountInterval interval{successes, successes + untried};
+  {  // upper: the largest S with P(X <= s | S) > alpha_half (S = s always qualifies: tail 1)
+    std::uint64_t ok = successes, bad = successes + untried + 1;
+    while (bad - ok > 1) {
+      const std::uint64_t mid = ok + (bad - ok) / 2;
+      (HypergeometricTail(successes, population, mid, trials).at_most > alpha_half ? ok : bad) =
+          mid;
+    }
+    interval.upper = ok;
+  }
+  {  // lower: the smallest S with P(X >= s | S) > alpha_half (S = s + untried qualifies)
+    std::uint64_t ok = successes + untried, bad = successes;  // bad: exclusive below
+    if (HypergeometricTail(successes, population, successes, trials).at_least > alpha_half) {
+      ok = successes;
+    } else {
+      while (ok - bad > 1) {
+        const std::uint64_t mid = bad + (ok - bad) / 2;
+        (HypergeometricTail(successes, population, mid, trials).at_least > alpha_half ? ok : bad) =
+            mid;
+      }
+    }
+    interval.lower = ok;
   }
   return interval;
 }
@@ -145,6 +230,14 @@ void BanditSelection::UpdateBounds(std::uint32_t a) {
   const double j = static_cast<double>(pulls_[a]);
   const double beta = std::log(2.0) + std::log(static_cast<double>(k_)) + std::log(j) +
                       std::log(j + 1) - std::log(options_.delta);
+  if (options_.bound == BanditBound::kFullRun) {
+    // Each side at alpha / 2 = exp(-beta); the full run's Q is its count over N.
+    const CountInterval count =
+        FullRunCountInterval(successes_[a], std::min(trials_[a], n_), n_, std::exp(-beta));
+    lower_[a] = static_cast<double>(count.lower) / static_cast<double>(n_);
+    upper_[a] = static_cast<double>(count.upper) / static_cast<double>(n_);
+    return;
+  }
   const KlInterval interval = KlConfidenceInterval(successes_[a], trials_[a], beta);
   lower_[a] = interval.lower;
   upper_[a] = interval.upper;
@@ -182,6 +275,19 @@ std::size_t BanditSelection::pullable() const {
       std::count_if(cursors_.begin(), cursors_.end(), [&](std::uint64_t c) { return c < n_; }));
 }
 
+bool BanditSelection::Settled(std::uint32_t a, std::uint32_t g) const {
+  return (1 - options_.epsilon_relative) * upper_[a] - options_.epsilon <= lower_[g];
+}
+
+double BanditSelection::Draw(std::uint32_t a, std::uint64_t key) const {
+  const double s = static_cast<double>(successes_[a]);
+  const double f = static_cast<double>(trials_[a] - successes_[a]);
+  const double theta = BetaDraw(1 + s, 1 + f, key);
+  if (options_.bound != BanditBound::kFullRun) return theta;
+  const double untried = static_cast<double>(n_ - std::min(trials_[a], n_));
+  return (s + untried * theta) / static_cast<double>(n_);
+}
+
 double BanditSelection::leader_lower() const { return lower_[Leader()]; }
 
 double BanditSelection::challenger_upper() const {
@@ -195,15 +301,14 @@ double BanditSelection::challenger_upper() const {
 
 std::vector<std::uint32_t> BanditSelection::Choose() const {
   // Open: the candidates that can still change the answer. a != g is open while its cursor
-  // is below N and U_a > L_g - epsilon (else, with the bounds holding, it is not more than
-  // epsilon better than g, and more trials of it cannot make the rule hold sooner); g is open
-  // while its cursor is below N and some other candidate is open or still above the line.
+  // is below N and it is not Settled (else, with the bounds holding, it is not more than the
+  // tolerance better than g, and more trials of it cannot make the rule hold sooner); g is
+  // open while its cursor is below N and some other candidate is not Settled.
   const std::uint32_t g = Leader();
-  const double line = lower_[g] - options_.epsilon;
   std::vector<std::uint32_t> open;
   bool ambiguous = false;
   for (std::uint32_t a = 0; a < k_; ++a) {
-    if (a == g || !(upper_[a] > line)) continue;
+    if (a == g || Settled(a, g)) continue;
     ambiguous = true;
     if (cursors_[a] < n_) open.push_back(a);
   }
@@ -212,15 +317,11 @@ std::vector<std::uint32_t> BanditSelection::Choose() const {
   }
   if (open.empty()) return open;
   const std::size_t batch = options_.batch;
+  const std::uint64_t step_key = Mix(Mix(Mix(seed_ ^ kThompsonSalt) ^ step_));
   if (options_.kind == ScheduleKind::kThompson) {
-    const std::uint64_t step_key = Mix(Mix(Mix(seed_ ^ kThompsonSalt) ^ step_));
     std::vector<std::pair<double, std::uint32_t>> draws;
     draws.reserve(open.size());
-    for (std::uint32_t a : open) {
-      const double s = static_cast<double>(successes_[a]);
-      const double f = static_cast<double>(trials_[a] - successes_[a]);
-      draws.emplace_back(BetaDraw(1 + s, 1 + f, Mix(step_key ^ a)), a);
-    }
+    for (std::uint32_t a : open) draws.emplace_back(Draw(a, Mix(step_key ^ a)), a);
     const std::size_t take = std::min(batch, draws.size());
     auto larger = [](const std::pair<double, std::uint32_t>& x,
                      const std::pair<double, std::uint32_t>& y) {
@@ -230,6 +331,37 @@ std::vector<std::uint32_t> BanditSelection::Choose() const {
                       draws.end(), larger);
     std::vector<std::uint32_t> chosen;
     for (std::size_t i = 0; i < take; ++i) chosen.push_back(draws[i].second);
+    return chosen;
+  }
+  if (options_.kind == ScheduleKind::kTopTwo) {
+    // Top-two Thompson (Russo 2016; Jourdan et al. 2022 for the stopping rule), batched: slot i
+    // draws every open candidate not yet chosen (stream (step, 2i)) and takes the argmax I; on
+    // a fair coin of (step, i) it takes instead the argmax J != I of a second draw (stream
+    // (step, 2i + 1)), the challenger. Argmax ties go to the smaller index.
+    std::vector<std::uint32_t> chosen;
+    std::vector<bool> taken(k_, false);
+    auto argmax = [&](std::uint64_t stream, std::uint32_t skip) {
+      double best = -1;
+      std::uint32_t best_a = static_cast<std::uint32_t>(k_);
+      const std::uint64_t key = Mix(step_key ^ Mix(stream));
+      for (std::uint32_t a : open) {
+        if (taken[a] || a == skip) continue;
+        const double d = Draw(a, Mix(key ^ a));
+        if (d > best) best = d, best_a = a;
+      }
+      return best_a;
+    };
+    const std::uint32_t none = static_cast<std::uint32_t>(k_);
+    for (std::size_t i = 0; i < std::min(batch, open.size()); ++i) {
+      const std::uint32_t leader = argmax(2 * i, none);
+      std::uint32_t pick = leader;
+      if (Mix(step_key ^ (0xc0ffeeULL + i)) >> 63) {
+        const std::uint32_t challenger = argmax(2 * i + 1, leader);
+        if (challenger != none) pick = challenger;
+      }
+      taken[pick] = true;
+      chosen.push_back(pick);
+    }
     return chosen;
   }
   // LUCB: the leader and the challengers of largest upper bound.
@@ -296,11 +428,11 @@ void BanditSelection::EndStep() {
   ++steps_done_;
   const std::uint32_t g = Leader();
   points_.push_back(BanditPoint{evaluations_, frontier_, g, step_chosen_});
-  double challenger = -std::numeric_limits<double>::infinity();
-  for (std::uint32_t a = 0; a < k_; ++a) {
-    if (a != g) challenger = std::max(challenger, upper_[a]);
+  bool settled = true;
+  for (std::uint32_t a = 0; a < k_ && settled; ++a) {
+    if (a != g) settled = Settled(a, g);
   }
-  if (lower_[g] >= challenger - options_.epsilon) {
+  if (settled) {
     stopped_confident_ = true;
     done_ = true;
     return;

@@ -58,10 +58,19 @@
 
 namespace tolgrasp {
 
-enum class ScheduleKind { kRounds, kThompson, kLucb };
+enum class ScheduleKind { kRounds, kThompson, kLucb, kTopTwo };
 
-// "rounds", "thompson", "lucb".
+// "rounds", "thompson", "lucb", "top-two".
 const char* ScheduleKindName(ScheduleKind kind);
+
+// What the confidence bounds of the stopping rule bound (see the rules above).
+enum class BanditBound {
+  kPopulation,  // Q_a = the candidate's success probability p_a (Chernoff-KL bounds)
+  kFullRun,     // Q_a = the full run's Q: its success count on all N perturbations, over N
+};
+
+// "population", "full-run".
+const char* BanditBoundName(BanditBound bound);
 
 struct BanditOptions {
   ScheduleKind kind = ScheduleKind::kRounds;
@@ -70,11 +79,13 @@ struct BanditOptions {
   std::uint64_t initial = 2;          // warm-up: every candidate on [0, initial), >= 1
   double delta = 0.05;                // error probability of the stopping rule, (0, 1)
   double epsilon = 0.02;              // tolerance of the stopping rule (absolute Q), [0, 1)
+  double epsilon_relative = 0;        // tolerance relative to the challenger's U, [0, 1)
+  BanditBound bound = BanditBound::kPopulation;
   std::uint64_t max_evaluations = 0;  // evaluation budget of the selection; 0 = none
 };
 
 // Errors name "bandit.batch", "bandit.block", "bandit.initial", "bandit.delta",
-// "bandit.epsilon". Only checked for a bandit kind.
+// "bandit.epsilon", "bandit.epsilon_relative". Only checked for a bandit kind.
 Status ValidateBandit(const BanditOptions& options);
 
 // The Chernoff-KL confidence interval of s successes in t trials at exploration rate beta
@@ -84,6 +95,29 @@ struct KlInterval {
   double upper = 1;
 };
 KlInterval KlConfidenceInterval(std::uint64_t successes, std::uint64_t trials, double beta);
+
+// Hypergeometric tails: X = successes among `draws` drawn without replacement from a
+// population of `population` with `marked` successes. Returns P(X <= x) and P(X >= x)
+// (each 1 outside the support on its side, 0 beyond it on the other), computed by the pmf
+// recurrence from the mode (no overflow; relative terms below 1e-30 dropped). Exposed for tests.
+struct HypergeometricTails {
+  double at_most = 0;   // P(X <= x)
+  double at_least = 0;  // P(X >= x)
+};
+HypergeometricTails HypergeometricTail(std::uint64_t x, std::uint64_t population,
+                                       std::uint64_t marked, std::uint64_t draws);
+
+// The exact finite-population interval of the full run's success count S given `successes`
+// in `trials` of its `population` perturbations (the trials a uniform subset, as a prefix of
+// exchangeable draws is): [S_lo, S_hi] = the S whose one-sided tails at `successes` are both
+// > alpha_half. Each side fails with probability <= alpha_half; trials == population gives
+// the point S = successes. Exposed for tests.
+struct CountInterval {
+  std::uint64_t lower = 0;
+  std::uint64_t upper = 0;
+};
+CountInterval FullRunCountInterval(std::uint64_t successes, std::uint64_t trials,
+                                   std::uint64_t population, double alpha_half);
 
 // A Beta(a, b) variate (a, b >= 1) from the hash stream `key` (a pure function of its inputs).
 double BetaDraw(double a, double b, std::uint64_t key);
@@ -136,6 +170,12 @@ class BanditSelection {
 
  private:
   void UpdateBounds(std::uint32_t a);
+  // With the bounds holding, a (!= g) cannot be more than the tolerance better than g:
+  // (1 - epsilon_relative) U_a - epsilon <= L_g.
+  bool Settled(std::uint32_t a, std::uint32_t g) const;
+  // A Thompson draw of candidate a's Q for stream `key` (the full run's fraction under
+  // kFullRun: its known successes plus theta times its untried perturbations, over N).
+  double Draw(std::uint32_t a, std::uint64_t key) const;
   void EndStep();
   std::vector<std::uint32_t> Choose() const;
   void Enqueue(const std::vector<std::uint32_t>& chosen);

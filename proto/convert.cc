@@ -660,9 +660,11 @@ Result<ScheduleOptions> ResolveSchedule(v1::JobSpec* spec, const JobLimits& limi
     const std::string& name = bandit->schedule();
     if (name.empty() || name == "rounds") {
       bandit->set_schedule("rounds");
-    } else if (name == "thompson" || name == "lucb") {
+    } else if (name == "thompson" || name == "lucb" || name == "top-two") {
       BanditOptions& options = schedule.bandit;
-      options.kind = name == "thompson" ? ScheduleKind::kThompson : ScheduleKind::kLucb;
+      options.kind = name == "thompson" ? ScheduleKind::kThompson
+                     : name == "lucb"   ? ScheduleKind::kLucb
+                                        : ScheduleKind::kTopTwo;
       const BanditOptions bandit_defaults;
       if (!bandit->has_batch()) bandit->set_batch(bandit_defaults.batch);
       if (!bandit->has_block()) bandit->set_block(static_cast<std::uint32_t>(bandit_defaults.block));
@@ -670,6 +672,8 @@ Result<ScheduleOptions> ResolveSchedule(v1::JobSpec* spec, const JobLimits& limi
       if (!bandit->has_delta()) bandit->set_delta(bandit_defaults.delta);
       if (!bandit->has_epsilon()) bandit->set_epsilon(bandit_defaults.epsilon);
       if (!bandit->has_max_evaluations()) bandit->set_max_evaluations(bandit_defaults.max_evaluations);
+      if (!bandit->has_epsilon_relative()) bandit->set_epsilon_relative(bandit_defaults.epsilon_relative);
+      if (bandit->bound().empty()) bandit->set_bound(BanditBoundName(bandit_defaults.bound));
       if (bandit->batch() < 1) return Invalid("bandit.batch", "must be >= 1 candidate", Num(bandit->batch()));
       if (bandit->block() < 1) {
         return Invalid("bandit.block", "must be >= 1 perturbation", Num(bandit->block()));
@@ -685,6 +689,16 @@ Result<ScheduleOptions> ResolveSchedule(v1::JobSpec* spec, const JobLimits& limi
       if (!std::isfinite(bandit->epsilon()) || bandit->epsilon() < 0 || bandit->epsilon() >= 1) {
         return Invalid("bandit.epsilon", "must be in [0, 1) (tolerance on Q of the stop)",
                        Num(bandit->epsilon()));
+      }
+      if (!std::isfinite(bandit->epsilon_relative()) || bandit->epsilon_relative() < 0 ||
+          bandit->epsilon_relative() >= 1) {
+        return Invalid("bandit.epsilon_relative",
+                       "must be in [0, 1) (tolerance of the stop relative to Q)",
+                       Num(bandit->epsilon_relative()));
+      }
+      if (bandit->bound() != "population" && bandit->bound() != "full-run") {
+        return Invalid("bandit.bound", "must be population or full-run",
+                       "\"" + bandit->bound() + "\"");
       }
       if (schedule.perturbations_per_round.size() != 1) {
         return Invalid("perturbations_per_round",
@@ -704,8 +718,11 @@ Result<ScheduleOptions> ResolveSchedule(v1::JobSpec* spec, const JobLimits& limi
       options.delta = bandit->delta();
       options.epsilon = bandit->epsilon();
       options.max_evaluations = bandit->max_evaluations();
+      options.epsilon_relative = bandit->epsilon_relative();
+      options.bound = bandit->bound() == "full-run" ? BanditBound::kFullRun : BanditBound::kPopulation;
     } else {
-      return Invalid("bandit.schedule", "must be rounds, thompson or lucb", "\"" + name + "\"");
+      return Invalid("bandit.schedule", "must be rounds, thompson, lucb or top-two",
+                     "\"" + name + "\"");
     }
   }
 

@@ -195,7 +195,7 @@ TEST(BanditScheduleTest, LucbErrorRateIsWithinDelta) {
 TEST(BanditScheduleTest, UnitsArePrefixBlocksAndNoIndexIsEvaluatedTwice) {
   World world{{}};
   for (int a = 0; a < 40; ++a) world.q.push_back(0.02 * a + (a % 7 == 0 ? 0.1 : 0));
-  for (ScheduleKind kind : {ScheduleKind::kThompson, ScheduleKind::kLucb}) {
+  for (ScheduleKind kind : {ScheduleKind::kThompson, ScheduleKind::kLucb, ScheduleKind::kTopTwo}) {
     ScheduleOptions s = Bandit(kind, 300, 9);
     s.bandit.batch = 5;
     s.bandit.block = 7;
@@ -309,11 +309,11 @@ TEST(BanditScheduleTest, PartialFirstKCompletionsConsumeTheRange) {
   EXPECT_EQ(sum.q_star, sum.q_star_selection);
 }
 
-// Clearly worse candidates (U_a below L_g - epsilon) are never pulled again; only the ones in
-// doubt run on towards N.
+// Settled candidates (U_a - epsilon <= L_g: not more than epsilon better than g, with the
+// bounds holding) are never pulled again; only the ones in doubt run on towards N.
 TEST(BanditScheduleTest, ClearlyWorseCandidatesStopBeingPulled) {
   World world{{0.95, 0.94, 0.1, 0.0, 0.05}};
-  for (ScheduleKind kind : {ScheduleKind::kThompson, ScheduleKind::kLucb}) {
+  for (ScheduleKind kind : {ScheduleKind::kThompson, ScheduleKind::kLucb, ScheduleKind::kTopTwo}) {
     ScheduleOptions s = Bandit(kind, 3000, 2);
     s.bandit.epsilon = 0.005;
     s.bandit.batch = 2;
@@ -325,7 +325,7 @@ TEST(BanditScheduleTest, ClearlyWorseCandidatesStopBeingPulled) {
     EXPECT_EQ(sum.tallies[1].trials, 3000u);
     for (std::uint32_t a = 2; a < 5; ++a) {
       EXPECT_LT(sum.tallies[a].trials, 100u) << a;
-      EXPECT_LT(sum.bandit_upper[a], sum.leader_lower - 0.005) << a;
+      EXPECT_LE(sum.bandit_upper[a] - 0.005, sum.leader_lower) << a;
     }
   }
 }
@@ -371,8 +371,9 @@ TEST(BanditScheduleTest, LocalPlanIsThreadIndependent) {
   Result<std::vector<Grasp>> candidates = GenerateCandidates(job.part, params);
   ASSERT_TRUE(candidates.ok());
   job.candidates = std::move(candidates).value();
-  for (ScheduleKind kind : {ScheduleKind::kThompson, ScheduleKind::kLucb}) {
+  for (ScheduleKind kind : {ScheduleKind::kThompson, ScheduleKind::kLucb, ScheduleKind::kTopTwo}) {
     ScheduleOptions s = Bandit(kind, 400, 11);
+    if (kind == ScheduleKind::kTopTwo) s.bandit.bound = BanditBound::kFullRun;
     s.confirmation.perturbations = 50;
     s.bandit.epsilon = 0.1;
     s.bandit.max_evaluations = 4000;
@@ -393,6 +394,208 @@ TEST(BanditScheduleTest, LocalPlanIsThreadIndependent) {
       EXPECT_EQ(x.tallies[i].trials, y.tallies[i].trials);
     }
   }
+}
+
+// Hypergeometric tails, population 4 with 2 marked, 2 drawn: P(X = 0, 1, 2) = 1/6, 4/6, 1/6.
+TEST(BanditScheduleTest, HypergeometricTailsAreHandCheckable) {
+  HypergeometricTails at0 = HypergeometricTail(0, 4, 2, 2);
+  EXPECT_NEAR(at0.at_most, 1.0 / 6, 1e-15);
+  EXPECT_NEAR(at0.at_least, 1.0, 1e-15);
+  HypergeometricTails at1 = HypergeometricTail(1, 4, 2, 2);
+  EXPECT_NEAR(at1.at_most, 5.0 / 6, 1e-15);
+  EXPECT_NEAR(at1.at_least, 5.0 / 6, 1e-15);
+  HypergeometricTails at2 = HypergeometricTail(2, 4, 2, 2);
+  EXPECT_NEAR(at2.at_most, 1.0, 1e-15);
+  EXPECT_NEAR(at2.at_least, 1.0 / 6, 1e-15);
+  // Outside the support (at least 1 marked among 3 of 4 when 2 are marked).
+  EXPECT_EQ(HypergeometricTail(0, 4, 2, 3).at_most, 0.0);
+  EXPECT_EQ(HypergeometricTail(0, 4, 2, 3).at_least, 1.0);
+  EXPECT_EQ(HypergeometricTail(3, 4, 2, 3).at_least, 0.0);
+}
+
+// Fast recurrence vs the direct sum of lgamma-based pmf terms on random (x, N, K, t).
+TEST(BanditScheduleTest, HypergeometricTailsMatchTheDirectSum) {
+  auto log_choose = [](double n, double k) {
+    return std::lgamma(n + 1) - std::lgamma(k + 1) - std::lgamma(n - k + 1);
+  };
+  for (std::uint64_t i = 0; i < 300; ++i) {
+    const std::uint64_t n = 1 + Hash(i) % 600, k = Hash(i + 1000) % (n + 1),
+                        t = Hash(i + 2000) % (n + 1);
+    const std::uint64_t lo = t + k > n ? t + k - n : 0, hi = std::min(t, k);
+    const std::uint64_t x = lo + Hash(i + 3000) % (hi - lo + 1);
+    double at_most = 0, at_least = 0;
+    for (std::uint64_t y = lo; y <= hi; ++y) {
+      const double p = std::exp(log_choose(static_cast<double>(k), static_cast<double>(y)) +
+                                log_choose(static_cast<double>(n - k), static_cast<double>(t - y)) -
+                                log_choose(static_cast<double>(n), static_cast<double>(t)));
+      if (y <= x) at_most += p;
+      if (y >= x) at_least += p;
+    }
+    const HypergeometricTails fast = HypergeometricTail(x, n, k, t);
+    EXPECT_NEAR(fast.at_most, at_most, 1e-9 + 1e-9 * at_most) << n << " " << k << " " << t << " " << x;
+    EXPECT_NEAR(fast.at_least, at_least, 1e-9 + 1e-9 * at_least) << n << " " << k << " " << t << " " << x;
+  }
+}
+
+// N = 10, 5 of 5 tried succeeded, alpha / 2 = 0.025: P(X >= 5 | S) = C(S, 5) / 252 is
+// 1/252 = 0.0040 (S = 5), 6/252 = 0.0238 (6), 21/252 = 0.083 (7), so S_lo = 7; S_hi = 10.
+// All 10 tried: the point S = s.
+TEST(BanditScheduleTest, FullRunCountIntervalIsHandCheckable) {
+  CountInterval all = FullRunCountInterval(5, 5, 10, 0.025);
+  EXPECT_EQ(all.lower, 7u);
+  EXPECT_EQ(all.upper, 10u);
+  CountInterval none = FullRunCountInterval(0, 5, 10, 0.025);  // the mirror image
+  EXPECT_EQ(none.lower, 0u);
+  EXPECT_EQ(none.upper, 3u);
+  CountInterval done = FullRunCountInterval(4, 10, 10, 1e-9);
+  EXPECT_EQ(done.lower, 4u);
+  EXPECT_EQ(done.upper, 4u);
+  CountInterval untried = FullRunCountInterval(0, 0, 10, 0.025);
+  EXPECT_EQ(untried.lower, 0u);
+  EXPECT_EQ(untried.upper, 10u);
+}
+
+// Coverage: over 4,000 full runs of 200 Bernoulli(0.3) trials, the interval from the first 50
+// at alpha / 2 = 0.05 misses the full run's count at most ~10% of the time (5% a side).
+TEST(BanditScheduleTest, FullRunCountIntervalCoversTheFullRun) {
+  int low = 0, high = 0;
+  for (std::uint64_t r = 0; r < 4000; ++r) {
+    std::uint64_t prefix = 0, total = 0;
+    for (std::uint64_t k = 0; k < 200; ++k) {
+      const bool hit = static_cast<double>(Hash(Hash(r) ^ k) >> 11) * 0x1.0p-53 < 0.3;
+      total += hit ? 1 : 0;
+      if (k < 50) prefix += hit ? 1 : 0;
+    }
+    const CountInterval c = FullRunCountInterval(prefix, 50, 200, 0.05);
+    low += total < c.lower ? 1 : 0;
+    high += total > c.upper ? 1 : 0;
+  }
+  EXPECT_LE(low, 250);  // 5% of 4,000 = 200, sd ~14
+  EXPECT_LE(high, 250);
+  EXPECT_GT(low + high, 0);  // not vacuous: the interval is not the whole range
+}
+
+// The stopping rule on two arms with known counts, hand-checked: N = 10, warm-up 5 (step 0),
+// K = 2 and delta 0.2 give alpha / 2 = delta / (2 K j (j + 1)) = 0.025 after one pull. Arm 0
+// has 5 of 5, arm 1 has 0 of 5. Full-run bounds: S_0 in [7, 10], S_1 in [0, 3], so
+// U_1 = 0.3 <= L_0 = 0.7 and it stops. Population (KL) bounds with 5 trials each: L_0 =
+// exp(-log(2 / 0.05) / 5) = 0.478 < U_1 = 0.522, so it does not.
+TEST(BanditScheduleTest, StoppingRuleOnTwoArmsWithKnownCounts) {
+  BanditOptions o;
+  o.kind = ScheduleKind::kLucb;
+  o.initial = 5;
+  o.delta = 0.2;
+  o.epsilon = 0;
+  ShardCounts counts;
+  counts.evaluated = 5;
+  counts.successes = {5, 0};
+  o.bound = BanditBound::kFullRun;
+  BanditSelection full(2, 10, o, 1);
+  full.Complete(counts);
+  EXPECT_TRUE(full.done());
+  EXPECT_TRUE(full.stopped_confident());
+  EXPECT_EQ(full.Leader(), 0u);
+  EXPECT_DOUBLE_EQ(full.leader_lower(), 0.7);
+  EXPECT_DOUBLE_EQ(full.challenger_upper(), 0.3);
+  o.bound = BanditBound::kPopulation;
+  BanditSelection population(2, 10, o, 1);
+  population.Complete(counts);
+  EXPECT_FALSE(population.done());
+  EXPECT_NEAR(population.leader_lower(), std::exp(-std::log(40.0) / 5), 1e-9);
+  EXPECT_NEAR(population.challenger_upper(), 1 - std::exp(-std::log(40.0) / 5), 1e-9);
+}
+
+// The relative tolerance, hand-checked: delta 0.02 gives alpha / 2 = 0.0025. Arm 0 has 5 of 5:
+// P(X >= 5 | S = 5) = 1/252 = 0.0040 > 0.0025, so S_0 >= 5 only (L_0 = 0.5). Arm 1 has 1 of
+// 5: P(X <= 1 | S = 6) = 6/252 = 0.024 > 0.0025, so U_1 = 0.6. With epsilon 0 it goes on
+// (0.6 > 0.5); with epsilon_relative 0.2 it stops ((1 - 0.2) 0.6 = 0.48 <= 0.5); with 0.1 it
+// goes on (0.54 > 0.5).
+TEST(BanditScheduleTest, RelativeEpsilonStopsWhenTheChallengerIsWithinItsFraction) {
+  ShardCounts counts;
+  counts.evaluated = 5;
+  counts.successes = {5, 1};
+  for (double relative : {0.0, 0.1, 0.2}) {
+    SCOPED_TRACE(relative);
+    BanditOptions o;
+    o.kind = ScheduleKind::kTopTwo;
+    o.initial = 5;
+    o.delta = 0.02;
+    o.epsilon = 0;
+    o.epsilon_relative = relative;
+    o.bound = BanditBound::kFullRun;
+    BanditSelection b(2, 10, o, 3);
+    b.Complete(counts);
+    EXPECT_DOUBLE_EQ(b.leader_lower(), 0.5);
+    EXPECT_DOUBLE_EQ(b.challenger_upper(), 0.6);
+    EXPECT_EQ(b.done(), relative == 0.2);
+    if (!b.done()) {  // the next step pulls [5, 15) clipped to N = 10
+      EXPECT_EQ(b.Next().begin, 5u);
+      EXPECT_EQ(b.Next().end, 10u);
+    }
+  }
+  BanditOptions bad;
+  bad.kind = ScheduleKind::kTopTwo;
+  bad.epsilon_relative = -0.5;
+  EXPECT_EQ(ValidateBandit(bad).message(), "bandit.epsilon_relative: must be in [0, 1), got -0.5");
+}
+
+// Full-run bounds are exact at N: a candidate run to N has L = U = its full-run Q, so two
+// arms 0.62 and 0.60 (relative gap 3.3%) are told apart by the relative 3% rule, and the
+// chosen one's full-run Q is within 3% of the best full-run Q, for every seed.
+TEST(BanditScheduleTest, FullRunRelativeRuleMeetsItsCriterionOnAFullRun) {
+  World world{{0.62, 0.6, 0.3, 0.55, 0.61}};
+  const std::uint64_t n = 400;
+  for (ScheduleKind kind : {ScheduleKind::kLucb, ScheduleKind::kTopTwo, ScheduleKind::kThompson}) {
+    for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+      SCOPED_TRACE(std::string(ScheduleKindName(kind)) + " seed " + std::to_string(seed));
+      world.world = seed;
+      ScheduleOptions s = Bandit(kind, n, seed);
+      s.bandit.bound = BanditBound::kFullRun;
+      s.bandit.epsilon = 0;
+      s.bandit.epsilon_relative = 0.03;
+      s.bandit.delta = 0.05;
+      s.confirmation.perturbations = 0;
+      const PlanSummary sum = Drive(world, s).summary;
+      std::vector<double> full(world.q.size(), 0);
+      for (std::uint32_t a = 0; a < world.q.size(); ++a) {
+        for (std::uint64_t k = 0; k < n; ++k) full[a] += world.Success(a, k) ? 1 : 0;
+        full[a] /= static_cast<double>(n);
+        if (sum.tallies[a].trials == n) {  // exact at N
+          EXPECT_EQ(sum.bandit_lower[a], full[a]);
+          EXPECT_EQ(sum.bandit_upper[a], full[a]);
+        }
+        EXPECT_LE(sum.bandit_lower[a], full[a]);
+        EXPECT_GE(sum.bandit_upper[a], full[a]);
+      }
+      const double best = *std::max_element(full.begin(), full.end());
+      EXPECT_GE(full[sum.best], 0.97 * best);
+      EXPECT_LT(sum.evaluations, n * world.q.size());
+    }
+  }
+}
+
+TEST(BanditScheduleTest, TopTwoIsDeterministicForASeedAndSplitsBetweenLeaderAndChallenger) {
+  World world{{0.3, 0.8, 0.5, 0.75}};
+  ScheduleOptions s = Bandit(ScheduleKind::kTopTwo, 2000, 5);
+  s.bandit.batch = 1;
+  s.bandit.max_evaluations = 1500;
+  const Driven a = Drive(world, s), b = Drive(world, s);
+  ASSERT_EQ(a.units.size(), b.units.size());
+  for (std::size_t i = 0; i < a.units.size(); ++i) {
+    EXPECT_EQ(a.units[i].range.begin, b.units[i].range.begin);
+    EXPECT_EQ(a.units[i].active, b.units[i].active);
+  }
+  s.tie_seed = 6;
+  const Driven c = Drive(world, s);
+  bool differs = c.units.size() != a.units.size();
+  for (std::size_t i = 0; !differs && i < a.units.size(); ++i) {
+    differs = a.units[i].active != c.units[i].active;
+  }
+  EXPECT_TRUE(differs);
+  // Half the pulls go to a challenger: the runner-up (0.75) gets a large share, not a sliver.
+  EXPECT_GT(a.summary.tallies[3].trials, 300u);
+  EXPECT_GT(a.summary.tallies[1].trials, 300u);
+  EXPECT_LT(a.summary.tallies[0].trials, 200u);
 }
 
 }  // namespace

@@ -1,4 +1,5 @@
-// Bandit schedules on a cluster (issue 9 section 6): a thompson and a lucb job give a result
+// Bandit schedules on a cluster (issue 9 section 6): a thompson, a lucb and a top-two job
+// (full-run bounds, relative epsilon) give a result
 // bit-identical to `tolgrasp plan` of the same job and seed, for any shard size, and a
 // first-k bandit job keeps the per-candidate invariants.
 #include "tests/e2e/cluster_harness.h"
@@ -7,9 +8,15 @@ namespace tolgrasp::e2e {
 namespace {
 
 std::vector<std::string> BanditJob(const char* schedule) {
-  return {ExamplePart("l_bracket"), "--perturbations", "200", "--density", "4", "--seed", "7",
-          "--schedule", schedule, "--batch", "6", "--block", "8", "--warmup", "3",
-          "--epsilon", "0.05", "--confirm", "60"};
+  std::vector<std::string> job = {ExamplePart("l_bracket"), "--perturbations", "200", "--density",
+                                  "4", "--seed", "7", "--schedule", schedule, "--batch", "6",
+                                  "--block", "8", "--warmup", "3", "--epsilon", "0.05",
+                                  "--confirm", "60"};
+  // top-two runs the relative rule on the full run's Q (its own bounds and draws).
+  if (std::string(schedule) == "top-two") {
+    job.insert(job.end(), {"--bound", "full-run", "--epsilon-relative", "0.03", "--delta", "0.5"});
+  }
+  return job;
 }
 
 std::string Plan(const TempDir& dir, const std::vector<std::string>& job, const std::string& name,
@@ -23,10 +30,10 @@ std::string Plan(const TempDir& dir, const std::vector<std::string>& job, const 
   return out;
 }
 
-TEST(BanditCluster, ThompsonAndLucbAreBitIdenticalToLocal) {
+TEST(BanditCluster, ThompsonLucbAndTopTwoAreBitIdenticalToLocal) {
   TempDir dir;
   Cluster cluster(dir, 2, 1);
-  for (const char* schedule : {"thompson", "lucb"}) {
+  for (const char* schedule : {"thompson", "lucb", "top-two"}) {
     SCOPED_TRACE(schedule);
     const std::vector<std::string> job = BanditJob(schedule);
     const std::string local_file =

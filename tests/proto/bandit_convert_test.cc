@@ -58,7 +58,7 @@ TEST(BanditConvert, DefaultsAreFilledOnlyForABandit) {
 }
 
 TEST(BanditConvert, ErrorsNameTheFieldAndValue) {
-  EXPECT_EQ(ErrorOf(BanditJob("ucb")), "bandit.schedule: must be rounds, thompson or lucb, got \"ucb\"");
+  EXPECT_EQ(ErrorOf(BanditJob("ucb")), "bandit.schedule: must be rounds, thompson, lucb or top-two, got \"ucb\"");
   v1::JobSpec spec = BanditJob("thompson");
   spec.mutable_bandit()->set_batch(0);
   EXPECT_EQ(ErrorOf(spec), "bandit.batch: must be >= 1 candidate, got 0");
@@ -74,6 +74,13 @@ TEST(BanditConvert, ErrorsNameTheFieldAndValue) {
   spec = BanditJob("lucb");
   spec.mutable_bandit()->set_epsilon(-0.1);
   EXPECT_EQ(ErrorOf(spec).rfind("bandit.epsilon: must be in [0, 1)", 0), 0u) << ErrorOf(spec);
+  spec = BanditJob("top-two");
+  spec.mutable_bandit()->set_epsilon_relative(1);
+  EXPECT_EQ(ErrorOf(spec).rfind("bandit.epsilon_relative: must be in [0, 1)", 0), 0u) << ErrorOf(spec);
+  EXPECT_NE(ErrorOf(spec).find("got 1"), std::string::npos) << ErrorOf(spec);
+  spec = BanditJob("lucb");
+  spec.mutable_bandit()->set_bound("full");
+  EXPECT_EQ(ErrorOf(spec), "bandit.bound: must be population or full-run, got \"full\"");
   spec = BanditJob("lucb");
   spec.clear_perturbations();
   spec.add_perturbations_per_round(20);
