@@ -70,6 +70,10 @@ const char* BanditBoundName(BanditBound bound) {
   return bound == BanditBound::kFullRun ? "full-run" : "population";
 }
 
+const char* BanditExplorationName(BanditExploration exploration) {
+  return exploration == BanditExploration::kHeuristic ? "heuristic" : "union";
+}
+
 Status ValidateBandit(const BanditOptions& o) {
   if (o.kind == ScheduleKind::kRounds) return Status::Ok();
   if (o.batch < 1) return Status::InvalidArgument("bandit.batch: must be >= 1 candidate, got 0");
@@ -226,10 +230,15 @@ BanditSelection::BanditSelection(std::size_t num_candidates, std::uint64_t n,
 }
 
 void BanditSelection::UpdateBounds(std::uint32_t a) {
-  // beta = log(2 / alpha), alpha = delta / (K j (j + 1)), in logs (alpha may underflow).
+  // Union: beta = log(2 / alpha), alpha = delta / (K j (j + 1)), in logs (alpha may
+  // underflow). Heuristic: beta = log((1 + log t) / delta).
   const double j = static_cast<double>(pulls_[a]);
-  const double beta = std::log(2.0) + std::log(static_cast<double>(k_)) + std::log(j) +
-                      std::log(j + 1) - std::log(options_.delta);
+  const double beta =
+      options_.exploration == BanditExploration::kHeuristic
+          ? std::log1p(std::log(static_cast<double>(std::max<std::uint64_t>(trials_[a], 1)))) -
+                std::log(options_.delta)
+          : std::log(2.0) + std::log(static_cast<double>(k_)) + std::log(j) + std::log(j + 1) -
+                std::log(options_.delta);
   if (options_.bound == BanditBound::kFullRun) {
     // Each side at alpha / 2 = exp(-beta); the full run's Q is its count over N.
     const CountInterval count =

@@ -72,6 +72,16 @@ enum class BanditBound {
 // "population", "full-run".
 const char* BanditBoundName(BanditBound bound);
 
+// The exploration rate beta of the bounds (see the rules above).
+enum class BanditExploration {
+  kUnion,      // beta = log(2 K j (j + 1) / delta): every bound at every step holds w.p. 1 - delta
+  kHeuristic,  // beta = log((1 + log t) / delta), t the candidate's trials: no union over
+               // candidates and pulls, so no guarantee (Garivier & Kaufmann 2016's experiments)
+};
+
+// "union", "heuristic".
+const char* BanditExplorationName(BanditExploration exploration);
+
 struct BanditOptions {
   ScheduleKind kind = ScheduleKind::kRounds;
   std::uint32_t batch = 8;            // candidates chosen per step, >= 1
@@ -81,6 +91,7 @@ struct BanditOptions {
   double epsilon = 0.02;              // tolerance of the stopping rule (absolute Q), [0, 1)
   double epsilon_relative = 0;        // tolerance relative to the challenger's U, [0, 1)
   BanditBound bound = BanditBound::kPopulation;
+  BanditExploration exploration = BanditExploration::kUnion;
   std::uint64_t max_evaluations = 0;  // evaluation budget of the selection; 0 = none
 };
 
