@@ -132,6 +132,10 @@ void AddJobFlags(CLI::App* command, JobFlags* flags) {
                       "Bandit stopping rule: what the bounds bound: population (each grasp's "
                       "success probability, default) or full-run (the Q the full run on all N "
                       "perturbations gives it; exact at N)");
+  command->add_option("--exploration", flags->bandit_exploration,
+                      "Bandit bounds' exploration rate: union (log(2 K j (j + 1) / delta), "
+                      "guaranteed, default) or heuristic (log((1 + log t) / delta), narrower, "
+                      "no guarantee)");
   command->add_option("--max-evaluations", flags->bandit_max_evaluations,
                       "Bandit: stop the selection after this many grasp evaluations (default "
                       "0: no budget but N)");
@@ -319,7 +323,7 @@ v1::JobSpec BuildJobSpec(const JobFlags& flags) {
   const bool bandit_flag = flags.bandit_batch || flags.bandit_block || flags.bandit_initial ||
                            flags.bandit_delta || flags.bandit_epsilon ||
                            flags.bandit_epsilon_relative || !flags.bandit_bound.empty() ||
-                           flags.bandit_max_evaluations;
+                           !flags.bandit_exploration.empty() || flags.bandit_max_evaluations;
   if (!flags.schedule.empty() || bandit_flag) {
     v1::BanditSchedule* bandit = spec.mutable_bandit();
     if (!flags.schedule.empty()) bandit->set_schedule(flags.schedule);
@@ -339,11 +343,12 @@ v1::JobSpec BuildJobSpec(const JobFlags& flags) {
     if (flags.bandit_epsilon) bandit->set_epsilon(*flags.bandit_epsilon);
     if (flags.bandit_epsilon_relative) bandit->set_epsilon_relative(*flags.bandit_epsilon_relative);
     if (!flags.bandit_bound.empty()) bandit->set_bound(flags.bandit_bound);
+    if (!flags.bandit_exploration.empty()) bandit->set_exploration(flags.bandit_exploration);
     if (flags.bandit_max_evaluations) bandit->set_max_evaluations(*flags.bandit_max_evaluations);
     if (bandit_flag && bandit->schedule() != "thompson" && bandit->schedule() != "lucb" &&
         bandit->schedule() != "top-two") {
       throw UsageError("--schedule: --batch, --block, --warmup, --delta, --epsilon, "
-                       "--epsilon-relative, --bound and --max-evaluations need --schedule "
+                       "--epsilon-relative, --bound, --exploration and --max-evaluations need --schedule "
                        "thompson, lucb or top-two, got " +
                        (bandit->schedule().empty() ? std::string("no --schedule")
                                                    : "\"" + bandit->schedule() + "\""));

@@ -57,6 +57,7 @@ struct JobFlags {
   std::optional<double> bandit_epsilon;        // --epsilon (bandit.epsilon)
   std::optional<double> bandit_epsilon_relative;  // --epsilon-relative (bandit.epsilon_relative)
   std::string bandit_bound;                    // --bound (bandit.bound)
+  std::string bandit_exploration;              // --exploration (bandit.exploration)
   std::optional<std::uint64_t> bandit_max_evaluations;  // --max-evaluations
   bool trace = false;  // set by commands whose --trace FILE asks for JobSpec.trace
   // --verbose: BuildJobSpec prints what it did to the inputs (a closing duplicate dropped,

@@ -674,6 +674,9 @@ Result<ScheduleOptions> ResolveSchedule(v1::JobSpec* spec, const JobLimits& limi
       if (!bandit->has_max_evaluations()) bandit->set_max_evaluations(bandit_defaults.max_evaluations);
       if (!bandit->has_epsilon_relative()) bandit->set_epsilon_relative(bandit_defaults.epsilon_relative);
       if (bandit->bound().empty()) bandit->set_bound(BanditBoundName(bandit_defaults.bound));
+      if (bandit->exploration().empty()) {
+        bandit->set_exploration(BanditExplorationName(bandit_defaults.exploration));
+      }
       if (bandit->batch() < 1) return Invalid("bandit.batch", "must be >= 1 candidate", Num(bandit->batch()));
       if (bandit->block() < 1) {
         return Invalid("bandit.block", "must be >= 1 perturbation", Num(bandit->block()));
@@ -700,6 +703,10 @@ Result<ScheduleOptions> ResolveSchedule(v1::JobSpec* spec, const JobLimits& limi
         return Invalid("bandit.bound", "must be population or full-run",
                        "\"" + bandit->bound() + "\"");
       }
+      if (bandit->exploration() != "union" && bandit->exploration() != "heuristic") {
+        return Invalid("bandit.exploration", "must be union or heuristic",
+                       "\"" + bandit->exploration() + "\"");
+      }
       if (schedule.perturbations_per_round.size() != 1) {
         return Invalid("perturbations_per_round",
                        "must be absent with bandit.schedule " + name +
@@ -720,6 +727,8 @@ Result<ScheduleOptions> ResolveSchedule(v1::JobSpec* spec, const JobLimits& limi
       options.max_evaluations = bandit->max_evaluations();
       options.epsilon_relative = bandit->epsilon_relative();
       options.bound = bandit->bound() == "full-run" ? BanditBound::kFullRun : BanditBound::kPopulation;
+      options.exploration = bandit->exploration() == "heuristic" ? BanditExploration::kHeuristic
+                                                                 : BanditExploration::kUnion;
     } else {
       return Invalid("bandit.schedule", "must be rounds, thompson, lucb or top-two",
                      "\"" + name + "\"");

@@ -505,6 +505,36 @@ TEST(BanditScheduleTest, StoppingRuleOnTwoArmsWithKnownCounts) {
   EXPECT_NEAR(population.challenger_upper(), 1 - std::exp(-std::log(40.0) / 5), 1e-9);
 }
 
+// The heuristic exploration rate, hand-checked on full-run bounds (N = 10, 5 trials each, arm
+// 0 with 5 successes, arm 1 with 1, delta 0.1). Union: alpha / 2 = 0.1 / (2 * 2 * 1 * 2) =
+// 0.0125; heuristic: alpha / 2 = 0.1 / (1 + log 5) = 0.0383. P(X >= 5 | S) = C(S, 5) / 252 is
+// 6/252 = 0.024 at S = 6 and 21/252 = 0.083 at S = 7; P(X <= 1 | S) = (C(10 - S, 5) + S C(10 -
+// S, 4)) / 252 is 26/252 = 0.103 at S = 5 and 6/252 = 0.024 at S = 6. So union: L_0 = 0.6,
+// U_1 = 0.6; heuristic: L_0 = 0.7, U_1 = 0.5 (the 0.024 tails fall between the two levels).
+TEST(BanditScheduleTest, HeuristicExplorationNarrowsTheBoundsByHand) {
+  ShardCounts counts;
+  counts.evaluated = 5;
+  counts.successes = {5, 1};
+  BanditOptions o;
+  o.kind = ScheduleKind::kLucb;
+  o.initial = 5;
+  o.delta = 0.1;
+  o.epsilon = 0;
+  o.bound = BanditBound::kFullRun;
+  BanditSelection union_rate(2, 10, o, 1);
+  union_rate.Complete(counts);
+  EXPECT_DOUBLE_EQ(union_rate.leader_lower(), 0.6);
+  EXPECT_DOUBLE_EQ(union_rate.challenger_upper(), 0.6);
+  o.exploration = BanditExploration::kHeuristic;
+  BanditSelection heuristic(2, 10, o, 1);
+  heuristic.Complete(counts);
+  EXPECT_DOUBLE_EQ(heuristic.leader_lower(), 0.7);
+  EXPECT_DOUBLE_EQ(heuristic.challenger_upper(), 0.5);
+  EXPECT_TRUE(heuristic.stopped_confident());
+  EXPECT_STREQ(BanditExplorationName(BanditExploration::kHeuristic), "heuristic");
+  EXPECT_STREQ(BanditExplorationName(BanditExploration::kUnion), "union");
+}
+
 // The relative tolerance, hand-checked: delta 0.02 gives alpha / 2 = 0.0025. Arm 0 has 5 of 5:
 // P(X >= 5 | S = 5) = 1/252 = 0.0040 > 0.0025, so S_0 >= 5 only (L_0 = 0.5). Arm 1 has 1 of
 // 5: P(X <= 1 | S = 6) = 6/252 = 0.024 > 0.0025, so U_1 = 0.6. With epsilon 0 it goes on

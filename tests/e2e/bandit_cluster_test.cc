@@ -1,5 +1,5 @@
 // Bandit schedules on a cluster (issue 9 section 6): a thompson, a lucb and a top-two job
-// (full-run bounds, relative epsilon) give a result
+// (full-run bounds, relative epsilon; lucb at the heuristic exploration rate) give a result
 // bit-identical to `tolgrasp plan` of the same job and seed, for any shard size, and a
 // first-k bandit job keeps the per-candidate invariants.
 #include "tests/e2e/cluster_harness.h"
@@ -15,6 +15,11 @@ std::vector<std::string> BanditJob(const char* schedule) {
   // top-two runs the relative rule on the full run's Q (its own bounds and draws).
   if (std::string(schedule) == "top-two") {
     job.insert(job.end(), {"--bound", "full-run", "--epsilon-relative", "0.03", "--delta", "0.5"});
+  }
+  // lucb runs it at the heuristic exploration rate (bench/bandit.sh's best setting).
+  if (std::string(schedule) == "lucb") {
+    job.insert(job.end(), {"--bound", "full-run", "--epsilon-relative", "0.03",
+                           "--delta", "0.2", "--exploration", "heuristic"});
   }
   return job;
 }

@@ -43,6 +43,8 @@ TEST(BanditConvert, DefaultsAreFilledOnlyForABandit) {
   EXPECT_EQ(job->spec.bandit().delta(), 0.05);
   EXPECT_EQ(job->spec.bandit().epsilon(), 0.02);
   EXPECT_EQ(job->spec.bandit().max_evaluations(), 0u);
+  EXPECT_EQ(job->spec.bandit().exploration(), "union");
+  EXPECT_EQ(job->schedule.bandit.exploration, BanditExploration::kUnion);
   // The worker accepts the confirmation's indices [N, N + C).
   EXPECT_EQ(PerturbationIndexEnd(job->schedule), 120u + 500u);
   // Re-resolving the filled spec (what a worker does) gives the same schedule.
@@ -81,6 +83,14 @@ TEST(BanditConvert, ErrorsNameTheFieldAndValue) {
   spec = BanditJob("lucb");
   spec.mutable_bandit()->set_bound("full");
   EXPECT_EQ(ErrorOf(spec), "bandit.bound: must be population or full-run, got \"full\"");
+  spec = BanditJob("lucb");
+  spec.mutable_bandit()->set_exploration("loose");
+  EXPECT_EQ(ErrorOf(spec), "bandit.exploration: must be union or heuristic, got \"loose\"");
+  spec = BanditJob("lucb");
+  spec.mutable_bandit()->set_exploration("heuristic");
+  Result<ResolvedJob> heuristic = ResolveJob(spec);
+  ASSERT_TRUE(heuristic.ok()) << heuristic.status().message();
+  EXPECT_EQ(heuristic->schedule.bandit.exploration, BanditExploration::kHeuristic);
   spec = BanditJob("lucb");
   spec.clear_perturbations();
   spec.add_perturbations_per_round(20);
