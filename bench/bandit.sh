@@ -3,35 +3,42 @@
 # schedules"): on the 10 example parts and 10 generated star-shaped outlines, 5 seeds each,
 # at configuration 1 (examples/jobs/config1.json: rho 1.5, |Phi| 5, N = 500):
 #   1. the full run (every candidate on [0, N)) gives every candidate's full-run Q and Q*;
-#   2. every setting of each schedule (the paper's rounds/keep-fraction grid, thompson with an
-#      evaluation budget of m x |G_1|, lucb at an absolute epsilon, and lucb / thompson /
-#      top-two with the relative stopping rule at 3%) is planned on the same job and seed; its
-#      g*'s full-run Q over Q* is its quality;
+#   2. every setting of each schedule (the paper's rounds/keep-fraction grid; lucb and
+#      top-two with the relative stopping rule at 3% on full-run bounds, union or heuristic
+#      exploration, over warm-up / block / batch / delta; thompson with a budget) is run on the
+#      same job and seed; its g*'s full-run Q over Q* is its quality;
 #   3. per schedule, the best setting is the one of fewest mean evaluations whose worst-case
-#      quality over all 100 instances is >= 0.97 (within 3% of Q*).
-# Evaluations are the selection's (the confirmation, identical for every adaptive schedule,
-# is off: --confirm 0). Usage: bench/bandit.sh [BUILD_DIR] [CONFIG]  (default build/release,
-# examples/jobs/config1.json). Writes out/bandit/ (runs.csv, table.md). ~30 min on 2 cores.
-# OUT=dir and PERTURBATIONS=N (default: the job's) override the output and N.
+#      quality over all instances is >= 0.97 (within 3% of Q*);
+#   4. "anytime": per run, the evaluations after which g* so far stays within 3% of Q* to the
+#      end of the run (Laskey et al. 2015's measure: it needs Q*, so no schedule can stop there).
+# Steps 1-2 use build/.../bench/bandit_replay: one full run per instance (the outcome matrix),
+# then every setting drives the real AdaptivePlan on counts summed from it. Step 5 checks the
+# replay against the CLI: `tolgrasp plan --confirm 0` with each schedule's best setting (and
+# the full run) on every instance must give the same evaluations and g* (exit 1 otherwise).
+# Evaluations are the selection's (the confirmation, the same C x top for every adaptive
+# schedule, is off). Usage: bench/bandit.sh [BUILD_DIR] [CONFIG]  (default build/release,
+# examples/jobs/config1.json). SEEDS=6,7,8,9,10 STAR0=10 measure a second, disjoint set (seeds
+# and outlines); CHECK=0 skips the CLI check. Writes out/bandit/ (runs.csv, table.md).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build="${1:-build/release}"
 config="${2:-examples/jobs/config1.json}"
 out="${OUT:-out/bandit}"
 mkdir -p "$out/parts" "$out/runs"
-exec python3 - "$build/client/tolgrasp" "$config" "$out" "${PERTURBATIONS:-}" <<'PY'
+exec python3 - "$build" "$config" "$out" "${SEEDS:-1,2,3,4,5}" "${STAR0:-0}" "${CHECK:-1}" <<'PY'
 import csv, json, math, os, random, subprocess, sys
 from concurrent.futures import ThreadPoolExecutor
 
-bin, config, out, n_override = sys.argv[1:5]
-seeds = [1, 2, 3, 4, 5]
+build, config, out, seeds, star0, check = sys.argv[1:7]
+seeds = [int(s) for s in seeds.split(",")]
+star0 = int(star0)
 
 parts = [f"examples/parts/{p}.json" for p in
          ["rectangle", "convex_vertex", "three_vertex", "thin_rectangle", "l_bracket",
           "t_bracket", "u_channel", "z_bracket", "gusseted_bracket", "notched_plate"]]
 # 10 other outlines: star-shaped polygons r(theta) = 1 + sum_k a_k cos(k theta + phi_k),
 # 12-36 vertices, 60 mm across, the example parts' tolerances. Seeded: the same every run.
-for i in range(10):
+for i in range(star0, star0 + 10):
     rng = random.Random(1000 + i)
     n = rng.randint(12, 36)
     harmonics = [(k, rng.uniform(0, 0.35 / k ** 0.5), rng.uniform(0, 2 * math.pi))
@@ -47,94 +54,111 @@ for i in range(10):
                "tolerance": {"vertex_sigma": 0.8, "com_sigma": 1.5}}, open(path, "w"))
     parts.append(path)
 
-# The paper's grid at N = 500; with PERTURBATIONS=N every round scales by N / 500.
-scale = int(n_override) / 500 if n_override else 1
-pruning = [(",".join(str(round(int(m) * scale)) for m in r.split(",")), k)
-           for r in ["10,490", "20,480", "50,450", "5,45,450", "10,40,450", "20,80,400"]
-           for k in [0.02, 0.05, 0.1, 0.2]]
-budgets = [5, 12, 20]          # thompson: max evaluations = m x |G_1|
-epsilons = [0.02, 0.15]        # lucb, absolute epsilon on population bounds
-# The relative rule on the full run's Q (docs/model.md, "Bandit schedules"): --epsilon 0
-# --epsilon-relative 0.03 is exactly the table's criterion (quality >= 0.97) with probability
-# >= 1 - delta; (schedule, bound, delta).
-relative = [("lucb", "population", 0.05), ("lucb", "full-run", 0.05), ("lucb", "full-run", 0.5),
-            ("thompson", "full-run", 0.5), ("top-two", "full-run", 0.05),
-            ("top-two", "full-run", 0.5)]
+# Settings as bandit_replay words; cli() turns them into `tolgrasp plan` flags.
+settings = ["rounds=500"]
+for r in ["10,490", "20,480", "30,470", "50,450", "100,400", "5,45,450", "10,40,450",
+          "20,80,400", "50,150,300"]:
+    for k in [0.02, 0.05, 0.1, 0.2]:
+        settings.append(f"rounds={r} keep={k}")
+for m in [5, 12, 20]:
+    settings.append(f"schedule=thompson max={m}x")
+rel = "bound=full-run epsilon-relative=0.03 epsilon=0"
+for s in ["lucb", "top-two"]:
+    settings.append(f"schedule={s} {rel} delta=0.05 exploration=union warmup=5 block=10 batch=1")
+    settings.append(f"schedule={s} {rel} delta=0.5 exploration=union warmup=5 block=10 batch=1")
+    for d in [0.05, 0.1, 0.2, 0.3]:
+        for w, b, bt in [(3, 5, 2), (3, 5, 4), (3, 5, 8), (5, 10, 4)]:
+            settings.append(f"schedule={s} {rel} delta={d} exploration=heuristic "
+                            f"warmup={w} block={b} batch={bt}")
 
-def plan(args, name):
-    path = f"{out}/runs/{name}.json"
-    if not os.path.exists(path):
-        extra = ["--perturbations", n_override] if n_override and "--rounds" not in args else []
-        subprocess.run(["nice", "-n", "10", bin, "plan", *args, *extra, "--job", config,
-                        "--confirm", "0", "--quiet",
-                        "--threads", "1", "--out", path + ".tmp"], check=True)
-        os.replace(path + ".tmp", path)
-    r = json.load(open(path))
-    return int(r["best"]), int(r["evaluations"]), r
+def method(setting):
+    return "full" if setting == "rounds=500" else (
+        "rounds" if setting.startswith("rounds=") else setting.split()[0].split("=")[1])
+
+def cli(setting, k):
+    flags = {"rounds": "--rounds", "keep": "--keep-fraction", "schedule": "--schedule",
+             "warmup": "--warmup", "max": "--max-evaluations"}
+    args = []
+    for word in setting.split():
+        key, value = word.split("=")
+        if key == "max": value = str(int(value[:-1]) * k)
+        args += [flags.get(key, "--" + key), value]
+    return args
 
 def instance(part, seed):
+    r = subprocess.run(["nice", "-n", "10", f"{build}/bench/bandit_replay", part, config, str(seed)],
+                       input="\n".join(settings) + "\n", capture_output=True, text=True, check=True)
     stem = os.path.splitext(os.path.basename(part))[0]
-    base = [part, "--seed", str(seed)]
-    _, full_evals, full = plan(base, f"{stem}_{seed}_full")
-    q = [float(c["q"]) for c in full["candidates"]]
-    k = len(q)
-    q_star = max(q)
-    rows = [("full", f"N={n_override or 500}", full_evals, 1.0)]
-    def add(method, setting, args, name):
-        best, evals, _ = plan(base + args, f"{stem}_{seed}_{name}")
-        rows.append((method, setting, evals, q[best] / q_star if q_star > 0 else 1.0))
-    for r, keep in pruning:
-        add("rounds", f"--rounds {r} --keep-fraction {keep}", ["--rounds", r, "--keep-fraction", str(keep)],
-            f"rounds_{r.replace(',', '-')}_{keep}")
-    for m in budgets:
-        add("thompson", f"--max-evaluations {m}x|G_1|",
-            ["--schedule", "thompson", "--max-evaluations", str(m * k)], f"thompson_{m}")
-    for e in epsilons:
-        add("lucb", f"--delta 0.05 --epsilon {e}", ["--schedule", "lucb", "--epsilon", str(e)],
-            f"lucb_{e}")
-    for sched, bound, delta in relative:
-        add(sched, f"--bound {bound} --epsilon-relative 0.03 --epsilon 0 --delta {delta}",
-            ["--schedule", sched, "--bound", bound, "--epsilon-relative", "0.03", "--epsilon", "0",
-             "--delta", str(delta)], f"{sched}_rel_{bound}_{delta}")
-    return [(stem, seed, k, q_star) + row for row in rows]
+    rows = []
+    for line in r.stdout.splitlines():
+        setting, evals, best, q, q_star, k, anytime = line.split("\t")
+        rows.append([stem, seed, int(k), float(q_star), method(setting), setting, int(evals),
+                     float(q) / float(q_star) if float(q_star) > 0 else 1.0, int(anytime),
+                     int(best), part])
+    return rows
 
 jobs = [(p, s) for p in parts for s in seeds]
 with ThreadPoolExecutor(max_workers=2) as pool:
     results = [row for rows in pool.map(lambda a: instance(*a), jobs) for row in rows]
-
 with open(f"{out}/runs.csv", "w", newline="") as f:
     w = csv.writer(f)
     w.writerow(["part", "seed", "candidates", "q_star_full", "method", "setting", "evaluations",
-                "quality"])
+                "quality", "anytime", "best", "path"])
     w.writerows(results)
 
 # Instances with Q* = 0 (no grasp ever holds) say nothing about selection.
 valid = {(r[0], r[1]) for r in results if r[3] > 0}
-settings = {}
-for part, seed, k, qs, method, setting, evals, quality in results:
-    if (part, seed) in valid:
-        settings.setdefault((method, setting), []).append((evals, quality))
+by = {}
+for r in results:
+    if (r[0], r[1]) in valid:
+        by.setdefault((r[4], r[5]), []).append(r)
 summary = []
-for (method, setting), v in settings.items():
-    summary.append((method, setting, sum(e for e, _ in v) / len(v), min(q for _, q in v),
-                    sum(q for _, q in v) / len(v), len(v)))
+for (m, setting), v in by.items():
+    summary.append((m, setting, sum(r[6] for r in v) / len(v), max(r[6] for r in v),
+                    min(r[7] for r in v), sum(r[7] for r in v) / len(v),
+                    sum(r[8] for r in v) / len(v), len(v)))
 best = {}
 for s in summary:
-    ok = s[3] >= 0.97
-    cur = best.get(s[0])
-    key = (not ok, s[2] if ok else -s[3])
-    if cur is None or key < cur[0]:
+    ok = s[4] >= 0.97
+    key = (not ok, s[2] if ok else -s[4])
+    if s[0] not in best or key < best[s[0]][0]:
         best[s[0]] = (key, s)
-prune = best["rounds"][1][2]
+prune = best["rounds"][1]
+
+# The CLI check: the best setting of each schedule and the full run, on every instance.
+mismatches = 0
+if check != "0":
+    def verify(r):
+        part, seed, k, setting, evals, g = r[10], r[1], r[2], r[5], r[6], r[9]
+        path = f"{out}/runs/{r[0]}_{seed}_{abs(hash(setting)) % 10**8}.json"
+        subprocess.run(["nice", "-n", "10", f"{build}/client/tolgrasp", "plan", part, "--job",
+                        config, "--seed", str(seed), *cli(setting, k), "--confirm", "0",
+                        "--quiet", "--threads", "1", "--out", path], check=True)
+        res = json.load(open(path))
+        os.remove(path)
+        same = int(res["evaluations"]) == evals and int(res["best"]) == g
+        if not same: print("MISMATCH", r[0], seed, setting, res["evaluations"], evals, res["best"], g)
+        return same
+    chosen = {b[1][1] for b in best.values()}
+    todo = [r for r in results if r[5] in chosen]
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        mismatches = sum(1 for ok in pool.map(verify, todo) if not ok)
+    print(f"CLI check: {len(todo)} runs, {mismatches} mismatches")
+
 with open(f"{out}/table.md", "w") as f:
-    f.write(f"{len(valid)} instances ({len(parts)} outlines x {len(seeds)} seeds, Q* > 0), {config}\n\n")
-    f.write("| schedule | best setting | mean evaluations | vs rounds | worst quality | mean quality |\n")
-    f.write("|---|---|---:|---:|---:|---:|\n")
+    f.write(f"{len(valid)} instances ({len(parts)} outlines x seeds {','.join(map(str, seeds))}, "
+            f"Q* > 0), {config}\n\n")
+    f.write("| schedule | best setting | mean evaluations | worst | vs rounds | worst quality "
+            "| mean quality | anytime mean | anytime vs rounds |\n")
+    f.write("|---|---|---:|---:|---:|---:|---:|---:|---:|\n")
     for m in ["full", "rounds", "thompson", "lucb", "top-two"]:
         s = best[m][1]
-        f.write(f"| {m} | `{s[1]}` | {s[2]:.0f} | {s[2] / prune:.3f} | {s[3]:.3f} | {s[4]:.4f} |\n")
-    f.write("\nEvery setting:\n\n| schedule | setting | mean evaluations | worst quality | mean quality |\n|---|---|---:|---:|---:|\n")
+        f.write(f"| {m} | `{s[1]}` | {s[2]:.0f} | {s[3]} | {s[2] / prune[2]:.3f} | {s[4]:.3f} "
+                f"| {s[5]:.4f} | {s[6]:.0f} | {s[6] / prune[6]:.3f} |\n")
+    f.write("\nEvery setting:\n\n| schedule | setting | mean evaluations | worst quality "
+            "| mean quality | anytime mean |\n|---|---|---:|---:|---:|---:|\n")
     for s in sorted(summary, key=lambda s: (s[0], s[2])):
-        f.write(f"| {s[0]} | `{s[1]}` | {s[2]:.0f} | {s[3]:.3f} | {s[4]:.4f} |\n")
+        f.write(f"| {s[0]} | `{s[1]}` | {s[2]:.0f} | {s[4]:.3f} | {s[5]:.4f} | {s[6]:.0f} |\n")
 print(open(f"{out}/table.md").read())
+sys.exit(1 if mismatches else 0)
 PY
