@@ -43,6 +43,8 @@ TEST(BanditConvert, DefaultsAreFilledOnlyForABandit) {
   EXPECT_EQ(job->spec.bandit().delta(), 0.05);
   EXPECT_EQ(job->spec.bandit().epsilon(), 0.02);
   EXPECT_EQ(job->spec.bandit().max_evaluations(), 0u);
+  EXPECT_EQ(job->spec.bandit().exploration(), "union");
+  EXPECT_EQ(job->schedule.bandit.exploration, BanditExploration::kUnion);
   // The worker accepts the confirmation's indices [N, N + C).
   EXPECT_EQ(PerturbationIndexEnd(job->schedule), 120u + 500u);
   // Re-resolving the filled spec (what a worker does) gives the same schedule.
@@ -58,7 +60,7 @@ TEST(BanditConvert, DefaultsAreFilledOnlyForABandit) {
 }
 
 TEST(BanditConvert, ErrorsNameTheFieldAndValue) {
-  EXPECT_EQ(ErrorOf(BanditJob("ucb")), "bandit.schedule: must be rounds, thompson or lucb, got \"ucb\"");
+  EXPECT_EQ(ErrorOf(BanditJob("ucb")), "bandit.schedule: must be rounds, thompson, lucb or top-two, got \"ucb\"");
   v1::JobSpec spec = BanditJob("thompson");
   spec.mutable_bandit()->set_batch(0);
   EXPECT_EQ(ErrorOf(spec), "bandit.batch: must be >= 1 candidate, got 0");
@@ -74,6 +76,21 @@ TEST(BanditConvert, ErrorsNameTheFieldAndValue) {
   spec = BanditJob("lucb");
   spec.mutable_bandit()->set_epsilon(-0.1);
   EXPECT_EQ(ErrorOf(spec).rfind("bandit.epsilon: must be in [0, 1)", 0), 0u) << ErrorOf(spec);
+  spec = BanditJob("top-two");
+  spec.mutable_bandit()->set_epsilon_relative(1);
+  EXPECT_EQ(ErrorOf(spec).rfind("bandit.epsilon_relative: must be in [0, 1)", 0), 0u) << ErrorOf(spec);
+  EXPECT_NE(ErrorOf(spec).find("got 1"), std::string::npos) << ErrorOf(spec);
+  spec = BanditJob("lucb");
+  spec.mutable_bandit()->set_bound("full");
+  EXPECT_EQ(ErrorOf(spec), "bandit.bound: must be population or full-run, got \"full\"");
+  spec = BanditJob("lucb");
+  spec.mutable_bandit()->set_exploration("loose");
+  EXPECT_EQ(ErrorOf(spec), "bandit.exploration: must be union or heuristic, got \"loose\"");
+  spec = BanditJob("lucb");
+  spec.mutable_bandit()->set_exploration("heuristic");
+  Result<ResolvedJob> heuristic = ResolveJob(spec);
+  ASSERT_TRUE(heuristic.ok()) << heuristic.status().message();
+  EXPECT_EQ(heuristic->schedule.bandit.exploration, BanditExploration::kHeuristic);
   spec = BanditJob("lucb");
   spec.clear_perturbations();
   spec.add_perturbations_per_round(20);
