@@ -45,6 +45,8 @@ int main(int argc, char** argv) {
   std::uint64_t max_job_shards = 1'000'000;
   int max_message_mb = 64;
   bool no_backups = false;
+  std::uint32_t max_shards_per_call = 64;
+  double call_target_ms = 10;
   tolgrasp::JobLimits limits;
   app.add_option("--listen", listen, "address to listen on, HOST:PORT (port 0: pick a free one)")
       ->capture_default_str();
@@ -84,7 +86,18 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   app.add_option("--worker-slots", worker_slots,
-                 "shards in flight per worker (0: the worker's thread count from Info)")
+                 "calls in flight per worker, each of one shard or of several packed ones "
+                 "(0: the worker's thread count from Info)")
+      ->capture_default_str();
+  app.add_option("--max-shards-per-call", max_shards_per_call,
+                 "most shards of one job packed into one call to a worker (EvaluateShards) when "
+                 "they are small; 1: one shard per call")
+      ->check(CLI::Range(1u, 4096u))
+      ->capture_default_str();
+  app.add_option("--call-target-ms", call_target_ms,
+                 "pack only as many shards into one call as fit about this much worker compute "
+                 "(by the job's measured time per evaluation), ms")
+      ->check(CLI::PositiveNumber)
       ->capture_default_str();
   app.add_flag("--no-backups", no_backups, "never send backup copies of straggling shards");
   app.add_option("--backup-factor", backup_factor,
@@ -211,6 +224,10 @@ int main(int argc, char** argv) {
   scheduler_options.max_running_jobs = max_running_jobs;
   scheduler_options.limits = limits;
   scheduler_options.max_shards = max_shards;
+  scheduler_options.max_shards_per_call = max_shards_per_call;
+  scheduler_options.call_target =
+      std::chrono::microseconds(static_cast<std::int64_t>(call_target_ms * 1000));
+  scheduler_options.max_call_bytes = static_cast<std::size_t>(max_message_mb) << 20;
   co::Scheduler scheduler(pool, *store.value(), scheduler_options);
   scheduler_ptr.store(&scheduler);
 

@@ -63,17 +63,34 @@ ShardCounts Zero(std::size_t active) {
 
 }  // namespace
 
+// One copy of one shard in flight, inside the Rpc that carries it.
 struct Scheduler::Call {
-  std::string job_id;
-  std::uint64_t unit = 0;
+  Rpc* rpc = nullptr;
   std::size_t task = 0;
-  std::shared_ptr<WorkerPool::Worker> worker;
-  grpc::ClientContext context;
-  v1::ShardRequest request;
-  v1::ShardResponse response;
-  Clock::time_point start;
+  IndexRange range;
+  std::uint64_t shard_id = 0;  // ShardRequest.shard / BatchShard.shard
   bool backup = false;
   bool cancelled = false;  // cancelled by us (the result is not wanted); guarded by mu_
+};
+
+// One call on the wire: EvaluateShard with one shard, or EvaluateShards with several of one
+// job's unit (Dispatch packs them: PackSize). Its calls share its worker slot, its deadline and
+// its fate on the wire (a lost connection loses all of them; each is then rescheduled alone).
+struct Scheduler::Rpc {
+  std::string job_id;
+  std::uint64_t unit = 0;
+  std::shared_ptr<WorkerPool::Worker> worker;
+  grpc::ClientContext context;
+  bool batch = false;
+  bool carried_spec = false;  // the job's spec went with it (not only its name)
+  v1::ShardRequest request;   // !batch
+  v1::ShardResponse response;
+  v1::ShardBatchRequest batch_request;  // batch
+  v1::ShardBatchResponse batch_response;
+  Clock::time_point start;
+  // Sized at launch and never resized: Task::copies point into it.
+  std::vector<Call> calls;
+  std::size_t cancelled = 0;  // calls cancelled by us; the RPC is cancelled once all are
 };
 
 struct Scheduler::Task {
@@ -90,7 +107,7 @@ struct Scheduler::Task {
   // Dispatch picks may be another, believed to hold the job and as likely to have lost it), so a
   // shard bounces at most once per "job unknown" and never name-only twice in a row.
   bool spec_next = false;
-  std::vector<Call*> copies;           // in flight (owned by calls_)
+  std::vector<Call*> copies;           // in flight (owned by their Rpc, in rpcs_)
   Clock::time_point first_start;
   bool backed_up = false;
   std::string last_error;
@@ -135,11 +152,14 @@ struct Scheduler::Job {
   std::vector<IndexRange> used;        // first-k: every reduced range so far
   std::uint32_t retried = 0;
   std::vector<std::string> workers_used;
+  // Worker compute seconds per evaluation (one perturbation x one active candidate), a moving
+  // average over the shards that came back (0: none yet); PackSize's estimate of a shard.
+  double seconds_per_evaluation = 0;
 };
 
 struct Scheduler::Actions {
-  std::vector<std::shared_ptr<Call>> start;
-  std::vector<std::shared_ptr<Call>> cancel;
+  std::vector<std::shared_ptr<Rpc>> start;
+  std::vector<std::shared_ptr<Rpc>> cancel;
 };
 
 Scheduler::Scheduler(WorkerPool& pool, JobStore& store, SchedulerOptions options)
@@ -495,9 +515,21 @@ void Scheduler::Dispatch(Actions& actions) {
         if (task.failed_on.empty()) return;  // no free slot anywhere
       }
       if (!worker) continue;  // nothing of this job can go now
-      const std::size_t t = job.pending[at];
+      std::vector<std::size_t> batch{job.pending[at]};
       job.pending.erase(job.pending.begin() + static_cast<std::ptrdiff_t>(at));
-      Launch(job, t, std::move(worker), false, actions);
+      // More of the job's ready shards into the same call when they are small (PackSize): only
+      // fresh ones (never failed anywhere, no backoff), taken in queue order.
+      const std::size_t pack = PackSize(job, *worker, job.tasks[batch.front()]);
+      for (std::size_t p = 0; batch.size() < pack && p < job.pending.size() && p < kScan;) {
+        const Task& task = job.tasks[job.pending[p]];
+        if (task.failed_on.empty() && task.not_before <= now) {
+          batch.push_back(job.pending[p]);
+          job.pending.erase(job.pending.begin() + static_cast<std::ptrdiff_t>(p));
+        } else {
+          ++p;
+        }
+      }
+      Launch(job, batch, std::move(worker), false, actions);
       rr_ = (index + 1) % count;
       launched = true;
       break;
@@ -505,6 +537,34 @@ void Scheduler::Dispatch(Actions& actions) {
     if (!launched) break;
   }
   DispatchBackups(actions);
+}
+
+std::size_t Scheduler::PackSize(const Job& job, const WorkerPool::Worker& worker,
+                                const Task& first) const {
+  if (options_.max_shards_per_call <= 1 || job.seconds_per_evaluation <= 0) return 1;
+  const std::uint32_t worker_max = worker.max_batch_shards.load(std::memory_order_relaxed);
+  if (worker_max <= 1 || single_only_.contains(worker.address)) return 1;
+  // By time: the call should last about --call-target-ms of the worker's compute, so a call
+  // of small shards costs the scheduler's decisions (backups, first-k, a lost worker) no more
+  // than one ordinary shard does.
+  const double shard_seconds = job.seconds_per_evaluation * static_cast<double>(first.range.size()) *
+                               static_cast<double>(std::max<std::size_t>(1, job.unit.active.size()));
+  const double target = std::chrono::duration<double>(options_.call_target).count();
+  const double by_time = shard_seconds > 0 ? std::floor(target / shard_seconds) : 1e18;
+  // By spread: never more than the ready shards per free slot (this call's included), so
+  // packing does not leave other slots idle while one call holds the work.
+  const std::size_t free_slots = static_cast<std::size_t>(pool_.FreeSlots()) + 1;
+  const std::size_t by_spread = (job.pending.size() + 1 + free_slots - 1) / free_slots;
+  // By size: the answer holds a count per active candidate, each at most the range's size (a
+  // varint), for every shard; half the message limit leaves room for the rest.
+  std::size_t count_bytes = 1;
+  for (std::uint64_t v = first.range.size(); v >= 0x80; v >>= 7) ++count_bytes;
+  const std::size_t shard_bytes = 64 + count_bytes * std::max<std::size_t>(1, job.unit.active.size());
+  const std::size_t by_size = std::max<std::size_t>(1, options_.max_call_bytes / 2 / shard_bytes);
+  std::size_t pack =
+      std::min<std::size_t>({options_.max_shards_per_call, worker_max, by_spread, by_size});
+  if (by_time < static_cast<double>(pack)) pack = static_cast<std::size_t>(std::max(1.0, by_time));
+  return std::max<std::size_t>(1, pack);
 }
 
 std::chrono::microseconds Scheduler::RetryDelay(std::uint32_t retry) {
@@ -541,87 +601,197 @@ void Scheduler::DispatchBackups(Actions& actions) {
         continue;
       }
       std::shared_ptr<WorkerPool::Worker> worker =
-          pool_.Acquire({task.copies.front()->worker->address}, true);
+          pool_.Acquire({task.copies.front()->rpc->worker->address}, true);
       if (!worker) return;  // no other worker has a free slot
       task.backed_up = true;
       log::Event("coordinator",
-                 "straggler on " + task.copies.front()->worker->address + ": backup copy on " +
+                 "straggler on " + task.copies.front()->rpc->worker->address + ": backup copy on " +
                      worker->address,
                  {{"job", id},
                   {"shard", RangeText(task.range)},
                   {"worker", worker->address},
                   {"running_seconds", std::to_string(Seconds(now - task.first_start))}});
-      Launch(job, t, std::move(worker), true, actions);
+      const std::size_t one[] = {t};
+      Launch(job, one, std::move(worker), true, actions);
     }
   }
 }
 
-void Scheduler::Launch(Job& job, std::size_t task_index, std::shared_ptr<WorkerPool::Worker> worker,
-                       bool backup, Actions& actions) {
-  Task& task = job.tasks[task_index];
-  auto call = std::make_shared<Call>();
-  call->job_id = job.stored.id;
-  call->unit = job.unit_index;
-  call->task = task_index;
-  call->worker = std::move(worker);
-  // The name, the range and the active list: O(active), never O(part). The whole spec goes
-  // only to a worker not yet sent it for this job (or that said it lost it: OnCallDone).
-  call->request = job.unit_request;
-  const bool spec_first = job.spec_sent.insert(call->worker->address).second;
-  if (job.spec_always.contains(call->worker->address) || task.spec_next || spec_first) {
-    *call->request.mutable_job() = job.stored.request.job();
+void Scheduler::Launch(Job& job, std::span<const std::size_t> task_indices,
+                       std::shared_ptr<WorkerPool::Worker> worker, bool backup,
+                       Actions& actions) {
+  auto rpc = std::make_shared<Rpc>();
+  rpc->job_id = job.stored.id;
+  rpc->unit = job.unit_index;
+  rpc->worker = std::move(worker);
+  rpc->batch = task_indices.size() > 1;
+  // The name, the ranges and the active list: O(active), never O(part). The whole spec goes
+  // only to a worker not yet sent it for this job (or that said it lost it: OnRpcDone).
+  const std::string& address = rpc->worker->address;
+  const bool spec_first = job.spec_sent.insert(address).second;
+  bool spec = spec_first || job.spec_always.contains(address);
+  for (std::size_t t : task_indices) {
+    spec = spec || job.tasks[t].spec_next;
+    job.tasks[t].spec_next = false;
   }
-  task.spec_next = false;
-  call->request.set_shard(next_shard_id_++);
-  call->request.mutable_range()->set_begin(task.range.begin);
-  call->request.mutable_range()->set_end(task.range.end);
-  call->context.set_deadline(clock_.SystemNow() + options_.rpc_timeout);
-  call->start = clock_.Now();
-  call->backup = backup;
-  if (task.state == Task::State::kPending) {
-    task.state = Task::State::kRunning;
-    task.first_start = call->start;
+  rpc->carried_spec = spec;
+  rpc->context.set_deadline(clock_.SystemNow() + options_.rpc_timeout);
+  rpc->start = clock_.Now();
+  rpc->calls.resize(task_indices.size());
+  if (rpc->batch) {
+    v1::ShardBatchRequest& r = rpc->batch_request;
+    r.set_job_id(job.stored.id);
+    r.set_job_hash(job.job_hash);
+    if (spec) *r.mutable_job() = job.stored.request.job();
+    *r.mutable_active() = job.unit_request.active();
+    r.mutable_shards()->Reserve(static_cast<int>(task_indices.size()));
+  } else {
+    rpc->request = job.unit_request;
+    if (spec) *rpc->request.mutable_job() = job.stored.request.job();
   }
-  task.copies.push_back(call.get());
-  calls_.emplace(call.get(), call);
-  metrics::ShardDispatched(backup);
-  actions.start.push_back(std::move(call));
+  for (std::size_t i = 0; i < task_indices.size(); ++i) {
+    Task& task = job.tasks[task_indices[i]];
+    Call& call = rpc->calls[i];
+    call.rpc = rpc.get();
+    call.task = task_indices[i];
+    call.range = task.range;
+    call.shard_id = next_shard_id_++;
+    call.backup = backup;
+    if (rpc->batch) {
+      v1::BatchShard* shard = rpc->batch_request.add_shards();
+      shard->set_shard(call.shard_id);
+      shard->mutable_range()->set_begin(task.range.begin);
+      shard->mutable_range()->set_end(task.range.end);
+    } else {
+      rpc->request.set_shard(call.shard_id);
+      rpc->request.mutable_range()->set_begin(task.range.begin);
+      rpc->request.mutable_range()->set_end(task.range.end);
+    }
+    if (task.state == Task::State::kPending) {
+      task.state = Task::State::kRunning;
+      task.first_start = rpc->start;
+    }
+    task.copies.push_back(&call);
+    metrics::ShardDispatched(backup);
+  }
+  rpcs_.emplace(rpc.get(), rpc);
+  actions.start.push_back(std::move(rpc));
+}
+
+void Scheduler::CancelCopy(Call* call, Actions& actions) {
+  if (call->cancelled) return;
+  call->cancelled = true;
+  // One RPC carries all its shards: it is cancelled when none of them is wanted any more (a
+  // shard cancelled alone, e.g. the losing copy of a backup, runs on and is ignored).
+  if (++call->rpc->cancelled == call->rpc->calls.size()) {
+    const auto it = rpcs_.find(call->rpc);
+    if (it != rpcs_.end()) actions.cancel.push_back(it->second);  // else: it has just ended
+  }
 }
 
 void Scheduler::Perform(Actions& actions) {
-  for (auto& call : actions.start) {
-    Call* raw = call.get();
-    transport_.Start(*raw->worker, &raw->context, &raw->request, &raw->response,
-                     [this, raw](grpc::Status status) { OnCallDone(raw, std::move(status)); });
+  for (auto& rpc : actions.start) {
+    Rpc* raw = rpc.get();
+    auto done = [this, raw](grpc::Status status) { OnRpcDone(raw, std::move(status)); };
+    if (raw->batch) {
+      transport_.StartBatch(*raw->worker, &raw->context, &raw->batch_request,
+                            &raw->batch_response, std::move(done));
+    } else {
+      transport_.Start(*raw->worker, &raw->context, &raw->request, &raw->response,
+                       std::move(done));
+    }
   }
-  for (auto& call : actions.cancel) transport_.Cancel(&call->context);
+  for (auto& rpc : actions.cancel) transport_.Cancel(&rpc->context);
 }
 
-void Scheduler::OnCallDone(Call* call, grpc::Status status) {
+void Scheduler::OnRpcDone(Rpc* rpc, grpc::Status status) {
   Actions actions;
   {
     std::lock_guard lock(mu_);
-    auto owned = calls_.find(call);
-    finished_calls_.push_back(std::move(owned->second));
-    calls_.erase(owned);
+    auto owned = rpcs_.find(rpc);
+    finished_rpcs_.push_back(std::move(owned->second));
+    rpcs_.erase(owned);
+    // A worker without EvaluateShards (an earlier version) is sent single shards from now on;
+    // the shards of this call go again at once, counted nowhere.
+    const bool unsupported = rpc->batch && status.error_code() == grpc::StatusCode::UNIMPLEMENTED;
+    if (unsupported && single_only_.insert(rpc->worker->address).second) {
+      log::Event("coordinator",
+                 "worker has no EvaluateShards (an earlier version): single shards from now on",
+                 {{"worker", rpc->worker->address}});
+    }
+    // A batch answered OK must answer every shard it was given, in order.
+    const bool batch_malformed =
+        rpc->batch && status.ok() &&
+        (rpc->batch_response.results_size() != static_cast<int>(rpc->calls.size()) ||
+         !std::equal(rpc->calls.begin(), rpc->calls.end(), rpc->batch_response.results().begin(),
+                     [](const Call& c, const v1::ShardResult& r) { return c.shard_id == r.shard(); }));
+    static const v1::ShardResponse kNoResponse;
+    for (std::size_t i = 0; i < rpc->calls.size(); ++i) {
+      Call* call = &rpc->calls[i];
+      grpc::Status shard_status = status;
+      const v1::ShardResponse* response = &rpc->response;
+      if (rpc->batch) {
+        response = &kNoResponse;
+        if (status.ok() && !batch_malformed) {
+          const v1::ShardResult& result = rpc->batch_response.results(static_cast<int>(i));
+          if (result.code() != 0) {
+            shard_status = grpc::Status(static_cast<grpc::StatusCode>(result.code()),
+                                        result.message());
+          } else {
+            response = &result.response();
+          }
+        }
+      }
+      OnShardDone(*rpc, call, shard_status, *response, batch_malformed, unsupported,
+                  /*last=*/i + 1 == rpc->calls.size(), actions);
+    }
+    Touch();
+    Dispatch(actions);
+  }
+  Perform(actions);
+}
 
-    auto it = jobs_.find(call->job_id);
-    if (stopping_ && it != jobs_.end() && call->unit == it->second->unit_index) {
+void Scheduler::OnShardDone(Rpc& rpc, Call* call, const grpc::Status& status,
+                            const v1::ShardResponse& response, bool malformed, bool unsupported,
+                            bool last, Actions& actions) {
+  {
+    auto it = jobs_.find(rpc.job_id);
+    if (stopping_ && it != jobs_.end() && rpc.unit == it->second->unit_index) {
       std::erase(it->second->tasks[call->task].copies, call);  // no dangling copy after Stop
     }
     // After Stop's write nothing is reduced any more (it would be dropped, or complete a unit
-    // and end a job during Stop): the restart resumes from what the store holds.
+    // and end a job during Stop): the restart resumes from what the store holds. (Checked per
+    // shard: an earlier shard of the same call may have completed the unit or ended the job.)
     Job* job_ptr = !stopping_ && it != jobs_.end() &&
                            it->second->stored.state == v1::JOB_STATE_RUNNING &&
-                           call->unit == it->second->unit_index
+                           rpc.unit == it->second->unit_index
                        ? it->second.get()
                        : nullptr;
-    bool ok = status.ok();
-    bool implausible = false;  // a worker that answers with impossible counts is quarantined
+    if (unsupported) {
+      pool_.Record(rpc.worker, WorkerPool::Outcome::kCancelled, last);
+      if (job_ptr == nullptr) return;
+      Task& task = job_ptr->tasks[call->task];
+      std::erase(task.copies, call);
+      if (rpc.carried_spec) job_ptr->spec_sent.erase(rpc.worker->address);
+      if (rpc.carried_spec) task.spec_next = true;
+      if (task.state == Task::State::kRunning && task.copies.empty() && !call->cancelled) {
+        task.state = Task::State::kPending;
+        task.backed_up = false;
+        job_ptr->pending.push_front(call->task);
+      }
+      return;
+    }
+    bool ok = status.ok() && !malformed;
+    bool implausible = malformed;  // a worker that answers with impossible counts is quarantined
     std::string failure;
+    if (malformed) {
+      failure = rpc.worker->address + ": implausible batch answer (" +
+                std::to_string(rpc.batch_response.results_size()) + " results for " +
+                std::to_string(rpc.calls.size()) + " shards, or not in their order)";
+    }
     if (ok) {
-      const v1::ShardResponse& r = call->response;
-      const std::uint64_t range_size = call->request.range().end() - call->request.range().begin();
+      const v1::ShardResponse& r = response;
+      const std::uint64_t range_size = call->range.size();
       const bool sizes_ok = (job_ptr == nullptr || static_cast<std::size_t>(r.successes_size()) ==
                                                        job_ptr->unit.active.size()) &&
                             r.evaluated() == range_size && r.rejected() <= r.evaluated() &&
@@ -632,7 +802,7 @@ void Scheduler::OnCallDone(Call* call, grpc::Status status) {
                                         });
       if (!sizes_ok) {
         ok = false;
-        failure = call->worker->address + ": implausible counts (" +
+        failure = rpc.worker->address + ": implausible counts (" +
                   std::to_string(r.successes_size()) + " success counts for " +
                   (job_ptr ? std::to_string(job_ptr->unit.active.size()) : std::string("?")) +
                   " candidates, " + std::to_string(r.evaluated()) + " evaluated and " +
@@ -640,8 +810,8 @@ void Scheduler::OnCallDone(Call* call, grpc::Status status) {
                   std::to_string(range_size) + ")";
         implausible = true;
       }
-    } else {
-      failure = call->worker->address + ": " + CodeName(status.error_code()) + ": " +
+    } else if (!malformed) {
+      failure = rpc.worker->address + ": " + CodeName(status.error_code()) + ": " +
                 status.error_message();
     }
     // Whose fault: a draining worker handed the shard back; a lost one (connection gone, or
@@ -653,11 +823,11 @@ void Scheduler::OnCallDone(Call* call, grpc::Status status) {
     // cannot keep a shard bouncing.
     // A worker of an earlier version ignores the name and answers such a shard "job: missing":
     // it gets the spec with every shard of the job.
-    const bool needs_spec_always = !ok && !call->cancelled && !call->request.has_job() &&
+    const bool needs_spec_always = !ok && !call->cancelled && !rpc.carried_spec &&
                                    status.error_code() == grpc::StatusCode::INVALID_ARGUMENT &&
                                    status.error_message().starts_with("job: missing");
     const bool job_unknown = needs_spec_always ||
-                             (!ok && !call->cancelled && !call->request.has_job() &&
+                             (!ok && !call->cancelled && !rpc.carried_spec &&
                               status.error_code() == grpc::StatusCode::FAILED_PRECONDITION &&
                               status.error_message().starts_with("job unknown: "));
     const bool lost = !ok && !draining && !call->cancelled &&
@@ -675,48 +845,50 @@ void Scheduler::OnCallDone(Call* call, grpc::Status status) {
                     ? WorkerPool::Outcome::kUnavailable
                     : WorkerPool::Outcome::kFailed;
     }
-    pool_.Release(call->worker, outcome);
+    pool_.Record(rpc.worker, outcome, last);
 
     if (job_ptr != nullptr) {
       Job& job = *job_ptr;
       Task& task = job.tasks[call->task];
       std::erase(task.copies, call);
-      if (ok && call->request.has_job()) job.spec_held.insert(call->worker->address);
+      if (ok && rpc.carried_spec) job.spec_held.insert(rpc.worker->address);
       if (task.state == Task::State::kRunning && ok) {
         ShardCounts counts;
-        const v1::ShardResponse& r = call->response;
+        const v1::ShardResponse& r = response;
         counts.successes.assign(r.successes().begin(), r.successes().end());
         counts.evaluated = r.evaluated();
         counts.rejected = r.rejected();
         // Buffered for the next group commit (StoreShards); the unit cannot complete before it.
         unstored_.push_back(ShardRow{job.stored.id, StoredShard{job.unit_index, job.unit.round,
                                                                 task.range, counts,
-                                                                call->worker->address,
+                                                                rpc.worker->address,
                                                                 r.compute_seconds()}});
         task.state = Task::State::kDone;
         job.unit_counts.Add(counts);
         job.unit_perturbations_done += counts.evaluated;
-        job.unit_durations.push_back(Seconds(clock_.Now() - call->start));
+        job.unit_durations.push_back(Seconds(clock_.Now() - rpc.start));
+        const double evaluations = static_cast<double>(counts.evaluated) *
+                                   static_cast<double>(std::max<std::size_t>(1, job.unit.active.size()));
+        if (evaluations > 0 && r.compute_seconds() > 0) {
+          const double sample = r.compute_seconds() / evaluations;
+          job.seconds_per_evaluation = job.seconds_per_evaluation <= 0
+                                           ? sample
+                                           : 0.8 * job.seconds_per_evaluation + 0.2 * sample;
+        }
         metrics::ShardCompleted(job.unit_durations.back(),
                                 counts.evaluated * job.unit.active.size());
         ++job.unit_done;
-        if (std::find(job.workers_used.begin(), job.workers_used.end(), call->worker->address) ==
+        if (std::find(job.workers_used.begin(), job.workers_used.end(), rpc.worker->address) ==
             job.workers_used.end()) {
-          job.workers_used.push_back(call->worker->address);
+          job.workers_used.push_back(rpc.worker->address);
         }
         if (job.first_k) job.used.push_back(task.range);
-        for (Call* other : task.copies) {  // the losing backup copy
-          other->cancelled = true;
-          actions.cancel.push_back(calls_.at(other));
-        }
+        for (Call* other : task.copies) CancelCopy(other, actions);  // the losing backup copy
         if (job.unit_done >= job.needed) {
           for (Task& rest : job.tasks) {  // first-k: the n - k others
             if (rest.state == Task::State::kDone) continue;
             rest.state = Task::State::kDropped;
-            for (Call* c : rest.copies) {
-              c->cancelled = true;
-              actions.cancel.push_back(calls_.at(c));
-            }
+            for (Call* c : rest.copies) CancelCopy(c, actions);
           }
           job.pending.clear();
           // Every shard of the unit is stored before the unit is reduced.
@@ -732,10 +904,10 @@ void Scheduler::OnCallDone(Call* call, grpc::Status status) {
         // (task.spec_next), and so does the next one to that worker.
         ++task.spec_resends;
         task.spec_next = true;
-        job.spec_sent.erase(call->worker->address);
+        job.spec_sent.erase(rpc.worker->address);
         // Lost after it held it: once may be a restart or an eviction, twice is a worker that
         // cannot keep the job (--cache-mb 0, a spec larger than its cache, LRU thrashing).
-        const std::string& address = call->worker->address;
+        const std::string& address = rpc.worker->address;
         if (needs_spec_always ||
             (job.spec_held.erase(address) > 0 && !job.spec_lost.insert(address).second)) {
           job.spec_always.insert(address);
@@ -744,7 +916,7 @@ void Scheduler::OnCallDone(Call* call, grpc::Status status) {
                    "shard sent again with the job's spec (not an attempt): " + failure,
                    {{"job", job.stored.id},
                     {"shard", RangeText(task.range)},
-                    {"worker", call->worker->address}});
+                    {"worker", rpc.worker->address}});
         if (task.copies.empty()) {
           task.state = Task::State::kPending;
           task.backed_up = false;
@@ -753,10 +925,10 @@ void Scheduler::OnCallDone(Call* call, grpc::Status status) {
       } else if (task.state == Task::State::kRunning && !call->cancelled) {
         if (job_unknown) {  // resends exhausted: an attempt now, but never name-only again
           task.spec_next = true;
-          job.spec_sent.erase(call->worker->address);
-          job.spec_always.insert(call->worker->address);
+          job.spec_sent.erase(rpc.worker->address);
+          job.spec_always.insert(rpc.worker->address);
         }
-        task.failed_on.push_back(call->worker->address);
+        task.failed_on.push_back(rpc.worker->address);
         task.last_error = failure;
         const char* kind;
         std::string count;
@@ -780,7 +952,7 @@ void Scheduler::OnCallDone(Call* call, grpc::Status status) {
                    std::string(kind) + (count.empty() ? "" : " (" + count + ")") + ": " + failure,
                    {{"job", job.stored.id},
                     {"shard", RangeText(task.range)},
-                    {"worker", call->worker->address},
+                    {"worker", rpc.worker->address},
                     {"attempt", std::to_string(task.failures)}});
         const std::string unit_name =
             job.unit.confirmation ? std::string("the confirmation unit")
@@ -812,10 +984,7 @@ void Scheduler::OnCallDone(Call* call, grpc::Status status) {
         }
       }
     }
-    Touch();
-    Dispatch(actions);
   }
-  Perform(actions);
 }
 
 void Scheduler::StoreShards(Actions& actions, OnWriteError on_error) {
@@ -935,10 +1104,7 @@ std::optional<v1::PlanResult> Scheduler::UnpersistedResult(const std::string& id
 
 void Scheduler::EndJob(Job& job, Actions& actions) {
   for (Task& task : job.tasks) {
-    for (Call* c : task.copies) {
-      c->cancelled = true;
-      actions.cancel.push_back(calls_.at(c));
-    }
+    for (Call* c : task.copies) CancelCopy(c, actions);
     task.copies.clear();
   }
   const std::string id = job.stored.id;
@@ -973,11 +1139,11 @@ void Scheduler::Run() {
 }
 
 void Scheduler::Tick() {
-  std::vector<std::shared_ptr<Call>> freed;
+  std::vector<std::shared_ptr<Rpc>> freed;
   Actions actions;
   {
     std::lock_guard lock(mu_);
-    freed.swap(finished_calls_);
+    freed.swap(finished_rpcs_);
     StoreShards(actions);  // the group commit of what came back since the last tick
     if (!stopping_) Dispatch(actions);
     RetryUnpersisted();
@@ -995,9 +1161,10 @@ void Scheduler::Stop() {
     // What came back is kept for the restart; if it cannot be written, the restart recomputes
     // it (the jobs stay RUNNING).
     StoreShards(actions, OnWriteError::kDropRows);
-    for (auto& [raw, call] : calls_) {
-      call->cancelled = true;
-      actions.cancel.push_back(call);
+    for (auto& [raw, rpc] : rpcs_) {
+      for (Call& call : rpc->calls) call.cancelled = true;
+      rpc->cancelled = rpc->calls.size();
+      actions.cancel.push_back(rpc);
     }
     changed_.notify_all();
     stop_cv_.notify_all();
@@ -1006,7 +1173,7 @@ void Scheduler::Stop() {
   if (ticker_.joinable()) ticker_.join();
   std::unique_lock lock(mu_);
   // Callbacks still arrive for cancelled calls; wait for them so none outlives this object.
-  changed_.wait_for(lock, std::chrono::seconds(10), [this] { return calls_.empty(); });
+  changed_.wait_for(lock, std::chrono::seconds(10), [this] { return rpcs_.empty(); });
 }
 
 }  // namespace tolgrasp::coordinator

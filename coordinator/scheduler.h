@@ -59,7 +59,9 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <span>
 #include <thread>
+#include <unordered_set>
 #include <utility>
 #include <vector>
 
@@ -86,6 +88,13 @@ struct SchedulerOptions {
   std::size_t max_running_jobs = 16;              // more accepted jobs wait QUEUED
   std::uint64_t max_shards = 100'000;             // per unit, for the coordinator's own cut
   std::chrono::milliseconds tick{20};             // backup / housekeeping period
+  // Several shards per call (Worker.EvaluateShards): at most this many (1: one shard per call,
+  // EvaluateShard only), and only as many as fit about `call_target` of worker compute, by
+  // the job's measured seconds per evaluation (docs/operations.md "Several shards per call").
+  std::uint32_t max_shards_per_call = 1;
+  std::chrono::microseconds call_target{10000};
+  // ... and only as many as the answer fits (--max-message-mb): a count per active candidate.
+  std::size_t max_call_bytes = std::size_t{64} << 20;
   JobLimits limits;                               // for re-resolving restored jobs
 };
 
@@ -157,19 +166,32 @@ class Scheduler {
 
  private:
   struct Call;
+  struct Rpc;
   struct Task;
   struct Job;
   struct Actions;  // RPCs to start / cancel once mu_ is released
 
   void Dispatch(Actions& actions);
   void DispatchBackups(Actions& actions);
-  void Launch(Job& job, std::size_t task_index, std::shared_ptr<WorkerPool::Worker> worker,
-              bool backup, Actions& actions);
+  // One RPC carrying `tasks` (several: EvaluateShards) to `worker`, whose slot it holds.
+  void Launch(Job& job, std::span<const std::size_t> tasks,
+              std::shared_ptr<WorkerPool::Worker> worker, bool backup, Actions& actions);
+  // How many of the job's shards like `first` one call to `worker` should carry (>= 1).
+  std::size_t PackSize(const Job& job, const WorkerPool::Worker& worker, const Task& first) const;
+  // Marks a copy unwanted; cancels its RPC once no shard of it is wanted.
+  void CancelCopy(Call* call, Actions& actions);
   void Perform(Actions& actions);
   void Unreserve();
   // The delay before a shard's `retry`-th retry (1-based): exponential, capped, jittered.
   std::chrono::microseconds RetryDelay(std::uint32_t retry);
-  void OnCallDone(Call* call, grpc::Status status);
+  void OnRpcDone(Rpc* rpc, grpc::Status status);
+  // One shard of a finished RPC: its counts, or its failure and what is counted (REQUIRES:
+  // mu_ held). `malformed`: the batch's answer did not match its shards (quarantine);
+  // `unsupported`: the worker has no EvaluateShards (requeued, counted nowhere); `last`: gives
+  // the RPC's worker slot back.
+  void OnShardDone(Rpc& rpc, Call* call, const grpc::Status& status,
+                   const v1::ShardResponse& response, bool malformed, bool unsupported, bool last,
+                   Actions& actions);
   // Makes Next() the job's current unit; `done` are shards of it already reduced (restore).
   void StartUnit(Job& job, const std::vector<const StoredShard*>& done = {});
   std::vector<IndexRange> CutSync(const Job& job, IndexRange unit, IndexRange part) const;
@@ -209,8 +231,11 @@ class Scheduler {
   std::uint64_t version_ = 0;                          // guarded by mu_
   std::uint64_t next_shard_id_ = 1;                    // guarded by mu_
   std::uint64_t jitter_state_ = 0x9e3779b97f4a7c15ULL;  // backoff jitter; guarded by mu_
-  std::map<Call*, std::shared_ptr<Call>> calls_;       // in flight; guarded by mu_
-  std::vector<std::shared_ptr<Call>> finished_calls_;  // freed by the ticker; guarded by mu_
+  std::map<Rpc*, std::shared_ptr<Rpc>> rpcs_;          // in flight; guarded by mu_
+  std::vector<std::shared_ptr<Rpc>> finished_rpcs_;    // freed by the ticker; guarded by mu_
+  // Workers that answered EvaluateShards UNIMPLEMENTED (an earlier version): single shards
+  // only, until this coordinator restarts. Guarded by mu_.
+  std::unordered_set<std::string> single_only_;
   bool stopping_ = false;                              // guarded by mu_
   struct Unpersisted {
     StoredJob job;                         // state, error, finished_unix, q_star as they are

@@ -10,6 +10,14 @@ void GrpcShardTransport::Start(const WorkerPool::Worker& worker, grpc::ClientCon
   worker.stub->async()->EvaluateShard(context, request, response, std::move(done));
 }
 
+void GrpcShardTransport::StartBatch(const WorkerPool::Worker& worker,
+                                    grpc::ClientContext* context,
+                                    const v1::ShardBatchRequest* request,
+                                    v1::ShardBatchResponse* response,
+                                    std::function<void(grpc::Status)> done) {
+  worker.stub->async()->EvaluateShards(context, request, response, std::move(done));
+}
+
 void GrpcShardTransport::Cancel(grpc::ClientContext* context) { context->TryCancel(); }
 
 }  // namespace tolgrasp::coordinator

@@ -1,4 +1,4 @@
-// How the Scheduler starts and cancels EvaluateShard calls: its seam to a simulated cluster
+// How the Scheduler starts and cancels EvaluateShard(s) calls: its seam to a simulated cluster
 // (coordinator/sim_cluster.h). The scheduler decides (which shard, which worker, retry,
 // backup, first-k); a transport only carries one call: "start this call on this worker with
 // this request, deliver (status, response) later" and "cancel this call". The production
@@ -28,16 +28,24 @@ class ShardTransport {
   virtual void Start(const WorkerPool::Worker& worker, grpc::ClientContext* context,
                      const v1::ShardRequest* request, v1::ShardResponse* response,
                      std::function<void(grpc::Status)> done) = 0;
+  // The same contract for Worker.EvaluateShards: several shards of one job in one call; the
+  // response holds one ShardResult per shard when the status is OK.
+  virtual void StartBatch(const WorkerPool::Worker& worker, grpc::ClientContext* context,
+                          const v1::ShardBatchRequest* request, v1::ShardBatchResponse* response,
+                          std::function<void(grpc::Status)> done) = 0;
   // Best effort, like ClientContext::TryCancel: the call may still end with its own status.
   virtual void Cancel(grpc::ClientContext* context) = 0;
 };
 
-// Worker.EvaluateShard on worker.stub (async callback API); Cancel is TryCancel.
+// Worker.EvaluateShard / EvaluateShards on worker.stub (async callback API); Cancel is TryCancel.
 class GrpcShardTransport final : public ShardTransport {
  public:
   void Start(const WorkerPool::Worker& worker, grpc::ClientContext* context,
              const v1::ShardRequest* request, v1::ShardResponse* response,
              std::function<void(grpc::Status)> done) override;
+  void StartBatch(const WorkerPool::Worker& worker, grpc::ClientContext* context,
+                  const v1::ShardBatchRequest* request, v1::ShardBatchResponse* response,
+                  std::function<void(grpc::Status)> done) override;
   void Cancel(grpc::ClientContext* context) override;
 };
 

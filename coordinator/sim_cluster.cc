@@ -139,29 +139,84 @@ class SimTransport final : public ShardTransport {
   void Start(const WorkerPool::Worker& worker, grpc::ClientContext* context,
              const v1::ShardRequest* request, v1::ShardResponse* response,
              std::function<void(grpc::Status)> done) override {
+    const IndexRange range{request->range().begin(), request->range().end()};
+    StartShards(worker, context, {range}, request->active(),
+                [response](std::size_t, const ShardCounts& counts, double compute,
+                           const std::string& address) {
+                  FillSim(counts, compute, address, response);
+                },
+                std::move(done));
+  }
+
+  // One call of several shards: they arrive together and run one after another on one thread
+  // of the node (one slowdown draw and one fault draw for the call), and reply together.
+  void StartBatch(const WorkerPool::Worker& worker, grpc::ClientContext* context,
+                  const v1::ShardBatchRequest* request, v1::ShardBatchResponse* response,
+                  std::function<void(grpc::Status)> done) override {
+    std::vector<IndexRange> ranges;
+    for (const v1::BatchShard& shard : request->shards()) {
+      ranges.push_back({shard.range().begin(), shard.range().end()});
+    }
+    for (const v1::BatchShard& shard : request->shards()) {
+      response->add_results()->set_shard(shard.shard());
+    }
+    StartShards(worker, context, std::move(ranges), request->active(),
+                [response](std::size_t i, const ShardCounts& counts, double compute,
+                           const std::string& address) {
+                  FillSim(counts, compute, address,
+                          response->mutable_results(static_cast<int>(i))->mutable_response());
+                  response->set_worker(address);
+                },
+                std::move(done));
+  }
+
+ private:
+  using Fill = std::function<void(std::size_t, const ShardCounts&, double, const std::string&)>;
+
+  static void FillSim(const ShardCounts& counts, double compute, const std::string& address,
+                      v1::ShardResponse* response) {
+    response->mutable_successes()->Assign(counts.successes.begin(), counts.successes.end());
+    response->set_evaluated(counts.evaluated);
+    response->set_rejected(counts.rejected);
+    response->set_compute_seconds(compute);
+    response->set_worker(address);
+  }
+
+  void StartShards(const WorkerPool::Worker& worker, grpc::ClientContext* context,
+                   std::vector<IndexRange> ranges,
+                   const google::protobuf::RepeatedField<std::uint32_t>& active_in, Fill fill,
+                   std::function<void(grpc::Status)> done) {
     Node& node = nodes_.at(worker.address);
     const TimeSource::time_point now = clock_.Now();
     const TimeSource::time_point deadline = now + std::chrono::duration_cast<TimeSource::duration>(
                                                       context->deadline() - clock_.SystemNow());
-    const IndexRange range{request->range().begin(), request->range().end()};
-    std::vector<std::uint32_t> active(request->active().begin(), request->active().end());
+    std::vector<std::uint32_t> active(active_in.begin(), active_in.end());
     if (active.empty()) {
       active.resize(workload_.candidates());
       std::iota(active.begin(), active.end(), std::uint32_t{0});
     }
     ++stats_.calls;
-    const auto key = std::make_pair(range.begin, range.end);
-    if (running_[key]++ > 0) ++stats_.backups;
+    std::vector<std::pair<std::uint64_t, std::uint64_t>> keys;
+    for (const IndexRange& range : ranges) {
+      keys.emplace_back(range.begin, range.end);
+      if (running_[keys.back()]++ > 0) ++stats_.backups;
+    }
 
     // Arrival, then the earliest free thread of the node once it has started.
     const TimeSource::time_point arrival = now + FromSeconds(OneWay());
     auto thread = std::min_element(node.thread_free.begin(), node.thread_free.end());
     const TimeSource::time_point begin = std::max({arrival, node.ready, *thread});
-    double compute = workload_.ComputeSeconds(range, active.size()) * node.slowdown *
-                     random_.Slowdown(options_.shard_sigma);
+    const double slowdown = node.slowdown * random_.Slowdown(options_.shard_sigma);
+    std::vector<double> shard_compute;
+    double compute = 0;
+    for (const IndexRange& range : ranges) {
+      shard_compute.push_back(workload_.ComputeSeconds(range, active.size()) * slowdown);
+      compute += shard_compute.back();
+    }
     if (options_.resolve_on_first_call && !node.resolved) {
       node.resolved = true;
       compute += workload_.resolve_seconds();
+      shard_compute.front() += workload_.resolve_seconds();
     }
     const TimeSource::time_point finish = begin + FromSeconds(compute);
     *thread = finish;
@@ -174,7 +229,7 @@ class SimTransport final : public ShardTransport {
 
     auto call = std::make_shared<Pending>();
     call->done = std::move(done);
-    call->key = key;
+    call->keys = std::move(keys);
     call->thread = &*thread;
     call->begin = begin;
     call->finish = finish;
@@ -187,7 +242,8 @@ class SimTransport final : public ShardTransport {
       });
       return;
     }
-    events_.At(reply, [this, context, call, response, range, active = std::move(active), compute,
+    events_.At(reply, [this, context, call, fill = std::move(fill), ranges = std::move(ranges),
+                       active = std::move(active), shard_compute = std::move(shard_compute),
                        fault, address = worker.address] {
       if (call->delivered) return;
       if (fault) {
@@ -195,15 +251,14 @@ class SimTransport final : public ShardTransport {
         Deliver(context, call, grpc::Status(grpc::StatusCode::INTERNAL, "simulated fault"));
         return;
       }
-      const ShardCounts counts = workload_.Counts(range, active);
-      response->mutable_successes()->Assign(counts.successes.begin(), counts.successes.end());
-      response->set_evaluated(counts.evaluated);
-      response->set_rejected(counts.rejected);
-      response->set_compute_seconds(compute);
-      response->set_worker(address);
+      for (std::size_t i = 0; i < ranges.size(); ++i) {
+        fill(i, workload_.Counts(ranges[i], active), shard_compute[i], address);
+      }
       Deliver(context, call, grpc::Status::OK);
     });
   }
+
+ public:
 
   void Cancel(grpc::ClientContext* context) override {
     auto it = calls_.find(context);
@@ -233,7 +288,7 @@ class SimTransport final : public ShardTransport {
   };
   struct Pending {
     std::function<void(grpc::Status)> done;
-    std::pair<std::uint64_t, std::uint64_t> key;
+    std::vector<std::pair<std::uint64_t, std::uint64_t>> keys;  // the ranges it carries
     TimeSource::time_point* thread =
         nullptr;                           // its node's thread (stable: nodes are never resized)
     TimeSource::time_point begin, finish;  // of its compute there
@@ -250,7 +305,7 @@ class SimTransport final : public ShardTransport {
     if (call->delivered) return;
     call->delivered = true;
     calls_.erase(context);
-    --running_[call->key];
+    for (const auto& key : call->keys) --running_[key];
     auto done = std::move(call->done);
     done(std::move(status));
   }

@@ -212,6 +212,7 @@ void WorkerPool::AddStatic(const std::string& address, std::uint32_t threads) {
   worker->cores = worker->threads = std::max(1u, threads);
   worker->limit = options_.slots_override > 0 ? options_.slots_override : worker->threads;
   worker->version = "static";
+  worker->max_batch_shards.store(1u << 20, std::memory_order_relaxed);  // its transport's
   std::lock_guard lock(mu_);
   workers_.push_back(std::move(worker));
 }
@@ -363,6 +364,7 @@ void WorkerPool::ProbeAll() {
         w.threads = std::max(1u, info.threads());
         w.version = info.version();
         w.limit = options_.slots_override > 0 ? options_.slots_override : w.threads;
+        w.max_batch_shards.store(info.max_batch_shards(), std::memory_order_relaxed);
       }
       const bool healthy = ok && !w.quarantined;
       if (healthy != w.healthy) {
@@ -411,10 +413,14 @@ std::shared_ptr<WorkerPool::Worker> WorkerPool::Acquire(const std::vector<std::s
 }
 
 void WorkerPool::Release(const std::shared_ptr<Worker>& worker, Outcome outcome) {
+  Record(worker, outcome, /*release_slot=*/true);
+}
+
+void WorkerPool::Record(const std::shared_ptr<Worker>& worker, Outcome outcome, bool release_slot) {
   bool changed = false, quarantined = false;
   {
     std::lock_guard lock(mu_);
-    --worker->in_flight;
+    if (release_slot) --worker->in_flight;
     switch (outcome) {
       case Outcome::kOk:
         ++worker->done;

@@ -18,6 +18,7 @@
 #include <grpcpp/grpcpp.h>
 
 #include <chrono>
+#include <atomic>
 #include <condition_variable>
 #include <cstdint>
 #include <functional>
@@ -66,6 +67,9 @@ class WorkerPool {
     std::uint32_t cores = 0, threads = 0, limit = 0, in_flight = 0;
     std::uint64_t done = 0, failed = 0;
     std::string version;
+    // Shards it takes in one EvaluateShards call (InfoResponse.max_batch_shards; 0: unknown
+    // or an earlier version, which gets one shard per call). Read without the pool's mutex.
+    std::atomic<std::uint32_t> max_batch_shards{0};
   };
   // kImplausible: the call succeeded but its counts were impossible (quarantines the worker).
   // kJobUnknown: the worker lacked the job the shard named (sent again with its spec; not a
@@ -99,6 +103,8 @@ class WorkerPool {
   void AddStatic(const std::string& address, std::uint32_t threads);
   void Stop();
 
+  // A slot is one call in flight, of one shard or of several (EvaluateShards): a call of
+  // several small shards costs the worker what one shard of their total size would.
   // A healthy worker with a free slot, counted in flight; prefers workers not in `avoid` and
   // the most lightly loaded. `strict`: never return one in `avoid`. nullptr if none.
   std::shared_ptr<Worker> Acquire(const std::vector<std::string>& avoid, bool strict) {
@@ -106,6 +112,10 @@ class WorkerPool {
   }
   std::shared_ptr<Worker> Acquire(const std::vector<std::string>& avoid, Avoid policy);
   void Release(const std::shared_ptr<Worker>& worker, Outcome outcome);
+  // One shard's outcome on `worker` (counts, health, quarantine), and the call's slot given back
+  // if `release_slot`: a call of several shards (EvaluateShards) records each of its shards and
+  // gives its one slot back with the last.
+  void Record(const std::shared_ptr<Worker>& worker, Outcome outcome, bool release_slot);
 
   std::uint32_t TotalSlots() const;  // sum of limits over healthy workers
   std::uint32_t HealthyCount() const;

@@ -51,6 +51,11 @@ int main(int argc, char** argv) {
                  "MiB of resolved jobs kept (LRU; shards name cached jobs by hash, 0: none)")
       ->check(CLI::Range(std::size_t{0}, std::size_t{1} << 20))
       ->capture_default_str();
+  std::uint32_t max_batch_shards = 1024;
+  app.add_option("--max-batch-shards", max_batch_shards,
+                 "most shards taken in one EvaluateShards call (more: RESOURCE_EXHAUSTED)")
+      ->check(CLI::Range(1u, 1u << 20))
+      ->capture_default_str();
   app.add_option("--grace", grace, "seconds to drain in-flight calls on SIGTERM")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
@@ -82,6 +87,7 @@ int main(int argc, char** argv) {
   options.threads = threads;
   options.limits = limits;
   options.cache_bytes = cache_mb << 20;
+  options.max_batch_shards = max_batch_shards;
   char host[256] = {};
   gethostname(host, sizeof(host) - 1);
   options.name = std::string(host) + " pid " + std::to_string(getpid());

@@ -47,9 +47,9 @@ std::string PrefixField(std::string_view prefix, const std::string& message) {
 WorkerService::WorkerService(WorkerOptions options)
     : options_(std::move(options)), cache_(options_.cache_bytes), watcher_(kCancelPollPeriod) {}
 
-Result<std::shared_ptr<const CachedJob>> WorkerService::Resolve(
-    const v1::ShardRequest& request) {
-  Result<ResolvedJob> resolved = ResolveJob(request.job(), options_.limits);
+Result<std::shared_ptr<const CachedJob>> WorkerService::Resolve(const v1::JobSpec& spec,
+                                                              const Candidates& candidates_in) {
+  Result<ResolvedJob> resolved = ResolveJob(spec, options_.limits);
   if (!resolved.ok()) {
     const Status& s = resolved.status();
     return s.code() == Status::Code::kResourceExhausted
@@ -60,12 +60,12 @@ Result<std::shared_ptr<const CachedJob>> WorkerService::Resolve(
   const std::uint64_t index_end = PerturbationIndexEnd(resolved.value().schedule);
   auto job = std::make_shared<CachedJob>(
       CachedJob{std::move(resolved.value().model), index_end, 0});
-  if (request.candidates_size() > 0) {
+  if (candidates_in.size() > 0) {
     std::vector<Grasp> candidates;
-    candidates.reserve(static_cast<std::size_t>(request.candidates_size()));
-    for (int i = 0; i < request.candidates_size(); ++i) {
+    candidates.reserve(static_cast<std::size_t>(candidates_in.size()));
+    for (int i = 0; i < candidates_in.size(); ++i) {
       const std::string field = "candidates[" + std::to_string(i) + "]";
-      Result<Grasp> grasp = FromProto(request.candidates(i), field);
+      Result<Grasp> grasp = FromProto(candidates_in.Get(i), field);
       if (!grasp.ok()) return grasp.status();
       candidates.push_back(grasp.value());
     }
@@ -75,22 +75,23 @@ Result<std::shared_ptr<const CachedJob>> WorkerService::Resolve(
   return std::shared_ptr<const CachedJob>(std::move(job));
 }
 
-grpc::Status WorkerService::FindJob(const v1::ShardRequest& request,
+grpc::Status WorkerService::FindJob(const std::string& job_hash, const v1::JobSpec* spec,
+                                    const Candidates& candidates,
                                     std::shared_ptr<const CachedJob>* job) {
-  const auto resolve = [&] { return Resolve(request); };
+  const auto resolve = [&] { return Resolve(*spec, candidates); };
   Result<std::shared_ptr<const CachedJob>> found = Status::Internal("unset");
-  if (!request.job_hash().empty()) {
-    const std::string& name = request.job_hash();
+  if (!job_hash.empty()) {
+    const std::string& name = job_hash;
     if (name.size() != kJobDigestBytes) {
       return {grpc::StatusCode::INVALID_ARGUMENT,
               "job_hash: must be the job's SHA-256 (32 bytes), got " +
                   std::to_string(name.size()) + " bytes"};
     }
-    if (request.candidates_size() > 0) {
+    if (candidates.size() > 0) {
       return {grpc::StatusCode::INVALID_ARGUMENT,
               "candidates: not allowed with job_hash (give explicit grasps in job.grasps)"};
     }
-    if (!request.has_job()) {
+    if (spec == nullptr) {
       *job = cache_.Find(name);
       if (*job == nullptr) {
         return {grpc::StatusCode::FAILED_PRECONDITION, "job unknown: " + DigestHex(name)};
@@ -104,7 +105,7 @@ grpc::Status WorkerService::FindJob(const v1::ShardRequest& request,
     bool mismatch = false;
     std::string own;
     found = cache_.Get(name, [&]() -> Result<std::shared_ptr<const CachedJob>> {
-      own = JobDigest(request.job());
+      own = JobDigest(*spec);
       if (own != name) {
         mismatch = true;
         return Status::InvalidArgument("job_hash: not the SHA-256 of the job sent");
@@ -125,18 +126,88 @@ grpc::Status WorkerService::FindJob(const v1::ShardRequest& request,
     }
   } else {
     // The older protocol: the whole job on every shard. Cached under the same names.
-    if (!request.has_job()) {
+    if (spec == nullptr) {
       return {grpc::StatusCode::INVALID_ARGUMENT,
               "job: missing (a shard carries its whole job, or names it by job_hash)"};
     }
-    found = cache_.Get(request.candidates_size() > 0
-                           ? JobWithCandidatesDigest(request.job(), request.candidates())
-                           : JobDigest(request.job()),
+    found = cache_.Get(candidates.size() > 0 ? JobWithCandidatesDigest(*spec, candidates)
+                                             : JobDigest(*spec),
                        resolve);
   }
   if (!found.ok()) return ToGrpcStatus(found.status());
   *job = std::move(found).value();
   return grpc::Status::OK;
+}
+
+namespace {
+
+// The worker's own limit on a request's list (`candidates`, `active`): before anything is
+// built or cached, so a client-supplied list is as bounded as a generated one.
+grpc::Status CheckListLimit(const char* field, int size, std::size_t max_candidates) {
+  if (static_cast<std::size_t>(size) <= max_candidates) return grpc::Status::OK;
+  return {grpc::StatusCode::RESOURCE_EXHAUSTED,
+          std::string(field) + ": " + std::to_string(size) +
+              " entries exceed the limit max_candidates = " + std::to_string(max_candidates) +
+              " (worker --max-candidates)"};
+}
+
+// `field`: a non-empty [begin, end) within the job's indices.
+grpc::Status CheckRange(const std::string& field, const v1::IndexRange& r,
+                        std::uint64_t perturbations_total) {
+  if (r.begin() >= r.end()) {
+    return {grpc::StatusCode::INVALID_ARGUMENT, field + ": must be non-empty [begin, end), got [" +
+                                                    std::to_string(r.begin()) + ", " +
+                                                    std::to_string(r.end()) + ")"};
+  }
+  if (r.end() > perturbations_total) {
+    return {grpc::StatusCode::INVALID_ARGUMENT,
+            field + ".end: " + std::to_string(r.end()) + " exceeds the job's " +
+                std::to_string(perturbations_total) + " perturbation indices (N + confirmation)"};
+  }
+  return grpc::Status::OK;
+}
+
+// The active list (empty: every candidate), checked: in range and strictly ascending.
+grpc::Status ActiveList(const google::protobuf::RepeatedField<std::uint32_t>& in,
+                        std::size_t num_candidates, std::vector<std::uint32_t>* active) {
+  active->assign(in.begin(), in.end());
+  if (active->empty()) {
+    active->resize(num_candidates);
+    std::iota(active->begin(), active->end(), std::uint32_t{0});
+  }
+  for (std::size_t i = 0; i < active->size(); ++i) {
+    const std::uint32_t a = (*active)[i];
+    if (a >= num_candidates) {
+      return {grpc::StatusCode::INVALID_ARGUMENT,
+              "active[" + std::to_string(i) + "]: candidate " + std::to_string(a) +
+                  " out of range (the job has " + std::to_string(num_candidates) + " candidates)"};
+    }
+    if (i > 0 && a <= (*active)[i - 1]) {
+      return {grpc::StatusCode::INVALID_ARGUMENT,
+              "active[" + std::to_string(i) + "]: must be strictly ascending, got " +
+                  std::to_string(a) + " after " + std::to_string((*active)[i - 1])};
+    }
+  }
+  return grpc::Status::OK;
+}
+
+void FillResponse(const ShardCounts& counts, double seconds, const std::string& worker,
+                  v1::ShardResponse* response) {
+  response->mutable_successes()->Assign(counts.successes.begin(), counts.successes.end());
+  response->set_evaluated(counts.evaluated);
+  response->set_rejected(counts.rejected);
+  response->set_compute_seconds(seconds);
+  response->set_worker(worker);
+}
+
+}  // namespace
+
+int WorkerService::ThreadsForCall(std::uint32_t requested) const {
+  // The worker's pool is shared by its concurrent calls (the coordinator sends up to `threads`
+  // at once, each then runs on one); a lone call gets all of them.
+  if (requested > 0) return std::min(options_.threads, static_cast<int>(requested));
+  const int concurrent = static_cast<int>(std::max<std::uint64_t>(1, in_flight_.load()));
+  return std::max(1, options_.threads / concurrent);
 }
 
 grpc::Status WorkerService::EvaluateShard(grpc::ServerContext* context,
@@ -145,59 +216,29 @@ grpc::Status WorkerService::EvaluateShard(grpc::ServerContext* context,
   InFlight in_flight(in_flight_);
   const auto start = std::chrono::steady_clock::now();
   if (draining_.load()) return DrainingStatus("shutting down, shard not started");
-  // The worker's own limits, on every request and before anything is built or cached: a
-  // client-supplied candidate list is as bounded as a generated one.
   for (const auto& [field, size] :
        {std::pair<const char*, int>{"candidates", request->candidates_size()},
         std::pair<const char*, int>{"active", request->active_size()}}) {
-    if (static_cast<std::size_t>(size) > options_.limits.max_candidates) {
-      return {grpc::StatusCode::RESOURCE_EXHAUSTED,
-              std::string(field) + ": " + std::to_string(size) +
-                  " entries exceed the limit max_candidates = " +
-                  std::to_string(options_.limits.max_candidates) + " (worker --max-candidates)"};
+    if (grpc::Status s = CheckListLimit(field, size, options_.limits.max_candidates); !s.ok()) {
+      return s;
     }
   }
   std::shared_ptr<const CachedJob> cached;
-  if (grpc::Status s = FindJob(*request, &cached); !s.ok()) return s;
+  if (grpc::Status s = FindJob(request->job_hash(), request->has_job() ? &request->job() : nullptr,
+                               request->candidates(), &cached);
+      !s.ok()) {
+    return s;
+  }
   const CachedJob& job = *cached;
 
   const v1::IndexRange& r = request->range();
-  if (r.begin() >= r.end()) {
-    return {grpc::StatusCode::INVALID_ARGUMENT, "range: must be non-empty [begin, end), got [" +
-                                                    std::to_string(r.begin()) + ", " +
-                                                    std::to_string(r.end()) + ")"};
+  if (grpc::Status s = CheckRange("range", r, job.perturbations_total); !s.ok()) return s;
+  std::vector<std::uint32_t> active;
+  if (grpc::Status s = ActiveList(request->active(), job.model.candidates.size(), &active);
+      !s.ok()) {
+    return s;
   }
-  if (r.end() > job.perturbations_total) {
-    return {grpc::StatusCode::INVALID_ARGUMENT,
-            "range.end: " + std::to_string(r.end()) + " exceeds the job's " +
-                std::to_string(job.perturbations_total) +
-                " perturbation indices (N + confirmation)"};
-  }
-  const std::size_t num_candidates = job.model.candidates.size();
-  std::vector<std::uint32_t> active(request->active().begin(), request->active().end());
-  if (active.empty()) {
-    active.resize(num_candidates);
-    std::iota(active.begin(), active.end(), std::uint32_t{0});
-  }
-  for (std::size_t i = 0; i < active.size(); ++i) {
-    if (active[i] >= num_candidates) {
-      return {grpc::StatusCode::INVALID_ARGUMENT,
-              "active[" + std::to_string(i) + "]: candidate " + std::to_string(active[i]) +
-                  " out of range (the job has " + std::to_string(num_candidates) + " candidates)"};
-    }
-    if (i > 0 && active[i] <= active[i - 1]) {
-      return {grpc::StatusCode::INVALID_ARGUMENT,
-              "active[" + std::to_string(i) + "]: must be strictly ascending, got " +
-                  std::to_string(active[i]) + " after " + std::to_string(active[i - 1])};
-    }
-  }
-  // Threads: the worker's pool is shared by its concurrent shards (the coordinator sends up
-  // to `threads` at once, each then runs on one); a lone shard gets all of them.
-  const int concurrent = static_cast<int>(std::max<std::uint64_t>(1, in_flight_.load()));
-  int threads = std::max(1, options_.threads / concurrent);
-  if (request->threads() > 0) {
-    threads = std::min(options_.threads, static_cast<int>(request->threads()));
-  }
+  const int threads = ThreadsForCall(request->threads());
 
   std::atomic<bool> cancel{false};
   const std::uint64_t watch_id = watcher_.Register(context, &cancel);
@@ -214,13 +255,114 @@ grpc::Status WorkerService::EvaluateShard(grpc::ServerContext* context,
   }
   if (!counts.ok()) return ToGrpcStatus(counts.status());
 
-  response->mutable_successes()->Assign(counts->successes.begin(), counts->successes.end());
-  response->set_evaluated(counts->evaluated);
-  response->set_rejected(counts->rejected);
-  response->set_compute_seconds(
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-  response->set_worker(options_.name);
+  FillResponse(*counts, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+               options_.name, response);
   ++served_;
+  return grpc::Status::OK;
+}
+
+grpc::Status WorkerService::EvaluateShards(grpc::ServerContext* context,
+                                           const v1::ShardBatchRequest* request,
+                                           v1::ShardBatchResponse* response) {
+  InFlight in_flight(in_flight_);
+  if (draining_.load()) return DrainingStatus("shutting down, shards not started");
+  const int count = request->shards_size();
+  if (count == 0) {
+    return {grpc::StatusCode::INVALID_ARGUMENT, "shards: must not be empty"};
+  }
+  if (static_cast<std::uint32_t>(count) > options_.max_batch_shards) {
+    return {grpc::StatusCode::RESOURCE_EXHAUSTED,
+            "shards: " + std::to_string(count) + " shards exceed the limit max_batch_shards = " +
+                std::to_string(options_.max_batch_shards) + " (worker --max-batch-shards)"};
+  }
+  if (request->job_hash().empty()) {
+    return {grpc::StatusCode::INVALID_ARGUMENT,
+            "job_hash: required (a batch names its job; the spec may go with it)"};
+  }
+  if (grpc::Status s =
+          CheckListLimit("active", request->active_size(), options_.limits.max_candidates);
+      !s.ok()) {
+    return s;
+  }
+  std::shared_ptr<const CachedJob> cached;
+  if (grpc::Status s = FindJob(request->job_hash(), request->has_job() ? &request->job() : nullptr,
+                               Candidates(), &cached);
+      !s.ok()) {
+    return s;
+  }
+  const CachedJob& job = *cached;
+  std::vector<std::uint32_t> active;
+  if (grpc::Status s = ActiveList(request->active(), job.model.candidates.size(), &active);
+      !s.ok()) {
+    return s;
+  }
+
+  // Lanes: each takes the next shard not yet started and runs it on threads / lanes threads,
+  // so a batch of many small shards keeps every thread of its share busy and a batch of a few
+  // large ones still uses them all. Results do not depend on the lanes (core's counts do not
+  // depend on threads).
+  const int threads = ThreadsForCall(request->threads());
+  const int lanes = std::min(threads, count);
+  const int threads_per_shard = std::max(1, threads / lanes);
+  for (int i = 0; i < count; ++i) {
+    v1::ShardResult* result = response->add_results();
+    result->set_shard(request->shards(i).shard());
+  }
+  std::atomic<bool> cancel{false};
+  std::atomic<int> next{0};
+  const std::uint64_t watch_id = watcher_.Register(context, &cancel);
+  const auto lane = [&] {
+    for (;;) {
+      const int i = next.fetch_add(1, std::memory_order_relaxed);
+      if (i >= count) return;
+      v1::ShardResult& result = *response->mutable_results(i);
+      const v1::IndexRange& r = request->shards(i).range();
+      if (grpc::Status s = CheckRange("shards[" + std::to_string(i) + "].range", r,
+                                      job.perturbations_total);
+          !s.ok()) {
+        result.set_code(static_cast<int>(s.error_code()));
+        result.set_message(s.error_message());
+        continue;
+      }
+      if (cancel.load()) {  // a drain (a cancelled call's results are not read)
+        const grpc::Status s = DrainingStatus("shutting down, shard not started");
+        result.set_code(static_cast<int>(s.error_code()));
+        result.set_message(s.error_message());
+        continue;
+      }
+      const auto start = std::chrono::steady_clock::now();
+      Result<ShardCounts> counts = tolgrasp::EvaluateShard(
+          job.model, IndexRange{r.begin(), r.end()}, active, threads_per_shard, &cancel);
+      if (counts.ok()) {  // complete even if the cancel flag rose just after
+        FillResponse(*counts,
+                     std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+                     std::string(), result.mutable_response());  // the worker: once, below
+        ++served_;
+        continue;
+      }
+      const grpc::Status s = cancel.load() ? DrainingStatus("shutting down, shard stopped")
+                                           : ToGrpcStatus(counts.status());
+      result.set_code(static_cast<int>(s.error_code()));
+      result.set_message(s.error_message());
+    }
+  };
+  if (lanes <= 1) {
+    lane();
+  } else {
+    std::vector<std::thread> helpers;
+    helpers.reserve(static_cast<std::size_t>(lanes - 1));
+    for (int t = 1; t < lanes; ++t) helpers.emplace_back(lane);
+    lane();
+    for (std::thread& helper : helpers) helper.join();
+  }
+  watcher_.Unregister(watch_id);
+  if (context->IsCancelled() || (cancel.load() && !draining_.load())) {
+    ++cancelled_;
+    return {grpc::StatusCode::CANCELLED, "shards cancelled"};
+  }
+  if (cancel.load()) ++cancelled_;  // drained: the shards it stopped say so, the others are done
+  response->set_worker(options_.name);
+  ++batches_;
   return grpc::Status::OK;
 }
 
@@ -238,6 +380,8 @@ grpc::Status WorkerService::Info(grpc::ServerContext* /*context*/,
   response->set_job_cache_misses(cache.misses);
   response->set_job_cache_entries(cache.entries);
   response->set_job_cache_bytes(cache.bytes);
+  response->set_batches_served(batches_.load());
+  response->set_max_batch_shards(options_.max_batch_shards);
   return grpc::Status::OK;
 }
 
