@@ -77,6 +77,8 @@ if(TOLGRASP_BUILD_SERVICES)
   endforeach()
   # scheduler_stop_test runs the coordinator's Scheduler in-process against a real worker.
   target_link_libraries(scheduler_stop_test PRIVATE tolgrasp_coordinator_lib)
+  # shard_batch_test serves an in-process worker of an earlier version (EvaluateShard only).
+  target_link_libraries(shard_batch_test PRIVATE tolgrasp_worker_lib)
   # security_test hashes its bearer tokens the way the tokens file expects (SHA-256).
   find_package(OpenSSL REQUIRED)
   target_link_libraries(security_test PRIVATE OpenSSL::Crypto)

@@ -81,6 +81,8 @@ std::size_t Count(const std::string& text, const std::string& what) {
 // Dispatch hands it to, and a worker that lost the job twice after holding it gets the spec with
 // every shard. So no shard fails, the job equals the local plan, and the bounces are bounded by
 // the workers and their slots (at most 2 losses + 2 in flight per worker), not by the shards.
+// One shard per call here (--max-shards-per-call 1), so a bounce is a shard; calls of several
+// bounce all their shards together (the same bound in calls: ShardBatch.JobUnknownInside...).
 TEST(JobCache, WorkersThatCacheNothingBounceABoundedNumberOfShards) {
   TempDir dir;
   const std::vector<std::string> job = {
@@ -90,7 +92,9 @@ TEST(JobCache, WorkersThatCacheNothingBounceABoundedNumberOfShards) {
   auto w1 = StartWorker(dir, "worker-1", {"--cache-mb", "0"});
   const std::string workers = w0->WaitForAddress() + "," + w1->WaitForAddress();
   auto coordinator = StartCoordinator(
-      dir, workers, {"--worker-slots", "2", "--max-losses", "1", "--max-attempts", "2"});
+      dir, workers,
+      {"--worker-slots", "2", "--max-losses", "1", "--max-attempts", "2", "--max-shards-per-call",
+       "1"});
   const std::string c = coordinator->WaitForAddress();
   EXPECT_EQ(Submit(dir, c, job, {"--shard-size", "20"}, dir.File("remote.json")), local);
   const std::string log = ReadFile(coordinator->log_path());

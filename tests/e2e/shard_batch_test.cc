@@ -1,0 +1,354 @@
+// Several shards per call (Worker.EvaluateShards, docs/operations.md "Several shards per call"):
+// the coordinator packs a job's small ready shards into one call; every shard is still reduced,
+// retried, cancelled and named on its own. Real worker and coordinator processes on loopback
+// (and, for a worker of an earlier version, an in-process gRPC server that serves only
+// EvaluateShard), real SQLite; every cluster result equals the local plan bit for bit.
+#include <grpcpp/grpcpp.h>
+
+#include "proto/grpc_server.h"
+#include "proto/job_digest.h"
+#include "tests/e2e/cluster_harness.h"
+#include "worker/worker_service.h"
+
+namespace tolgrasp::e2e {
+namespace {
+
+std::unique_ptr<Process> StartWorker(const TempDir& dir, const std::string& name,
+                                     std::vector<std::string> extra = {}) {
+  std::vector<std::string> argv = {kWorkerBin, "--listen", "127.0.0.1:0", "--threads", "1"};
+  argv.insert(argv.end(), extra.begin(), extra.end());
+  return std::make_unique<Process>(argv, dir.File(name + ".log"));
+}
+
+std::unique_ptr<Process> StartCoordinator(const TempDir& dir, const std::string& workers,
+                                          std::vector<std::string> extra = {},
+                                          const std::string& name = "coordinator") {
+  std::vector<std::string> argv = {kCoordinatorBin, "--listen", "127.0.0.1:0", "--workers",
+                                   workers, "--db", dir.File(name + ".db"), "--health-interval",
+                                   "0.2"};
+  argv.insert(argv.end(), extra.begin(), extra.end());
+  return std::make_unique<Process>(argv, dir.File(name + ".log"));
+}
+
+std::string Submit(const TempDir& dir, const std::string& coordinator,
+                   const std::vector<std::string>& job, const std::vector<std::string>& extra,
+                   const std::string& out) {
+  std::vector<std::string> args = {"submit"};
+  args.insert(args.end(), job.begin(), job.end());
+  args.insert(args.end(), {"-c", coordinator, "--wait", "--quiet", "--out", out});
+  args.insert(args.end(), extra.begin(), extra.end());
+  const CliResult submit = RunCli(args, dir, 240s);
+  EXPECT_EQ(submit.exit_code, 0) << submit.err;
+  return CanonicalResult(out);
+}
+
+std::string SubmitNoWait(const TempDir& dir, const std::string& coordinator,
+                         const std::vector<std::string>& job,
+                         const std::vector<std::string>& extra) {
+  std::vector<std::string> args = {"submit"};
+  args.insert(args.end(), job.begin(), job.end());
+  args.insert(args.end(), {"-c", coordinator});
+  args.insert(args.end(), extra.begin(), extra.end());
+  const CliResult submit = RunCli(args, dir);
+  EXPECT_EQ(submit.exit_code, 0) << submit.err;
+  return Trim(submit.out);
+}
+
+std::string Local(const TempDir& dir, const std::vector<std::string>& job, const std::string& out) {
+  EXPECT_EQ(PlanLocally(job, dir, out, 240s), 0);
+  return CanonicalResult(out);
+}
+
+// Lines of `log` containing both `a` and `b`.
+std::size_t CountLines(const std::string& log, const std::string& a, const std::string& b) {
+  std::size_t n = 0;
+  std::istringstream in(log);
+  for (std::string line; std::getline(in, line);) {
+    if (line.find(a) != std::string::npos && line.find(b) != std::string::npos) ++n;
+  }
+  return n;
+}
+
+// An adaptive job of 100 small shards: packed into calls (the workers served batches) it equals
+// the same job sent one shard per call (--max-shards-per-call 1: no batch at all) and the
+// local plan, bit for bit.
+TEST(ShardBatch, PackedShardsEqualSingleShardsAndTheLocalPlan) {
+  TempDir dir;
+  const std::vector<std::string> job = {ExamplePart("l_bracket"), "--rounds", "400,600",
+                                        "--density", "4", "--seed", "5"};
+  const std::string local = Local(dir, job, dir.File("local.json"));
+  for (const bool packed : {false, true}) {
+    SCOPED_TRACE(packed ? "packed" : "single");
+    auto w0 = StartWorker(dir, packed ? "p0" : "s0");
+    auto w1 = StartWorker(dir, packed ? "p1" : "s1");
+    const std::string a0 = w0->WaitForAddress(), a1 = w1->WaitForAddress();
+    auto coordinator =
+        StartCoordinator(dir, a0 + "," + a1,
+                         {"--worker-slots", "4", "--max-shards-per-call", packed ? "16" : "1"},
+                         packed ? "packed" : "single");
+    const std::string c = coordinator->WaitForAddress();
+    EXPECT_EQ(Submit(dir, c, job, {"--shard-size", "10"}, dir.File("remote.json")), local);
+    const std::uint64_t batches = WorkerInfo(a0).batches_served() + WorkerInfo(a1).batches_served();
+    const std::uint64_t served = WorkerInfo(a0).shards_served() + WorkerInfo(a1).shards_served();
+    EXPECT_GE(served, 100u);  // 40 + 60 shards, plus any backups
+    if (packed) {
+      EXPECT_GE(batches, 1u);
+      EXPECT_LT(batches, 100u);
+    } else {
+      EXPECT_EQ(batches, 0u);
+    }
+    const std::string log = ReadFile(coordinator->log_path());
+    EXPECT_EQ(log.find("shard failed"), std::string::npos) << log;
+  }
+}
+
+// A worker killed while it runs a call of several shards: each of them is lost on its own
+// (counted towards --max-losses, not --max-attempts) and rescheduled on its own; the job ends
+// DONE and equals the local plan. With one slot per worker, more than one shard lost at the
+// kill is only possible because one call carried several.
+TEST(ShardBatch, AWorkerKilledMidBatchLosesNoShard) {
+  TempDir dir;
+  const std::vector<std::string> job = {ExamplePart("l_bracket"), "--perturbations", "8000",
+                                        "--density", "20", "--angles", "15"};
+  const std::string local = Local(dir, job, dir.File("local.json"));
+  auto w0 = StartWorker(dir, "w0");
+  auto w1 = StartWorker(dir, "w1");
+  const std::string a0 = w0->WaitForAddress(), a1 = w1->WaitForAddress();
+  // Calls of ~1 s of compute: the kill lands inside one.
+  auto coordinator = StartCoordinator(
+      dir, a0 + "," + a1, {"--worker-slots", "1", "--call-target-ms", "1000", "--no-backups"});
+  const std::string c = coordinator->WaitForAddress();
+  const std::string id = SubmitNoWait(dir, c, job, {"--shard-size", "50"});
+  ASSERT_TRUE(WaitUntil([&] { return WorkerInfo(a0).batches_served() >= 1; }, 120s))
+      << ReadFile(coordinator->log_path());
+  std::this_thread::sleep_for(100ms);
+  ASSERT_EQ(WorkerInfo(a0).shards_in_flight(), 1u) << "no call in flight to kill";
+  w0->Signal(SIGKILL);
+  w0->Reap(5s);
+  const CliResult watched = RunCli({"watch", id, "-c", c, "-q"}, dir, 240s);
+  ASSERT_EQ(watched.exit_code, 0) << watched.err << ReadFile(coordinator->log_path());
+  ASSERT_EQ(RunCli({"result", id, "-c", c, "-q", "--out", dir.File("remote.json")}, dir).exit_code,
+            0);
+  EXPECT_EQ(CanonicalResult(dir.File("remote.json")), local);
+  const std::string log = ReadFile(coordinator->log_path());
+  EXPECT_GE(CountLines(log, "shard lost", a0), 2u) << log;
+  EXPECT_EQ(log.find("shard failed"), std::string::npos) << log;
+}
+
+// A worker of an earlier version: it serves EvaluateShard only, so EvaluateShards is gRPC's
+// UNIMPLEMENTED. Its Info (this version's) claims batches, so the coordinator tries one; the
+// answer sends that call's shards again (counted nowhere) and that worker single shards from
+// then on, while the other worker keeps getting calls of several. The job equals the local plan.
+class SingleShardOnlyWorker final : public v1::Worker::Service {
+ public:
+  explicit SingleShardOnlyWorker(worker::WorkerService& inner) : inner_(inner) {}
+  grpc::Status EvaluateShard(grpc::ServerContext* context, const v1::ShardRequest* request,
+                             v1::ShardResponse* response) override {
+    return inner_.EvaluateShard(context, request, response);
+  }
+  grpc::Status Info(grpc::ServerContext* context, const v1::InfoRequest* request,
+                    v1::InfoResponse* response) override {
+    return inner_.Info(context, request, response);
+  }
+
+ private:
+  worker::WorkerService& inner_;
+};
+
+TEST(ShardBatch, AWorkerWithoutTheBatchCallGetsSingleShardsAndTheResultIsIdentical) {
+  TempDir dir;
+  const std::vector<std::string> job = {ExamplePart("l_bracket"), "--rounds", "600,600",
+                                        "--density", "4", "--seed", "9"};
+  const std::string local = Local(dir, job, dir.File("local.json"));
+  worker::WorkerOptions options;
+  options.threads = 1;
+  options.name = "single-shard-only";
+  worker::WorkerService inner(options);
+  SingleShardOnlyWorker old_worker(inner);
+  int port = 0;
+  std::unique_ptr<grpc::Server> server = StartGrpcServer("127.0.0.1:0", &old_worker, 64, &port);
+  ASSERT_TRUE(server);
+  const std::string old_address = "127.0.0.1:" + std::to_string(port);
+  auto w1 = StartWorker(dir, "w1");
+  const std::string a1 = w1->WaitForAddress();
+  auto coordinator = StartCoordinator(dir, old_address + "," + a1, {"--worker-slots", "4"});
+  const std::string c = coordinator->WaitForAddress();
+  EXPECT_EQ(Submit(dir, c, job, {"--shard-size", "10"}, dir.File("remote.json")), local);
+  const std::string log = ReadFile(coordinator->log_path());
+  EXPECT_EQ(CountLines(log, "worker has no EvaluateShards", old_address), 1u) << log;
+  EXPECT_EQ(log.find("shard failed"), std::string::npos) << log;
+  EXPECT_GE(WorkerInfo(old_address).shards_served(), 1u);  // it kept working, one by one
+  EXPECT_EQ(WorkerInfo(old_address).batches_served(), 0u);
+  EXPECT_GE(WorkerInfo(a1).batches_served(), 1u);
+  server->Shutdown(std::chrono::system_clock::now() + 1s);
+}
+
+// Calls of several shards name their job like single ones: a worker that caches nothing answers
+// every named call "job unknown", every shard of it goes again with the spec (not an attempt),
+// the worker then gets the spec with every call, and the job equals the local plan.
+TEST(ShardBatch, JobUnknownInsideABatchResendsItsShardsWithTheSpec) {
+  TempDir dir;
+  const std::vector<std::string> job = {ExamplePart("l_bracket"), "--rounds", "300,500",
+                                        "--density", "4", "--seed", "4"};
+  const std::string local = Local(dir, job, dir.File("local.json"));
+  auto w0 = StartWorker(dir, "w0", {"--cache-mb", "0"});
+  const std::string a0 = w0->WaitForAddress();
+  auto coordinator = StartCoordinator(dir, a0, {"--worker-slots", "2", "--max-losses", "3"});
+  const std::string c = coordinator->WaitForAddress();
+  EXPECT_EQ(Submit(dir, c, job, {"--shard-size", "10"}, dir.File("remote.json")), local);
+  const std::string log = ReadFile(coordinator->log_path());
+  EXPECT_NE(log.find("job unknown: "), std::string::npos) << log;
+  EXPECT_EQ(log.find("shard failed"), std::string::npos) << log;
+  const v1::InfoResponse info = WorkerInfo(a0);
+  EXPECT_GE(info.batches_served(), 1u);
+  EXPECT_EQ(info.job_cache_entries(), 0u);
+}
+
+// First-k with calls of several shards: exactly k shards are reduced (each on its own, in the
+// order their answers are read), the others are dropped, and perturbations_used lists exactly
+// the k shards' indices.
+TEST(ShardBatch, FirstKWithBatchesReducesExactlyKShards) {
+  TempDir dir;
+  auto w0 = StartWorker(dir, "w0");
+  auto w1 = StartWorker(dir, "w1");
+  const std::string a0 = w0->WaitForAddress(), a1 = w1->WaitForAddress();
+  auto coordinator = StartCoordinator(dir, a0 + "," + a1, {"--worker-slots", "2"});
+  const std::string c = coordinator->WaitForAddress();
+  constexpr std::uint64_t kShards = 200, kFirst = 150, kShardSize = 10;
+  const std::string out = dir.File("first-k.json");
+  const CliResult submit = RunCli(
+      {"submit", ExamplePart("l_bracket"), "--rounds", std::to_string(kShards * kShardSize) + ",2000",
+       "--density", "4", "-c", c, "--mode", "first-k", "--shards", std::to_string(kShards),
+       "--first", std::to_string(kFirst), "--wait", "--quiet", "--out", out},
+      dir, 240s);
+  ASSERT_EQ(submit.exit_code, 0) << submit.err << ReadFile(coordinator->log_path());
+  Result<v1::PlanResult> result = ParseResultJson(ReadFile(out), out);
+  ASSERT_TRUE(result.ok()) << result.status().message();
+  EXPECT_EQ(result->collection(), "first-k");
+  EXPECT_EQ(result->perturbations_evaluated(), 2 * kFirst * kShardSize);  // two rounds
+  std::uint64_t used = 0;
+  for (const v1::IndexRange& r : result->perturbations_used()) {
+    EXPECT_EQ(r.begin() % kShardSize, 0u) << r.begin();
+    EXPECT_EQ(r.end() % kShardSize, 0u) << r.end();
+    used += r.end() - r.begin();
+  }
+  EXPECT_EQ(used, 2 * kFirst * kShardSize);
+  EXPECT_GE(WorkerInfo(a0).batches_served() + WorkerInfo(a1).batches_served(), 1u);
+}
+
+// Cancelling a job whose calls each carry ~20 s of shards: every call is cancelled at once (all
+// its shards are unwanted), so the workers are idle within a few seconds, not after the calls.
+TEST(ShardBatch, CancellingAJobCancelsItsCallsOfSeveralShards) {
+  TempDir dir;
+  auto w0 = StartWorker(dir, "w0");
+  auto w1 = StartWorker(dir, "w1");
+  const std::string a0 = w0->WaitForAddress(), a1 = w1->WaitForAddress();
+  auto coordinator = StartCoordinator(
+      dir, a0 + "," + a1, {"--worker-slots", "1", "--call-target-ms", "20000", "--no-backups"});
+  const std::string c = coordinator->WaitForAddress();
+  const std::string id = SubmitNoWait(
+      dir, c,
+      {ExamplePart("l_bracket"), "--perturbations", "200000", "--density", "20", "--angles", "15"},
+      {"--shard-size", "20"});
+  // The first (single) shards measure the job; then calls of several go out.
+  ASSERT_TRUE(WaitUntil(
+      [&] {
+        const v1::InfoResponse i0 = WorkerInfo(a0), i1 = WorkerInfo(a1);
+        return i0.shards_served() + i1.shards_served() >= 4 && i0.shards_in_flight() == 1 &&
+               i1.shards_in_flight() == 1;
+      },
+      120s))
+      << ReadFile(coordinator->log_path());
+  std::this_thread::sleep_for(300ms);  // well inside the ~20 s calls
+  const std::uint64_t served_before = WorkerInfo(a0).shards_served() + WorkerInfo(a1).shards_served();
+  const CliResult cancelled = RunCli({"cancel", id, "-c", c}, dir);
+  ASSERT_EQ(cancelled.exit_code, 0) << cancelled.err;
+  const auto start = std::chrono::steady_clock::now();
+  ASSERT_TRUE(WaitUntil(
+      [&] { return WorkerInfo(a0).shards_in_flight() + WorkerInfo(a1).shards_in_flight() == 0; },
+      10s))
+      << ReadFile(coordinator->log_path());
+  EXPECT_LT(std::chrono::steady_clock::now() - start, 5s);
+  EXPECT_GE(WorkerInfo(a0).shards_cancelled() + WorkerInfo(a1).shards_cancelled(), 1u);
+  // The calls were of many shards: far fewer shards were served than a call would have done.
+  EXPECT_LT(WorkerInfo(a0).shards_served() + WorkerInfo(a1).shards_served(), served_before + 200);
+  const CliResult status = RunCli({"watch", id, "-c", c, "-q"}, dir);
+  EXPECT_NE(status.exit_code, 0);  // not DONE
+}
+
+// The worker's batch call itself: one bad range fails that shard alone, the others' counts are
+// those EvaluateShard gives for the same ranges, and results come back in the shards' order.
+TEST(ShardBatch, OneBadShardFailsAloneAndTheOthersEqualSingleCalls) {
+  worker::WorkerOptions options;
+  options.threads = 2;
+  worker::WorkerService service(options);
+  int port = 0;
+  std::unique_ptr<grpc::Server> server = StartGrpcServer("127.0.0.1:0", &service, 64, &port);
+  ASSERT_TRUE(server);
+  auto stub = v1::Worker::NewStub(grpc::CreateChannel("127.0.0.1:" + std::to_string(port),
+                                                      grpc::InsecureChannelCredentials()));
+  const std::string path = ExamplePart("l_bracket");
+  Result<v1::Part> part = ParsePartJson(ReadFile(path), path);
+  ASSERT_TRUE(part.ok()) << part.status().message();
+  v1::JobSpec spec;
+  *spec.mutable_part() = part.value();
+  spec.add_perturbations_per_round(300);
+  spec.mutable_candidates()->set_density(4);
+  spec.set_seed(11);
+
+  v1::ShardBatchRequest batch;
+  batch.set_job_id("j");
+  batch.set_job_hash(JobDigest(spec));
+  *batch.mutable_job() = spec;
+  const std::pair<std::uint64_t, std::uint64_t> ranges[] = {{0, 40}, {40, 40}, {40, 300}, {7, 301}};
+  for (std::size_t i = 0; i < std::size(ranges); ++i) {
+    v1::BatchShard* shard = batch.add_shards();
+    shard->set_shard(100 + i);
+    shard->mutable_range()->set_begin(ranges[i].first);
+    shard->mutable_range()->set_end(ranges[i].second);
+  }
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() + 60s);
+  v1::ShardBatchResponse answer;
+  const grpc::Status status = stub->EvaluateShards(&context, batch, &answer);
+  ASSERT_TRUE(status.ok()) << status.error_message();
+  ASSERT_EQ(answer.results_size(), 4);
+  for (int i = 0; i < 4; ++i) EXPECT_EQ(answer.results(i).shard(), 100u + static_cast<unsigned>(i));
+  EXPECT_EQ(answer.results(1).code(), static_cast<int>(grpc::StatusCode::INVALID_ARGUMENT));
+  EXPECT_NE(answer.results(1).message().find("shards[1].range"), std::string::npos)
+      << answer.results(1).message();
+  EXPECT_EQ(answer.results(3).code(), static_cast<int>(grpc::StatusCode::INVALID_ARGUMENT));
+  EXPECT_NE(answer.results(3).message().find("shards[3].range.end: 301"), std::string::npos)
+      << answer.results(3).message();
+  for (int i : {0, 2}) {
+    ASSERT_EQ(answer.results(i).code(), 0) << answer.results(i).message();
+    v1::ShardRequest single;
+    single.set_job_hash(JobDigest(spec));  // the batch left the job in the worker's cache
+    single.mutable_range()->set_begin(ranges[i].first);
+    single.mutable_range()->set_end(ranges[i].second);
+    grpc::ClientContext one;
+    one.set_deadline(std::chrono::system_clock::now() + 60s);
+    v1::ShardResponse expected;
+    ASSERT_TRUE(stub->EvaluateShard(&one, single, &expected).ok());
+    const v1::ShardResponse& got = answer.results(i).response();
+    EXPECT_EQ(got.evaluated(), expected.evaluated());
+    EXPECT_EQ(got.rejected(), expected.rejected());
+    EXPECT_EQ(std::vector<std::uint64_t>(got.successes().begin(), got.successes().end()),
+              std::vector<std::uint64_t>(expected.successes().begin(), expected.successes().end()));
+    EXPECT_GT(got.successes_size(), 0);
+  }
+  // A batch that names a job the worker does not hold is refused as a whole, as EvaluateShard.
+  v1::ShardBatchRequest unknown = batch;
+  unknown.clear_job();
+  unknown.set_job_hash(std::string(kJobDigestBytes, 'x'));
+  grpc::ClientContext context2;
+  context2.set_deadline(std::chrono::system_clock::now() + 10s);
+  v1::ShardBatchResponse refused;
+  const grpc::Status s2 = stub->EvaluateShards(&context2, unknown, &refused);
+  EXPECT_EQ(s2.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+  EXPECT_TRUE(s2.error_message().starts_with("job unknown: ")) << s2.error_message();
+  server->Shutdown(std::chrono::system_clock::now() + 1s);
+}
+
+}  // namespace
+}  // namespace tolgrasp::e2e
