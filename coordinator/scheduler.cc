@@ -517,12 +517,14 @@ void Scheduler::Dispatch(Actions& actions) {
       if (!worker) continue;  // nothing of this job can go now
       std::vector<std::size_t> batch{job.pending[at]};
       job.pending.erase(job.pending.begin() + static_cast<std::ptrdiff_t>(at));
-      // More of the job's ready shards into the same call when they are small (PackSize): only
-      // fresh ones (never failed anywhere, no backoff), taken in queue order.
+      // More of the job's ready shards into the same call when they are small (PackSize): those
+      // out of backoff that never failed on this worker, taken in queue order.
       const std::size_t pack = PackSize(job, *worker, job.tasks[batch.front()]);
       for (std::size_t p = 0; batch.size() < pack && p < job.pending.size() && p < kScan;) {
         const Task& task = job.tasks[job.pending[p]];
-        if (task.failed_on.empty() && task.not_before <= now) {
+        if (task.not_before <= now &&
+            std::find(task.failed_on.begin(), task.failed_on.end(), worker->address) ==
+                task.failed_on.end()) {
           batch.push_back(job.pending[p]);
           job.pending.erase(job.pending.begin() + static_cast<std::ptrdiff_t>(p));
         } else {

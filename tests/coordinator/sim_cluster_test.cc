@@ -198,6 +198,48 @@ TEST(SimCluster, SyncCountsEqualTheLocalPlanWithFaultsAndStragglers) {
   EXPECT_EQ(got.DebugString(), expected.DebugString());
 }
 
+// The same Scheduler packing several shards per call (EvaluateShards through the simulated
+// transport): the counts are still the local planner's, with faults that fail whole calls (each
+// of their shards retried alone), and far fewer calls than shards.
+TEST(SimCluster, PackedCallsGiveTheLocalPlanWithFewerCalls) {
+  const v1::JobSpec spec = Spec({60, 140}, 2.0);
+  const ResolvedJob job = Resolve(spec);
+  LocalPlanOptions local_options;
+  local_options.threads = 1;
+  Result<LocalPlanOutput> local = PlanLocal(job.model, job.schedule, local_options);
+  ASSERT_TRUE(local.ok()) << local.status().message();
+  v1::PlanResult expected = MakePlanResult(job, local->summary, 0, "sync");
+  for (const std::uint32_t per_call : {1u, 16u}) {
+    SCOPED_TRACE(per_call);
+    SimOptions o = Quiet(2);
+    o.fault_rate = 0.1;
+    o.scheduler.max_attempts = 20;
+    o.scheduler.max_shards_per_call = per_call;
+    o.scheduler.call_target = std::chrono::seconds(10);
+    o.latency_seconds = 0.001;
+    SimCluster cluster(Measured(spec), o);
+    v1::SubmitRequest request = Sync(spec, 0);
+    request.set_shard_size(2);  // 30 + 70 shards
+    Result<SimJobResult> run = cluster.Run(request);
+    ASSERT_TRUE(run.ok()) << run.status().message();
+    ASSERT_EQ(run->state, v1::JOB_STATE_DONE) << run->error;
+    v1::PlanResult got = run->result;
+    for (v1::PlanResult* r : {&got, &expected}) {
+      r->clear_wall_time_seconds();
+      r->clear_workers();
+      r->clear_threads();
+      r->clear_grasp_evaluations_per_second();
+      r->clear_valid_evaluations_per_second();
+    }
+    EXPECT_EQ(got.DebugString(), expected.DebugString());
+    if (per_call == 1) {
+      EXPECT_GE(run->calls, 100u);
+    } else {
+      EXPECT_LT(run->calls, 50u);
+    }
+  }
+}
+
 TEST(SimCluster, SameSeedSameRunOtherSeedOtherTimes) {
   const v1::JobSpec spec = Spec({100}, 1.0);
   const auto run = [&](std::uint64_t seed) {

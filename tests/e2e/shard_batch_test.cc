@@ -244,7 +244,9 @@ TEST(ShardBatch, CancellingAJobCancelsItsCallsOfSeveralShards) {
   auto w1 = StartWorker(dir, "w1");
   const std::string a0 = w0->WaitForAddress(), a1 = w1->WaitForAddress();
   auto coordinator = StartCoordinator(
-      dir, a0 + "," + a1, {"--worker-slots", "1", "--call-target-ms", "20000", "--no-backups"});
+      dir, a0 + "," + a1,
+      {"--worker-slots", "1", "--call-target-ms", "20000", "--max-shards-per-call", "2000",
+       "--no-backups"});
   const std::string c = coordinator->WaitForAddress();
   const std::string id = SubmitNoWait(
       dir, c,
@@ -271,7 +273,7 @@ TEST(ShardBatch, CancellingAJobCancelsItsCallsOfSeveralShards) {
   EXPECT_LT(std::chrono::steady_clock::now() - start, 5s);
   EXPECT_GE(WorkerInfo(a0).shards_cancelled() + WorkerInfo(a1).shards_cancelled(), 1u);
   // The calls were of many shards: far fewer shards were served than a call would have done.
-  EXPECT_LT(WorkerInfo(a0).shards_served() + WorkerInfo(a1).shards_served(), served_before + 200);
+  EXPECT_LT(WorkerInfo(a0).shards_served() + WorkerInfo(a1).shards_served(), served_before + 500);
   const CliResult status = RunCli({"watch", id, "-c", c, "-q"}, dir);
   EXPECT_NE(status.exit_code, 0);  // not DONE
 }
