@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # The cluster's per-shard and per-job overhead (docs/results.md "Cluster overhead"), for one or
 # two builds in the same run so their figures compare under the same load:
-#   bench/shard_overhead.sh BUILD_DIR [BUILD_DIR...]
+#   bench/shard_overhead.sh BUILD_DIR[::COORDINATOR FLAGS] [BUILD_DIR[::FLAGS]...]
+# e.g. bench/shard_overhead.sh build-before build/ci "build/ci::--max-shards-per-call 1": the
+# flags after '::' go to that run's coordinator (here: this build with one shard per call).
 # For each build: 2 single-threaded workers and a coordinator (--worker-slots 16) on loopback,
 #   tiny     SHARDS one-perturbation shards of three_vertex (7 candidates): completions/s
 #            (shards / the job's wall time) and the coordinator's CPU per shard (its
@@ -28,7 +30,10 @@ tick_ns=$((1000000000 / $(getconf CLK_TCK)))
 cpu_ns() { sed 's/.*) //' "/proc/$1/stat" | awk -v t=$tick_ns '{printf "%.0f\n", ($12 + $13) * t}'; }
 field() { python3 -c "import json,sys; print(json.load(open(sys.argv[1]))[sys.argv[2]])" "$1" "$2"; }
 
-for build in "$@"; do
+for spec in "$@"; do
+  build=${spec%%::*}
+  flags=()
+  if [[ "$spec" == *::* ]]; then read -r -a flags <<< "${spec#*::}"; fi
   run="$tmp/$(basename "$(dirname "$build")")-$(basename "$build")-$RANDOM"
   mkdir -p "$run"
   workers=""
@@ -39,7 +44,7 @@ for build in "$@"; do
     workers="$workers${workers:+,}$(sed -n 's/.*listening on \([^ ]*\).*/\1/p' "$run/w$i.out")"
   done
   "$build/coordinator/tolgrasp-coordinator" --listen 127.0.0.1:0 --workers "$workers" \
-    --db "$run/c.db" --worker-slots 16 > "$run/c.out" 2> "$run/c.log" &
+    --db "$run/c.db" --worker-slots 16 "${flags[@]}" > "$run/c.out" 2> "$run/c.log" &
   coord_pid=$!
   pids+=($coord_pid)
   until grep -qs "listening on" "$run/c.out"; do sleep 0.05; done
@@ -52,7 +57,7 @@ for build in "$@"; do
     --density 0.5 --angles 1 --shard-size 1 --wait --quiet --out "$run/tiny.json" > /dev/null
   after=$(cpu_ns $coord_pid)
   wall=$(field "$run/tiny.json" wall_time_seconds)
-  python3 - "$build" "$shards" "$wall" "$before" "$after" <<'PY'
+  python3 - "$spec" "$shards" "$wall" "$before" "$after" <<'PY'
 import sys
 build, shards, wall, before, after = sys.argv[1], int(sys.argv[2]), float(sys.argv[3]), int(sys.argv[4]), int(sys.argv[5])
 cpu = (after - before) / 1e9
@@ -72,7 +77,7 @@ PY
       --seed "$rep" --shard-size 2 --wait --quiet --out "$run/big.json" > /dev/null
     end=$(date +%s.%N)
     after=$(cpu_ns $coord_pid); wa=$(( $(cpu_ns $w0_pid) + $(cpu_ns $w1_pid) ))
-    python3 - "$build" "$run/big.json" "$run/big-local.json" "$before" "$after" "$start" "$end" \
+    python3 - "$spec" "$run/big.json" "$run/big-local.json" "$before" "$after" "$start" "$end" \
       "$big_n" "$rep" "$wb" "$wa" $local_cpu <<'PY'
 import json, sys
 a = sys.argv

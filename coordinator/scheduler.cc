@@ -155,6 +155,9 @@ struct Scheduler::Job {
   // Worker compute seconds per evaluation (one perturbation x one active candidate), a moving
   // average over the shards that came back (0: none yet); PackSize's estimate of a shard.
   double seconds_per_evaluation = 0;
+  // Copies in Task::copies of the current unit's tasks (Progress's shards_in_flight), kept
+  // with them so Progress is O(1), not O(tasks), per Watch event.
+  std::size_t copies_in_flight = 0;
 };
 
 struct Scheduler::Actions {
@@ -291,6 +294,7 @@ void Scheduler::StartUnit(Job& job, const std::vector<const StoredShard*>& done)
   job.unit_durations.clear();
   job.tasks.clear();
   job.pending.clear();
+  job.copies_in_flight = 0;  // those of the unit before are no longer its tasks'
 
   std::vector<IndexRange> done_ranges;
   for (const StoredShard* s : done) done_ranges.push_back(s->range);
@@ -476,9 +480,7 @@ std::optional<v1::ProgressEvent> Scheduler::Progress(const std::string& id) cons
   }
   event.set_shards_done(job.unit_done);
   event.set_shards_total(job.needed);
-  std::uint32_t in_flight = 0;
-  for (const Task& t : job.tasks) in_flight += static_cast<std::uint32_t>(t.copies.size());
-  event.set_shards_in_flight(in_flight);
+  event.set_shards_in_flight(static_cast<std::uint32_t>(job.copies_in_flight));
   event.set_shards_retried(job.retried);
   event.set_workers(pool_.HealthyCount());
   event.set_active_candidates(static_cast<std::uint32_t>(job.unit.active.size()));
@@ -674,6 +676,7 @@ void Scheduler::Launch(Job& job, std::span<const std::size_t> task_indices,
       task.first_start = rpc->start;
     }
     task.copies.push_back(&call);
+    ++job.copies_in_flight;
     metrics::ShardDispatched(backup);
   }
   rpcs_.emplace(rpc.get(), rpc);
@@ -759,7 +762,8 @@ void Scheduler::OnShardDone(Rpc& rpc, Call* call, const grpc::Status& status,
   {
     auto it = jobs_.find(rpc.job_id);
     if (stopping_ && it != jobs_.end() && rpc.unit == it->second->unit_index) {
-      std::erase(it->second->tasks[call->task].copies, call);  // no dangling copy after Stop
+      // No dangling copy after Stop.
+      it->second->copies_in_flight -= std::erase(it->second->tasks[call->task].copies, call);
     }
     // After Stop's write nothing is reduced any more (it would be dropped, or complete a unit
     // and end a job during Stop): the restart resumes from what the store holds. (Checked per
@@ -773,7 +777,7 @@ void Scheduler::OnShardDone(Rpc& rpc, Call* call, const grpc::Status& status,
       pool_.Record(rpc.worker, WorkerPool::Outcome::kCancelled, last);
       if (job_ptr == nullptr) return;
       Task& task = job_ptr->tasks[call->task];
-      std::erase(task.copies, call);
+      job_ptr->copies_in_flight -= std::erase(task.copies, call);
       if (rpc.carried_spec) job_ptr->spec_sent.erase(rpc.worker->address);
       if (rpc.carried_spec) task.spec_next = true;
       if (task.state == Task::State::kRunning && task.copies.empty() && !call->cancelled) {
@@ -852,7 +856,7 @@ void Scheduler::OnShardDone(Rpc& rpc, Call* call, const grpc::Status& status,
     if (job_ptr != nullptr) {
       Job& job = *job_ptr;
       Task& task = job.tasks[call->task];
-      std::erase(task.copies, call);
+      job.copies_in_flight -= std::erase(task.copies, call);
       if (ok && rpc.carried_spec) job.spec_held.insert(rpc.worker->address);
       if (task.state == Task::State::kRunning && ok) {
         ShardCounts counts;
@@ -1109,6 +1113,7 @@ void Scheduler::EndJob(Job& job, Actions& actions) {
     for (Call* c : task.copies) CancelCopy(c, actions);
     task.copies.clear();
   }
+  job.copies_in_flight = 0;
   const std::string id = job.stored.id;
   // Its shards not yet stored are of no use any more (it is cancelled or failed; a finished
   // job stored all of its own before its last unit completed).
