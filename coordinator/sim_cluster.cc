@@ -278,6 +278,11 @@ class SimTransport final : public ShardTransport {
   }
 
   std::size_t in_flight() const { return calls_.size(); }
+  std::size_t shards_in_flight() const {
+    std::size_t n = 0;
+    for (const auto& [context, call] : calls_) n += call->keys.size();
+    return n;
+  }
 
  private:
   struct Node {
@@ -548,6 +553,12 @@ Result<SimJobResult> SimCluster::Run(const v1::SubmitRequest& request) {
       }
       events.Pop()();
       ++stats.events;
+      // Every copy Progress counts is a shard of a call still in flight (those of an earlier
+      // unit, and cancelled ones not yet answered, are in flight but no longer counted).
+      if (const std::optional<v1::ProgressEvent> p = scheduler.Progress(id)) {
+        if (p->shards_in_flight() > transport.shards_in_flight()) ++stats.progress_miscounts;
+        stats.progress_max_in_flight = std::max(stats.progress_max_in_flight, p->shards_in_flight());
+      }
     }
     scheduler.Tick();  // frees the last finished calls
   }

@@ -118,6 +118,10 @@ struct SimJobResult {
   std::uint64_t faults = 0;             // injected failures
   std::uint64_t deadline_exceeded = 0;  // calls that missed their deadline
   std::uint64_t events = 0;             // simulation events processed
+  // Progress's shards_in_flight checked after every event against the shards the transport
+  // holds (calls started, not yet answered): times it exceeded them, and the largest seen.
+  std::uint64_t progress_miscounts = 0;
+  std::uint32_t progress_max_in_flight = 0;
 };
 
 class SimCluster {

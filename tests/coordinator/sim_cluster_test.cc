@@ -117,6 +117,9 @@ TEST(SimCluster, FirstKCancelsExactlyNMinusK) {
   EXPECT_EQ(run->cancelled, 7u);
   EXPECT_EQ(run->result.perturbations_evaluated(), 30u);
   EXPECT_EQ(run->result.collection(), "first-k");
+  EXPECT_EQ(run->progress_miscounts, 0u);
+  // Checked after each event: the first is an answer, so 9 of the 10 copies are still out.
+  EXPECT_EQ(run->progress_max_in_flight, 9u);
 }
 
 TEST(SimCluster, AStragglerGetsABackupThatWins) {
@@ -131,6 +134,8 @@ TEST(SimCluster, AStragglerGetsABackupThatWins) {
   EXPECT_EQ(run->calls, 4u);
   EXPECT_EQ(run->backups, 1u);
   EXPECT_EQ(run->cancelled, 1u);  // the straggler's own copy
+  EXPECT_EQ(run->progress_miscounts, 0u);
+  EXPECT_EQ(run->progress_max_in_flight, 3u);  // the 3 shards at the first tick
   // The backup starts at the first tick past 3 x median = 1.8 s and takes 0.6 s.
   EXPECT_GE(run->wall_seconds, 2.4);
   EXPECT_LE(run->wall_seconds, 2.4 + 0.021);
@@ -187,6 +192,8 @@ TEST(SimCluster, SyncCountsEqualTheLocalPlanWithFaultsAndStragglers) {
   ASSERT_TRUE(run.ok()) << run.status().message();
   ASSERT_EQ(run->state, v1::JOB_STATE_DONE) << run->error;
   EXPECT_GT(run->faults, 0u);
+  EXPECT_EQ(run->progress_miscounts, 0u);
+  EXPECT_GT(run->progress_max_in_flight, 0u);
   v1::PlanResult got = run->result;
   for (v1::PlanResult* r : {&got, &expected}) {
     r->clear_wall_time_seconds();
@@ -232,6 +239,8 @@ TEST(SimCluster, PackedCallsGiveTheLocalPlanWithFewerCalls) {
       r->clear_valid_evaluations_per_second();
     }
     EXPECT_EQ(got.DebugString(), expected.DebugString());
+    EXPECT_EQ(run->progress_miscounts, 0u);
+    EXPECT_GT(run->progress_max_in_flight, 1u);
     if (per_call == 1) {
       EXPECT_GE(run->calls, 100u);
     } else {
