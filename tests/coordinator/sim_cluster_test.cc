@@ -117,6 +117,9 @@ TEST(SimCluster, FirstKCancelsExactlyNMinusK) {
   EXPECT_EQ(run->cancelled, 7u);
   EXPECT_EQ(run->result.perturbations_evaluated(), 30u);
   EXPECT_EQ(run->result.collection(), "first-k");
+  EXPECT_EQ(run->progress_miscounts, 0u);
+  // Checked after each event: the first is an answer, so 9 of the 10 copies are still out.
+  EXPECT_EQ(run->progress_max_in_flight, 9u);
 }
 
 TEST(SimCluster, AStragglerGetsABackupThatWins) {
@@ -131,6 +134,8 @@ TEST(SimCluster, AStragglerGetsABackupThatWins) {
   EXPECT_EQ(run->calls, 4u);
   EXPECT_EQ(run->backups, 1u);
   EXPECT_EQ(run->cancelled, 1u);  // the straggler's own copy
+  EXPECT_EQ(run->progress_miscounts, 0u);
+  EXPECT_EQ(run->progress_max_in_flight, 3u);  // the 3 shards at the first tick
   // The backup starts at the first tick past 3 x median = 1.8 s and takes 0.6 s.
   EXPECT_GE(run->wall_seconds, 2.4);
   EXPECT_LE(run->wall_seconds, 2.4 + 0.021);
@@ -187,6 +192,8 @@ TEST(SimCluster, SyncCountsEqualTheLocalPlanWithFaultsAndStragglers) {
   ASSERT_TRUE(run.ok()) << run.status().message();
   ASSERT_EQ(run->state, v1::JOB_STATE_DONE) << run->error;
   EXPECT_GT(run->faults, 0u);
+  EXPECT_EQ(run->progress_miscounts, 0u);
+  EXPECT_GT(run->progress_max_in_flight, 0u);
   v1::PlanResult got = run->result;
   for (v1::PlanResult* r : {&got, &expected}) {
     r->clear_wall_time_seconds();
@@ -196,6 +203,50 @@ TEST(SimCluster, SyncCountsEqualTheLocalPlanWithFaultsAndStragglers) {
     r->clear_valid_evaluations_per_second();
   }
   EXPECT_EQ(got.DebugString(), expected.DebugString());
+}
+
+// The same Scheduler packing several shards per call (EvaluateShards through the simulated
+// transport): the counts are still the local planner's, with faults that fail whole calls (each
+// of their shards retried alone), and far fewer calls than shards.
+TEST(SimCluster, PackedCallsGiveTheLocalPlanWithFewerCalls) {
+  const v1::JobSpec spec = Spec({60, 140}, 2.0);
+  const ResolvedJob job = Resolve(spec);
+  LocalPlanOptions local_options;
+  local_options.threads = 1;
+  Result<LocalPlanOutput> local = PlanLocal(job.model, job.schedule, local_options);
+  ASSERT_TRUE(local.ok()) << local.status().message();
+  v1::PlanResult expected = MakePlanResult(job, local->summary, 0, "sync");
+  for (const std::uint32_t per_call : {1u, 16u}) {
+    SCOPED_TRACE(per_call);
+    SimOptions o = Quiet(2);
+    o.fault_rate = 0.1;
+    o.scheduler.max_attempts = 20;
+    o.scheduler.max_shards_per_call = per_call;
+    o.scheduler.call_target = std::chrono::seconds(10);
+    o.latency_seconds = 0.001;
+    SimCluster cluster(Measured(spec), o);
+    v1::SubmitRequest request = Sync(spec, 0);
+    request.set_shard_size(2);  // 30 + 70 shards
+    Result<SimJobResult> run = cluster.Run(request);
+    ASSERT_TRUE(run.ok()) << run.status().message();
+    ASSERT_EQ(run->state, v1::JOB_STATE_DONE) << run->error;
+    v1::PlanResult got = run->result;
+    for (v1::PlanResult* r : {&got, &expected}) {
+      r->clear_wall_time_seconds();
+      r->clear_workers();
+      r->clear_threads();
+      r->clear_grasp_evaluations_per_second();
+      r->clear_valid_evaluations_per_second();
+    }
+    EXPECT_EQ(got.DebugString(), expected.DebugString());
+    EXPECT_EQ(run->progress_miscounts, 0u);
+    EXPECT_GT(run->progress_max_in_flight, 1u);
+    if (per_call == 1) {
+      EXPECT_GE(run->calls, 100u);
+    } else {
+      EXPECT_LT(run->calls, 50u);
+    }
+  }
 }
 
 TEST(SimCluster, SameSeedSameRunOtherSeedOtherTimes) {
