@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <numeric>
+#include <system_error>
 #include <thread>
 
 #include "proto/drain.h"
@@ -336,8 +337,12 @@ grpc::Status WorkerService::EvaluateShards(grpc::ServerContext* context,
       if (counts.ok()) {  // complete even if the cancel flag rose just after
         FillResponse(*counts,
                      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+  // Counted for this call only, and added to the worker's counters once its answer is known:
+  // a cancelled call returns none of its shards, so none of them counts as served.
+  std::atomic<std::uint64_t> done{0};     // shards computed, in the answer if it goes out
+  std::atomic<std::uint64_t> stopped{0};  // shards stopped or not started by a drain
                      std::string(), result.mutable_response());  // the worker: once, below
-        ++served_;
+        done.fetch_add(1, std::memory_order_relaxed);
         continue;
       }
       const grpc::Status s = cancel.load() ? DrainingStatus("shutting down, shard stopped")
@@ -351,21 +356,34 @@ grpc::Status WorkerService::EvaluateShards(grpc::ServerContext* context,
   } else {
     std::vector<std::thread> helpers;
     helpers.reserve(static_cast<std::size_t>(lanes - 1));
-    for (int t = 1; t < lanes; ++t) helpers.emplace_back(lane);
+        stopped.fetch_add(1, std::memory_order_relaxed);
+    for (int t = 1; t < lanes; ++t) {
+      // A thread that cannot start (std::system_error: out of threads) is not fatal: the call
+      // runs on the lanes that did start (at least this one), with the same results.
+      try {
+        helpers.emplace_back(lane);
+      } catch (const std::system_error&) {
+        break;
+      }
+    }
     lane();
     for (std::thread& helper : helpers) helper.join();
   }
   watcher_.Unregister(watch_id);
   if (context->IsCancelled() || (cancel.load() && !draining_.load())) {
-    ++cancelled_;
+    // None of its shards is returned: each counts as cancelled, none as served.
+    cancelled_ += static_cast<std::uint64_t>(count);
     return {grpc::StatusCode::CANCELLED, "shards cancelled"};
   }
-  if (cancel.load()) ++cancelled_;  // drained: the shards it stopped say so, the others are done
+  // Drained: the shards it stopped say so and count as cancelled; the others are answered.
+  cancelled_ += stopped.load();
+  served_ += done.load();
   response->set_worker(options_.name);
   ++batches_;
   return grpc::Status::OK;
 }
 
+      if (cancel.load()) stopped.fetch_add(1, std::memory_order_relaxed);
 grpc::Status WorkerService::Info(grpc::ServerContext* /*context*/,
                                  const v1::InfoRequest* /*request*/, v1::InfoResponse* response) {
   response->set_version(TOLGRASP_VERSION);

@@ -352,5 +352,75 @@ TEST(ShardBatch, OneBadShardFailsAloneAndTheOthersEqualSingleCalls) {
   server->Shutdown(std::chrono::system_clock::now() + 1s);
 }
 
+// The worker's counters for a call cancelled part-way (its deadline passes while it runs):
+// none of its shards is returned, so none counts as served (even those computed before the
+// cancel) and every one of them counts as cancelled; a call answered OK counts all its shards
+// as served.
+TEST(ShardBatch, ACancelledCallCountsItsShardsAsCancelledNotServed) {
+  worker::WorkerOptions options;
+  options.threads = 2;
+  worker::WorkerService service(options);
+  int port = 0;
+  std::unique_ptr<grpc::Server> server = StartGrpcServer("127.0.0.1:0", &service, 64, &port);
+  ASSERT_TRUE(server);
+  const std::string address = "127.0.0.1:" + std::to_string(port);
+  auto stub = v1::Worker::NewStub(
+      grpc::CreateChannel(address, grpc::InsecureChannelCredentials()));
+  const std::string path = ExamplePart("l_bracket");
+  Result<v1::Part> part = ParsePartJson(ReadFile(path), path);
+  ASSERT_TRUE(part.ok()) << part.status().message();
+  v1::JobSpec spec;
+  *spec.mutable_part() = part.value();
+  constexpr std::uint64_t kShards = 1000, kShardSize = 10;
+  spec.add_perturbations_per_round(kShards * kShardSize);
+  spec.mutable_candidates()->set_density(100);
+  spec.set_seed(3);
+  v1::ShardBatchRequest batch;
+  batch.set_job_id("j");
+  batch.set_job_hash(JobDigest(spec));
+  *batch.mutable_job() = spec;
+  for (std::uint64_t i = 0; i < kShards; ++i) {
+    v1::BatchShard* shard = batch.add_shards();
+    shard->set_shard(i);
+    shard->mutable_range()->set_begin(i * kShardSize);
+    shard->mutable_range()->set_end((i + 1) * kShardSize);
+  }
+  // A short call first: answered OK, its shards count as served.
+  v1::ShardBatchRequest small = batch;
+  small.mutable_shards()->DeleteSubrange(2, kShards - 2);
+  {
+    grpc::ClientContext context;
+    context.set_deadline(std::chrono::system_clock::now() + 60s);
+    v1::ShardBatchResponse answer;
+    ASSERT_TRUE(stub->EvaluateShards(&context, small, &answer).ok());
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  {
+    grpc::ClientContext context;  // timed: sizes the cancelled call's deadline below
+    context.set_deadline(std::chrono::system_clock::now() + 60s);
+    v1::ShardBatchResponse answer;
+    ASSERT_TRUE(stub->EvaluateShards(&context, small, &answer).ok());
+  }
+  const auto per_two = std::chrono::steady_clock::now() - t0;  // ~2 shards of compute
+  v1::InfoResponse info = WorkerInfo(address);
+  EXPECT_EQ(info.shards_served(), 4u);
+  EXPECT_EQ(info.shards_cancelled(), 0u);
+  // Long enough for several shards to complete, far shorter than the whole call.
+  const auto wait = std::max<std::chrono::steady_clock::duration>(per_two * 8, 300ms);
+  ASSERT_GT(per_two * (kShards / 2), wait * 4) << "shards too fast for this test";
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() +
+                       std::chrono::duration_cast<std::chrono::milliseconds>(wait));
+  v1::ShardBatchResponse answer;
+  const grpc::Status status = stub->EvaluateShards(&context, batch, &answer);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED) << status.error_message();
+  ASSERT_TRUE(WaitUntil([&] { return WorkerInfo(address).shards_in_flight() == 0; }, 60s));
+  info = WorkerInfo(address);
+  EXPECT_EQ(info.shards_served(), 4u);  // only the two calls answered OK
+  EXPECT_EQ(info.shards_cancelled(), kShards);
+  EXPECT_EQ(info.batches_served(), 2u);
+  server->Shutdown(std::chrono::system_clock::now() + 1s);
+}
+
 }  // namespace
 }  // namespace tolgrasp::e2e
