@@ -91,7 +91,7 @@ struct SchedulerOptions {
   // Several shards per call (Worker.EvaluateShards): at most this many (1: one shard per call,
   // EvaluateShard only), and only as many as fit about `call_target` of worker compute, by
   // the job's measured seconds per evaluation (docs/operations.md "Several shards per call").
-  std::uint32_t max_shards_per_call = 1;
+  std::uint32_t max_shards_per_call = 64;  // as coordinator --max-shards-per-call
   std::chrono::microseconds call_target{10000};
   // ... and only as many as the answer fits (--max-message-mb): a count per active candidate.
   std::size_t max_call_bytes = std::size_t{64} << 20;
