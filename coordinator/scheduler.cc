@@ -499,6 +499,8 @@ void Scheduler::Dispatch(Actions& actions) {
   // (in backoff, or waiting for a worker other than where they failed) sit at the front.
   constexpr std::size_t kScan = 64;
   const Clock::time_point now = clock_.Now();
+  // A shard that failed or was lost before: sent alone in its call from then on.
+  const auto retried = [](const Task& task) { return task.failures + task.losses > 0; };
   for (;;) {
     if (pool_.FreeSlots() == 0) return;
     bool launched = false;
@@ -520,11 +522,15 @@ void Scheduler::Dispatch(Actions& actions) {
       std::vector<std::size_t> batch{job.pending[at]};
       job.pending.erase(job.pending.begin() + static_cast<std::ptrdiff_t>(at));
       // More of the job's ready shards into the same call when they are small (PackSize): those
-      // out of backoff that never failed on this worker, taken in queue order.
-      const std::size_t pack = PackSize(job, *worker, job.tasks[batch.front()]);
+      // out of backoff that never failed on this worker, taken in queue order. A shard that
+      // already failed or was lost goes alone: a call's failure (a crash, its deadline) charges
+      // every shard in it, so a poison shard must not drag healthy ones towards the limits (nor
+      // have the job's error name one of them).
+      const Task& first = job.tasks[batch.front()];
+      const std::size_t pack = retried(first) ? 1 : PackSize(job, *worker, first);
       for (std::size_t p = 0; batch.size() < pack && p < job.pending.size() && p < kScan;) {
         const Task& task = job.tasks[job.pending[p]];
-        if (task.not_before <= now &&
+        if (task.not_before <= now && !retried(task) &&
             std::find(task.failed_on.begin(), task.failed_on.end(), worker->address) ==
                 task.failed_on.end()) {
           batch.push_back(job.pending[p]);

@@ -422,5 +422,90 @@ TEST(ShardBatch, ACancelledCallCountsItsShardsAsCancelledNotServed) {
   server->Shutdown(std::chrono::system_clock::now() + 1s);
 }
 
+// A worker whose every call carrying one poison shard (the range beginning at `poison`) fails
+// as a whole (INTERNAL, an attempt for each shard in it), as a shard that crashes its worker's
+// call would; all other calls are the real worker's.
+class PoisonShardWorker final : public v1::Worker::Service {
+ public:
+  PoisonShardWorker(worker::WorkerService& inner, std::uint64_t poison)
+      : inner_(inner), poison_(poison) {}
+  grpc::Status EvaluateShard(grpc::ServerContext* context, const v1::ShardRequest* request,
+                             v1::ShardResponse* response) override {
+    if (request->range().begin() == poison_) return Poisoned();
+    return inner_.EvaluateShard(context, request, response);
+  }
+  grpc::Status EvaluateShards(grpc::ServerContext* context, const v1::ShardBatchRequest* request,
+                              v1::ShardBatchResponse* response) override {
+    for (const v1::BatchShard& shard : request->shards()) {
+      if (shard.range().begin() == poison_) return Poisoned();
+    }
+    return inner_.EvaluateShards(context, request, response);
+  }
+  grpc::Status Info(grpc::ServerContext* context, const v1::InfoRequest* request,
+                    v1::InfoResponse* response) override {
+    return inner_.Info(context, request, response);
+  }
+
+ private:
+  static grpc::Status Poisoned() { return {grpc::StatusCode::INTERNAL, "poison shard"}; }
+  worker::WorkerService& inner_;
+  const std::uint64_t poison_;
+};
+
+// A shard whose calls always fail: once it failed it goes alone in its calls, so the healthy
+// shards packed with it in its first call are charged one attempt and none after, and the job's
+// error names the poison shard. (Packed with it again, they were charged each of its failures.)
+TEST(ShardBatch, AShardThatFailedGoesAloneAndChargesNoHealthyShard) {
+  TempDir dir;
+  constexpr std::uint64_t kPoison = 200;
+  worker::WorkerOptions options;
+  options.threads = 1;
+  std::vector<std::unique_ptr<worker::WorkerService>> inner;
+  std::vector<std::unique_ptr<PoisonShardWorker>> poisoned;
+  std::vector<std::unique_ptr<grpc::Server>> servers;
+  std::string workers;
+  for (int i = 0; i < 2; ++i) {
+    options.name = "poison-" + std::to_string(i);
+    inner.push_back(std::make_unique<worker::WorkerService>(options));
+    poisoned.push_back(std::make_unique<PoisonShardWorker>(*inner.back(), kPoison));
+    int port = 0;
+    servers.push_back(StartGrpcServer("127.0.0.1:0", poisoned.back().get(), 64, &port));
+    ASSERT_TRUE(servers.back());
+    workers += (i ? "," : "") + std::string("127.0.0.1:") + std::to_string(port);
+  }
+  auto coordinator = StartCoordinator(
+      dir, workers,
+      {"--worker-slots", "1", "--max-attempts", "4", "--call-target-ms", "100000",
+       "--no-backups"});
+  const std::string c = coordinator->WaitForAddress();
+  const CliResult submit =
+      RunCli({"submit", ExamplePart("l_bracket"), "--perturbations", "2000", "--density", "4",
+              "--shard-size", "10", "-c", c, "--wait", "--quiet", "--out", dir.File("r.json")},
+             dir, 240s);
+  const std::string log = ReadFile(coordinator->log_path());
+  EXPECT_NE(submit.exit_code, 0) << log;
+  // The job failed on the poison shard's own attempts.
+  const std::string poison = "[" + std::to_string(kPoison) + ", " + std::to_string(kPoison + 10) + ")";
+  EXPECT_NE((submit.err + submit.out).find("shard " + poison), std::string::npos)
+      << submit.err << submit.out << log;
+  EXPECT_EQ(CountLines(log, "shard failed (4/4)", poison), 1u) << log;
+  // It was packed (the first call of it carried others), and only that once.
+  std::size_t healthy_first = 0, healthy_again = 0;
+  std::istringstream in(log);
+  for (std::string line; std::getline(in, line);) {
+    if (line.find("shard failed") == std::string::npos || line.find(poison) != std::string::npos) {
+      continue;
+    }
+    if (line.find("shard failed (1/") != std::string::npos) {
+      ++healthy_first;
+    } else {
+      ++healthy_again;
+    }
+  }
+  EXPECT_GE(healthy_first, 1u) << log;  // else the test did not pack the poison shard
+  EXPECT_EQ(healthy_again, 0u) << log;
+  for (auto& server : servers) server->Shutdown(std::chrono::system_clock::now() + 1s);
+}
+
 }  // namespace
 }  // namespace tolgrasp::e2e
