@@ -103,6 +103,9 @@ struct Scheduler::Task {
   Clock::time_point not_before{};      // retry backoff: not dispatched before this
   std::vector<std::string> failed_on;  // worker addresses, to retry elsewhere
   std::uint32_t spec_resends = 0;      // sent again with the spec after "job unknown"
+  // Most shards in a call with this one (0: no bound): halved each time a call of it was
+  // refused as too large (RESOURCE_EXHAUSTED), so it goes in ever smaller calls, finally alone.
+  std::size_t pack_limit = 0;
   // Answered "job unknown": the next launch carries the spec whatever the worker (the one
   // Dispatch picks may be another, believed to hold the job and as likely to have lost it), so a
   // shard bounces at most once per "job unknown" and never name-only twice in a row.
@@ -527,10 +530,12 @@ void Scheduler::Dispatch(Actions& actions) {
       // every shard in it, so a poison shard must not drag healthy ones towards the limits (nor
       // have the job's error name one of them).
       const Task& first = job.tasks[batch.front()];
-      const std::size_t pack = retried(first) ? 1 : PackSize(job, *worker, first);
+      std::size_t pack = retried(first) ? 1 : PackSize(job, *worker, first);
+      if (first.pack_limit > 0) pack = std::min(pack, first.pack_limit);
       for (std::size_t p = 0; batch.size() < pack && p < job.pending.size() && p < kScan;) {
         const Task& task = job.tasks[job.pending[p]];
         if (task.not_before <= now && !retried(task) &&
+            (task.pack_limit == 0 || task.pack_limit >= pack) &&
             std::find(task.failed_on.begin(), task.failed_on.end(), worker->address) ==
                 task.failed_on.end()) {
           batch.push_back(job.pending[p]);
@@ -553,7 +558,12 @@ std::size_t Scheduler::PackSize(const Job& job, const WorkerPool::Worker& worker
                                 const Task& first) const {
   if (options_.max_shards_per_call <= 1 || job.seconds_per_evaluation <= 0) return 1;
   const std::uint32_t worker_max = worker.max_batch_shards.load(std::memory_order_relaxed);
-  if (worker_max <= 1 || single_only_.contains(worker.address)) return 1;
+  if (worker_max <= 1) return 1;
+  if (const auto it = single_only_.find(worker.address);
+      it != single_only_.end() &&
+      it->second == worker.batch_epoch.load(std::memory_order_relaxed)) {
+    return 1;
+  }
   // By time: the call should last about --call-target-ms of the worker's compute, so a call
   // of small shards costs the scheduler's decisions (backups, first-k, a lost worker) no more
   // than one ordinary shard does.
@@ -570,7 +580,13 @@ std::size_t Scheduler::PackSize(const Job& job, const WorkerPool::Worker& worker
   std::size_t count_bytes = 1;
   for (std::uint64_t v = first.range.size(); v >= 0x80; v >>= 7) ++count_bytes;
   const std::size_t shard_bytes = 64 + count_bytes * std::max<std::size_t>(1, job.unit.active.size());
-  const std::size_t by_size = std::max<std::size_t>(1, options_.max_call_bytes / 2 / shard_bytes);
+  // The limit is the smaller of ours and the worker's (InfoResponse.max_message_bytes).
+  std::size_t call_bytes = options_.max_call_bytes;
+  if (const std::uint64_t theirs = worker.max_message_bytes.load(std::memory_order_relaxed);
+      theirs > 0 && theirs < call_bytes) {
+    call_bytes = static_cast<std::size_t>(theirs);
+  }
+  const std::size_t by_size = std::max<std::size_t>(1, call_bytes / 2 / shard_bytes);
   std::size_t pack =
       std::min<std::size_t>({options_.max_shards_per_call, worker_max, by_spread, by_size});
   if (by_time < static_cast<double>(pack)) pack = static_cast<std::size_t>(std::max(1.0, by_time));
@@ -725,10 +741,30 @@ void Scheduler::OnRpcDone(Rpc* rpc, grpc::Status status) {
     // A worker without EvaluateShards (an earlier version) is sent single shards from now on;
     // the shards of this call go again at once, counted nowhere.
     const bool unsupported = rpc->batch && status.error_code() == grpc::StatusCode::UNIMPLEMENTED;
-    if (unsupported && single_only_.insert(rpc->worker->address).second) {
+    if (unsupported && [&] {
+          const std::uint32_t epoch = rpc->worker->batch_epoch.load(std::memory_order_relaxed);
+          const auto [it, inserted] = single_only_.try_emplace(rpc->worker->address, epoch);
+          if (inserted || it->second == epoch) return inserted;
+          it->second = epoch;  // answered batches again since, and now UNIMPLEMENTED again
+          return true;
+        }()) {
       log::Event("coordinator",
                  "worker has no EvaluateShards (an earlier version): single shards from now on",
                  {{"worker", rpc->worker->address}});
+    }
+    // A call of several shards refused as too large (its answer would exceed the worker's
+    // --max-message-mb, or more shards than its --max-batch-shards): not the shards' fault.
+    // They go again at once, counted nowhere, in calls of at most half as many (finally alone,
+    // as EvaluateShard, whose own RESOURCE_EXHAUSTED is an ordinary failure).
+    std::size_t split_to = 0;
+    if (rpc->batch && status.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED) {
+      split_to = std::max<std::size_t>(1, rpc->calls.size() / 2);
+      log::Event("coordinator", "call too large for its worker: split and sent again",
+                 {{"job", rpc->job_id},
+                  {"worker", rpc->worker->address},
+                  {"shards", std::to_string(rpc->calls.size())},
+                  {"split_to", std::to_string(split_to)},
+                  {"error", status.error_message()}});
     }
     // A batch answered OK must answer every shard it was given, in order.
     const bool batch_malformed =
@@ -753,7 +789,7 @@ void Scheduler::OnRpcDone(Rpc* rpc, grpc::Status status) {
           }
         }
       }
-      OnShardDone(*rpc, call, shard_status, *response, batch_malformed, unsupported,
+      OnShardDone(*rpc, call, shard_status, *response, batch_malformed, unsupported, split_to,
                   /*last=*/i + 1 == rpc->calls.size(), actions);
     }
     Touch();
@@ -764,7 +800,7 @@ void Scheduler::OnRpcDone(Rpc* rpc, grpc::Status status) {
 
 void Scheduler::OnShardDone(Rpc& rpc, Call* call, const grpc::Status& status,
                             const v1::ShardResponse& response, bool malformed, bool unsupported,
-                            bool last, Actions& actions) {
+                            std::size_t split_to, bool last, Actions& actions) {
   {
     auto it = jobs_.find(rpc.job_id);
     if (stopping_ && it != jobs_.end() && rpc.unit == it->second->unit_index) {
@@ -779,10 +815,13 @@ void Scheduler::OnShardDone(Rpc& rpc, Call* call, const grpc::Status& status,
                            rpc.unit == it->second->unit_index
                        ? it->second.get()
                        : nullptr;
-    if (unsupported) {
+    if (unsupported || split_to > 0) {
       pool_.Record(rpc.worker, WorkerPool::Outcome::kCancelled, last);
       if (job_ptr == nullptr) return;
       Task& task = job_ptr->tasks[call->task];
+      if (split_to > 0) {
+        task.pack_limit = task.pack_limit == 0 ? split_to : std::min(task.pack_limit, split_to);
+      }
       job_ptr->copies_in_flight -= std::erase(task.copies, call);
       if (rpc.carried_spec) job_ptr->spec_sent.erase(rpc.worker->address);
       if (rpc.carried_spec) task.spec_next = true;

@@ -61,6 +61,7 @@
 #include <string>
 #include <span>
 #include <thread>
+#include <unordered_map>
 #include <unordered_set>
 #include <utility>
 #include <vector>
@@ -187,11 +188,12 @@ class Scheduler {
   void OnRpcDone(Rpc* rpc, grpc::Status status);
   // One shard of a finished RPC: its counts, or its failure and what is counted (REQUIRES:
   // mu_ held). `malformed`: the batch's answer did not match its shards (quarantine);
-  // `unsupported`: the worker has no EvaluateShards (requeued, counted nowhere); `last`: gives
-  // the RPC's worker slot back.
+  // `unsupported`: the worker has no EvaluateShards (requeued, counted nowhere); `split_to` > 0:
+  // the call was refused as too large (requeued, counted nowhere, in calls of at most that
+  // many shards from now on); `last`: gives the RPC's worker slot back.
   void OnShardDone(Rpc& rpc, Call* call, const grpc::Status& status,
-                   const v1::ShardResponse& response, bool malformed, bool unsupported, bool last,
-                   Actions& actions);
+                   const v1::ShardResponse& response, bool malformed, bool unsupported,
+                   std::size_t split_to, bool last, Actions& actions);
   // Makes Next() the job's current unit; `done` are shards of it already reduced (restore).
   void StartUnit(Job& job, const std::vector<const StoredShard*>& done = {});
   std::vector<IndexRange> CutSync(const Job& job, IndexRange unit, IndexRange part) const;
@@ -233,9 +235,10 @@ class Scheduler {
   std::uint64_t jitter_state_ = 0x9e3779b97f4a7c15ULL;  // backoff jitter; guarded by mu_
   std::map<Rpc*, std::shared_ptr<Rpc>> rpcs_;          // in flight; guarded by mu_
   std::vector<std::shared_ptr<Rpc>> finished_rpcs_;    // freed by the ticker; guarded by mu_
-  // Workers that answered EvaluateShards UNIMPLEMENTED (an earlier version): single shards
-  // only, until this coordinator restarts. Guarded by mu_.
-  std::unordered_set<std::string> single_only_;
+  // Workers that answered EvaluateShards UNIMPLEMENTED (an earlier version), with their
+  // Worker::batch_epoch then: single shards only, until a later probe reports batches again
+  // (the epoch moved: upgraded in place). Guarded by mu_.
+  std::unordered_map<std::string, std::uint32_t> single_only_;
   bool stopping_ = false;                              // guarded by mu_
   struct Unpersisted {
     StoredJob job;                         // state, error, finished_unix, q_star as they are

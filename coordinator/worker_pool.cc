@@ -364,8 +364,15 @@ void WorkerPool::ProbeAll() {
         w.threads = std::max(1u, info.threads());
         w.version = info.version();
         w.limit = options_.slots_override > 0 ? options_.slots_override : w.threads;
-        w.max_batch_shards.store(info.max_batch_shards(), std::memory_order_relaxed);
+        if (w.max_batch_shards.exchange(info.max_batch_shards(), std::memory_order_relaxed) <= 1 &&
+            info.max_batch_shards() > 1) {
+          w.batch_epoch.fetch_add(1, std::memory_order_relaxed);
+        }
+        w.max_message_bytes.store(info.max_message_bytes(), std::memory_order_relaxed);
       }
+      // Unreachable: what it takes is unknown until a probe answers again (it may come back
+      // as another version at the same address).
+      if (!serving[i]) w.max_batch_shards.store(0, std::memory_order_relaxed);
       const bool healthy = ok && !w.quarantined;
       if (healthy != w.healthy) {
         changed = true;

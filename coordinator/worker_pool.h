@@ -70,6 +70,13 @@ class WorkerPool {
     // Shards it takes in one EvaluateShards call (InfoResponse.max_batch_shards; 0: unknown
     // or an earlier version, which gets one shard per call). Read without the pool's mutex.
     std::atomic<std::uint32_t> max_batch_shards{0};
+    // The largest message it sends (InfoResponse.max_message_bytes; 0: unknown, the
+    // coordinator's own limit applies). Read without the pool's mutex.
+    std::atomic<std::uint64_t> max_message_bytes{0};
+    // Bumped each time a probe reports max_batch_shards > 1 after one that did not (or after
+    // the worker was unreachable): a worker that may have been upgraded in place, whose earlier
+    // "no EvaluateShards" no longer holds. Read without the pool's mutex.
+    std::atomic<std::uint32_t> batch_epoch{0};
   };
   // kImplausible: the call succeeded but its counts were impossible (quarantines the worker).
   // kJobUnknown: the worker lacked the job the shard named (sent again with its spec; not a

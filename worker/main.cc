@@ -88,6 +88,7 @@ int main(int argc, char** argv) {
   options.limits = limits;
   options.cache_bytes = cache_mb << 20;
   options.max_batch_shards = max_batch_shards;
+  options.max_message_bytes = static_cast<std::size_t>(max_message_mb) << 20;
   char host[256] = {};
   gethostname(host, sizeof(host) - 1);
   options.name = std::string(host) + " pid " + std::to_string(getpid());

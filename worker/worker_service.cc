@@ -297,6 +297,32 @@ grpc::Status WorkerService::EvaluateShards(grpc::ServerContext* context,
       !s.ok()) {
     return s;
   }
+  // The answer must fit the send limit: a count per active candidate per shard, each at most
+  // its range's size (a varint), plus each result's framing. Refused before any compute, so the
+  // coordinator can split the call at once (docs/operations.md "Several shards per call").
+  {
+    const std::size_t candidates = std::max<std::size_t>(1, active.size());
+    std::uint64_t bytes = 64;  // the response's own fields (worker name)
+    std::uint64_t widest = 0;
+    for (const v1::BatchShard& shard : request->shards()) {
+      const std::uint64_t size =
+          shard.range().end() > shard.range().begin() ? shard.range().end() - shard.range().begin()
+                                                      : 0;
+      widest = std::max(widest, size);
+      std::uint64_t count_bytes = 1;
+      for (std::uint64_t v = size; v >= 0x80; v >>= 7) ++count_bytes;
+      bytes += 64 + count_bytes * candidates;
+    }
+    if (bytes > options_.max_message_bytes) {
+      return {grpc::StatusCode::RESOURCE_EXHAUSTED,
+              "shards: " + std::to_string(count) + " x " + std::to_string(candidates) +
+                  " active candidates (ranges up to " + std::to_string(widest) +
+                  " perturbations) need up to " + std::to_string(bytes) +
+                  " bytes of answer, which exceed --max-message-mb " +
+                  std::to_string(options_.max_message_bytes >> 20) + " (" +
+                  std::to_string(options_.max_message_bytes) + " bytes)"};
+    }
+  }
 
   // Lanes: each takes the next shard not yet started and runs it on threads / lanes threads,
   // so a batch of many small shards keeps every thread of its share busy and a batch of a few
@@ -311,6 +337,10 @@ grpc::Status WorkerService::EvaluateShards(grpc::ServerContext* context,
   }
   std::atomic<bool> cancel{false};
   std::atomic<int> next{0};
+  // Counted for this call only, and added to the worker's counters once its answer is known:
+  // a cancelled call returns none of its shards, so none of them counts as served.
+  std::atomic<std::uint64_t> done{0};     // shards computed, in the answer if it goes out
+  std::atomic<std::uint64_t> stopped{0};  // shards stopped or not started by a drain
   const std::uint64_t watch_id = watcher_.Register(context, &cancel);
   const auto lane = [&] {
     for (;;) {
@@ -326,6 +356,7 @@ grpc::Status WorkerService::EvaluateShards(grpc::ServerContext* context,
         continue;
       }
       if (cancel.load()) {  // a drain (a cancelled call's results are not read)
+        stopped.fetch_add(1, std::memory_order_relaxed);
         const grpc::Status s = DrainingStatus("shutting down, shard not started");
         result.set_code(static_cast<int>(s.error_code()));
         result.set_message(s.error_message());
@@ -337,14 +368,11 @@ grpc::Status WorkerService::EvaluateShards(grpc::ServerContext* context,
       if (counts.ok()) {  // complete even if the cancel flag rose just after
         FillResponse(*counts,
                      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
-  // Counted for this call only, and added to the worker's counters once its answer is known:
-  // a cancelled call returns none of its shards, so none of them counts as served.
-  std::atomic<std::uint64_t> done{0};     // shards computed, in the answer if it goes out
-  std::atomic<std::uint64_t> stopped{0};  // shards stopped or not started by a drain
                      std::string(), result.mutable_response());  // the worker: once, below
         done.fetch_add(1, std::memory_order_relaxed);
         continue;
       }
+      if (cancel.load()) stopped.fetch_add(1, std::memory_order_relaxed);
       const grpc::Status s = cancel.load() ? DrainingStatus("shutting down, shard stopped")
                                            : ToGrpcStatus(counts.status());
       result.set_code(static_cast<int>(s.error_code()));
@@ -356,7 +384,6 @@ grpc::Status WorkerService::EvaluateShards(grpc::ServerContext* context,
   } else {
     std::vector<std::thread> helpers;
     helpers.reserve(static_cast<std::size_t>(lanes - 1));
-        stopped.fetch_add(1, std::memory_order_relaxed);
     for (int t = 1; t < lanes; ++t) {
       // A thread that cannot start (std::system_error: out of threads) is not fatal: the call
       // runs on the lanes that did start (at least this one), with the same results.
@@ -383,7 +410,6 @@ grpc::Status WorkerService::EvaluateShards(grpc::ServerContext* context,
   return grpc::Status::OK;
 }
 
-      if (cancel.load()) stopped.fetch_add(1, std::memory_order_relaxed);
 grpc::Status WorkerService::Info(grpc::ServerContext* /*context*/,
                                  const v1::InfoRequest* /*request*/, v1::InfoResponse* response) {
   response->set_version(TOLGRASP_VERSION);
@@ -400,6 +426,7 @@ grpc::Status WorkerService::Info(grpc::ServerContext* /*context*/,
   response->set_job_cache_bytes(cache.bytes);
   response->set_batches_served(batches_.load());
   response->set_max_batch_shards(options_.max_batch_shards);
+  response->set_max_message_bytes(options_.max_message_bytes);
   return grpc::Status::OK;
 }
 

@@ -30,6 +30,9 @@ struct WorkerOptions {
   JobLimits limits;               // the same limits the coordinator enforces
   std::size_t cache_bytes = std::size_t{256} << 20;  // resolved jobs kept (LRU by bytes)
   std::uint32_t max_batch_shards = 1024;  // shards accepted in one EvaluateShards call
+  // The server's send limit (--max-message-mb): a batch whose answer could exceed it is
+  // refused up front (RESOURCE_EXHAUSTED), before any compute.
+  std::size_t max_message_bytes = std::size_t{64} << 20;
 };
 
 class WorkerService final : public v1::Worker::Service {

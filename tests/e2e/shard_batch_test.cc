@@ -507,5 +507,143 @@ TEST(ShardBatch, AShardThatFailedGoesAloneAndChargesNoHealthyShard) {
   for (auto& server : servers) server->Shutdown(std::chrono::system_clock::now() + 1s);
 }
 
+// A worker of this version whose Info hides max_message_bytes (as an earlier one would), so the
+// coordinator sizes calls by its own --max-message-mb alone.
+class NoMessageLimitInInfoWorker final : public v1::Worker::Service {
+ public:
+  explicit NoMessageLimitInInfoWorker(worker::WorkerService& inner) : inner_(inner) {}
+  grpc::Status EvaluateShard(grpc::ServerContext* context, const v1::ShardRequest* request,
+                             v1::ShardResponse* response) override {
+    return inner_.EvaluateShard(context, request, response);
+  }
+  grpc::Status EvaluateShards(grpc::ServerContext* context, const v1::ShardBatchRequest* request,
+                              v1::ShardBatchResponse* response) override {
+    return inner_.EvaluateShards(context, request, response);
+  }
+  grpc::Status Info(grpc::ServerContext* context, const v1::InfoRequest* request,
+                    v1::InfoResponse* response) override {
+    grpc::Status s = inner_.Info(context, request, response);
+    response->clear_max_message_bytes();
+    return s;
+  }
+
+ private:
+  worker::WorkerService& inner_;
+};
+
+// A worker with --max-message-mb 1 behind a coordinator with 64, a job of ~32,000 candidates in
+// shards of one perturbation (~32 KB of answer each): 64 of them in a call would not fit the
+// worker's answer. The coordinator packs to the worker's advertised limit; a worker that does not
+// advertise it refuses a call too large up front (RESOURCE_EXHAUSTED naming --max-message-mb),
+// and the coordinator splits the call (not an attempt). Both equal the local plan.
+TEST(ShardBatch, AWorkerWithASmallerMessageLimitGetsCallsThatFit) {
+  TempDir dir;
+  const std::vector<std::string> job = {ExamplePart("l_bracket"), "--perturbations", "160",
+                                        "--density", "400", "--angles", "15", "--seed", "2"};
+  const std::string local = Local(dir, job, dir.File("local.json"));
+  const std::vector<std::string> extra = {"--worker-slots", "1", "--call-target-ms", "100000",
+                                          "--max-attempts", "2"};
+  {
+    SCOPED_TRACE("advertised");
+    auto w0 = StartWorker(dir, "w0", {"--max-message-mb", "1"});
+    const std::string a0 = w0->WaitForAddress();
+    EXPECT_EQ(WorkerInfo(a0).max_message_bytes(), 1u << 20);
+    auto coordinator = StartCoordinator(dir, a0, extra, "advertised");
+    const std::string c = coordinator->WaitForAddress();
+    EXPECT_EQ(Submit(dir, c, job, {"--shard-size", "1"}, dir.File("advertised.json")), local);
+    const std::string log = ReadFile(coordinator->log_path());
+    EXPECT_EQ(log.find("shard failed"), std::string::npos) << log;
+    EXPECT_EQ(log.find("call too large"), std::string::npos) << log;  // sized right at once
+    EXPECT_GE(WorkerInfo(a0).batches_served(), 2u) << log;
+  }
+  {
+    SCOPED_TRACE("not advertised");
+    worker::WorkerOptions options;
+    options.threads = 1;
+    options.name = "quiet-limit";
+    options.max_message_bytes = std::size_t{1} << 20;
+    worker::WorkerService inner(options);
+    NoMessageLimitInInfoWorker quiet(inner);
+    int port = 0;
+    std::unique_ptr<grpc::Server> server = StartGrpcServer("127.0.0.1:0", &quiet, 1, &port);
+    ASSERT_TRUE(server);
+    const std::string address = "127.0.0.1:" + std::to_string(port);
+    auto coordinator = StartCoordinator(dir, address, extra, "split");
+    const std::string c = coordinator->WaitForAddress();
+    EXPECT_EQ(Submit(dir, c, job, {"--shard-size", "1"}, dir.File("split.json")), local);
+    const std::string log = ReadFile(coordinator->log_path());
+    EXPECT_EQ(log.find("shard failed"), std::string::npos) << log;
+    EXPECT_GE(CountLines(log, "call too large for its worker", "--max-message-mb 1"), 1u) << log;
+    EXPECT_GE(WorkerInfo(address).batches_served(), 2u) << log;
+    server->Shutdown(std::chrono::system_clock::now() + 1s);
+  }
+}
+
+// A worker at one address "upgraded in place": first without EvaluateShards (UNIMPLEMENTED,
+// though its Info claims batches), then for a while an Info without max_batch_shards (the
+// restart), then with both. The coordinator's "single shards from now on" lasts only until a
+// probe reports batches again.
+class UpgradedInPlaceWorker final : public v1::Worker::Service {
+ public:
+  explicit UpgradedInPlaceWorker(worker::WorkerService& inner) : inner_(inner) {}
+  std::atomic<bool> batches{false};
+  std::atomic<std::uint32_t> info_max_batch_shards{1024};
+  grpc::Status EvaluateShard(grpc::ServerContext* context, const v1::ShardRequest* request,
+                             v1::ShardResponse* response) override {
+    return inner_.EvaluateShard(context, request, response);
+  }
+  grpc::Status EvaluateShards(grpc::ServerContext* context, const v1::ShardBatchRequest* request,
+                              v1::ShardBatchResponse* response) override {
+    if (!batches.load()) return {grpc::StatusCode::UNIMPLEMENTED, "no EvaluateShards"};
+    return inner_.EvaluateShards(context, request, response);
+  }
+  grpc::Status Info(grpc::ServerContext* context, const v1::InfoRequest* request,
+                    v1::InfoResponse* response) override {
+    grpc::Status s = inner_.Info(context, request, response);
+    response->set_max_batch_shards(info_max_batch_shards.load());
+    return s;
+  }
+
+ private:
+  worker::WorkerService& inner_;
+};
+
+TEST(ShardBatch, AWorkerUpgradedInPlaceGetsCallsOfSeveralShardsAgain) {
+  TempDir dir;
+  const std::vector<std::string> job = {ExamplePart("l_bracket"), "--rounds", "300,300",
+                                        "--density", "4", "--seed", "9"};
+  const std::vector<std::string> job2 = {ExamplePart("l_bracket"), "--rounds", "300,300",
+                                         "--density", "4", "--seed", "10"};
+  const std::string local = Local(dir, job, dir.File("local.json"));
+  const std::string local2 = Local(dir, job2, dir.File("local2.json"));
+  worker::WorkerOptions options;
+  options.threads = 1;
+  options.name = "upgraded";
+  worker::WorkerService inner(options);
+  UpgradedInPlaceWorker upgraded(inner);
+  int port = 0;
+  std::unique_ptr<grpc::Server> server = StartGrpcServer("127.0.0.1:0", &upgraded, 64, &port);
+  ASSERT_TRUE(server);
+  const std::string address = "127.0.0.1:" + std::to_string(port);
+  auto coordinator = StartCoordinator(dir, address, {"--worker-slots", "2"});
+  const std::string c = coordinator->WaitForAddress();
+  EXPECT_EQ(Submit(dir, c, job, {"--shard-size", "10"}, dir.File("before.json")), local);
+  std::string log = ReadFile(coordinator->log_path());
+  ASSERT_EQ(CountLines(log, "worker has no EvaluateShards", address), 1u) << log;
+  EXPECT_EQ(WorkerInfo(address).batches_served(), 0u);
+  // The restart: probes see an Info without batches, then the new version.
+  upgraded.info_max_batch_shards = 0;
+  std::this_thread::sleep_for(1s);  // health interval 0.2 s
+  upgraded.batches = true;
+  upgraded.info_max_batch_shards = 1024;
+  std::this_thread::sleep_for(1s);
+  EXPECT_EQ(Submit(dir, c, job2, {"--shard-size", "10"}, dir.File("after.json")), local2);
+  log = ReadFile(coordinator->log_path());
+  EXPECT_GE(WorkerInfo(address).batches_served(), 1u) << log;
+  EXPECT_EQ(CountLines(log, "worker has no EvaluateShards", address), 1u) << log;
+  EXPECT_EQ(log.find("shard failed"), std::string::npos) << log;
+  server->Shutdown(std::chrono::system_clock::now() + 1s);
+}
+
 }  // namespace
 }  // namespace tolgrasp::e2e
