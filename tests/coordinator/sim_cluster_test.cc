@@ -235,7 +235,7 @@ TEST(SimCluster, PackedCallsGiveTheLocalPlanWithFewerCalls) {
     if (per_call == 1) {
       EXPECT_GE(run->calls, 100u);
     } else {
-      EXPECT_LT(run->calls, 50u);
+      EXPECT_LT(run->calls, 80u);  // a shard that failed is then sent alone: ~1 call per retry
     }
   }
 }

@@ -49,8 +49,9 @@ TEST(SchedulerStop, AWriteThatFailsAtShutdownLeavesTheJobRunning) {
   Result<std::unique_ptr<JobStore>> store = JobStore::Open(disk + "/c.db");
   ASSERT_TRUE(store.ok()) << store.status().message();
   coordinator::GrpcShardTransport transport;
-  auto scheduler = std::make_unique<Scheduler>(pool, *store.value(),
-                                               coordinator::SchedulerOptions{}, transport,
+  coordinator::SchedulerOptions options;
+  options.max_shards_per_call = 1;  // one shard per call: the unit is far from done at Stop
+  auto scheduler = std::make_unique<Scheduler>(pool, *store.value(), options, transport,
                                                coordinator::RealClock());
 
   Result<std::string> text = ReadTextFile(ExamplePart("l_bracket"));
