@@ -352,5 +352,298 @@ TEST(ShardBatch, OneBadShardFailsAloneAndTheOthersEqualSingleCalls) {
   server->Shutdown(std::chrono::system_clock::now() + 1s);
 }
 
+// The worker's counters for a call cancelled part-way (its deadline passes while it runs):
+// none of its shards is returned, so none counts as served (even those computed before the
+// cancel) and every one of them counts as cancelled; a call answered OK counts all its shards
+// as served.
+TEST(ShardBatch, ACancelledCallCountsItsShardsAsCancelledNotServed) {
+  worker::WorkerOptions options;
+  options.threads = 2;
+  worker::WorkerService service(options);
+  int port = 0;
+  std::unique_ptr<grpc::Server> server = StartGrpcServer("127.0.0.1:0", &service, 64, &port);
+  ASSERT_TRUE(server);
+  const std::string address = "127.0.0.1:" + std::to_string(port);
+  auto stub = v1::Worker::NewStub(
+      grpc::CreateChannel(address, grpc::InsecureChannelCredentials()));
+  const std::string path = ExamplePart("l_bracket");
+  Result<v1::Part> part = ParsePartJson(ReadFile(path), path);
+  ASSERT_TRUE(part.ok()) << part.status().message();
+  v1::JobSpec spec;
+  *spec.mutable_part() = part.value();
+  constexpr std::uint64_t kShards = 1000, kShardSize = 10;
+  spec.add_perturbations_per_round(kShards * kShardSize);
+  spec.mutable_candidates()->set_density(100);
+  spec.set_seed(3);
+  v1::ShardBatchRequest batch;
+  batch.set_job_id("j");
+  batch.set_job_hash(JobDigest(spec));
+  *batch.mutable_job() = spec;
+  for (std::uint64_t i = 0; i < kShards; ++i) {
+    v1::BatchShard* shard = batch.add_shards();
+    shard->set_shard(i);
+    shard->mutable_range()->set_begin(i * kShardSize);
+    shard->mutable_range()->set_end((i + 1) * kShardSize);
+  }
+  // A short call first: answered OK, its shards count as served.
+  v1::ShardBatchRequest small = batch;
+  small.mutable_shards()->DeleteSubrange(2, kShards - 2);
+  {
+    grpc::ClientContext context;
+    context.set_deadline(std::chrono::system_clock::now() + 60s);
+    v1::ShardBatchResponse answer;
+    ASSERT_TRUE(stub->EvaluateShards(&context, small, &answer).ok());
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  {
+    grpc::ClientContext context;  // timed: sizes the cancelled call's deadline below
+    context.set_deadline(std::chrono::system_clock::now() + 60s);
+    v1::ShardBatchResponse answer;
+    ASSERT_TRUE(stub->EvaluateShards(&context, small, &answer).ok());
+  }
+  const auto per_two = std::chrono::steady_clock::now() - t0;  // ~2 shards of compute
+  v1::InfoResponse info = WorkerInfo(address);
+  EXPECT_EQ(info.shards_served(), 4u);
+  EXPECT_EQ(info.shards_cancelled(), 0u);
+  // Long enough for several shards to complete, far shorter than the whole call.
+  const auto wait = std::max<std::chrono::steady_clock::duration>(per_two * 8, 300ms);
+  ASSERT_GT(per_two * (kShards / 2), wait * 4) << "shards too fast for this test";
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() +
+                       std::chrono::duration_cast<std::chrono::milliseconds>(wait));
+  v1::ShardBatchResponse answer;
+  const grpc::Status status = stub->EvaluateShards(&context, batch, &answer);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED) << status.error_message();
+  ASSERT_TRUE(WaitUntil([&] { return WorkerInfo(address).shards_in_flight() == 0; }, 60s));
+  info = WorkerInfo(address);
+  EXPECT_EQ(info.shards_served(), 4u);  // only the two calls answered OK
+  EXPECT_EQ(info.shards_cancelled(), kShards);
+  EXPECT_EQ(info.batches_served(), 2u);
+  server->Shutdown(std::chrono::system_clock::now() + 1s);
+}
+
+// A worker whose every call carrying one poison shard (the range beginning at `poison`) fails
+// as a whole (INTERNAL, an attempt for each shard in it), as a shard that crashes its worker's
+// call would; all other calls are the real worker's.
+class PoisonShardWorker final : public v1::Worker::Service {
+ public:
+  PoisonShardWorker(worker::WorkerService& inner, std::uint64_t poison)
+      : inner_(inner), poison_(poison) {}
+  grpc::Status EvaluateShard(grpc::ServerContext* context, const v1::ShardRequest* request,
+                             v1::ShardResponse* response) override {
+    if (request->range().begin() == poison_) return Poisoned();
+    return inner_.EvaluateShard(context, request, response);
+  }
+  grpc::Status EvaluateShards(grpc::ServerContext* context, const v1::ShardBatchRequest* request,
+                              v1::ShardBatchResponse* response) override {
+    for (const v1::BatchShard& shard : request->shards()) {
+      if (shard.range().begin() == poison_) return Poisoned();
+    }
+    return inner_.EvaluateShards(context, request, response);
+  }
+  grpc::Status Info(grpc::ServerContext* context, const v1::InfoRequest* request,
+                    v1::InfoResponse* response) override {
+    return inner_.Info(context, request, response);
+  }
+
+ private:
+  static grpc::Status Poisoned() { return {grpc::StatusCode::INTERNAL, "poison shard"}; }
+  worker::WorkerService& inner_;
+  const std::uint64_t poison_;
+};
+
+// A shard whose calls always fail: once it failed it goes alone in its calls, so the healthy
+// shards packed with it in its first call are charged one attempt and none after, and the job's
+// error names the poison shard. (Packed with it again, they were charged each of its failures.)
+TEST(ShardBatch, AShardThatFailedGoesAloneAndChargesNoHealthyShard) {
+  TempDir dir;
+  constexpr std::uint64_t kPoison = 200;
+  worker::WorkerOptions options;
+  options.threads = 1;
+  std::vector<std::unique_ptr<worker::WorkerService>> inner;
+  std::vector<std::unique_ptr<PoisonShardWorker>> poisoned;
+  std::vector<std::unique_ptr<grpc::Server>> servers;
+  std::string workers;
+  for (int i = 0; i < 2; ++i) {
+    options.name = "poison-" + std::to_string(i);
+    inner.push_back(std::make_unique<worker::WorkerService>(options));
+    poisoned.push_back(std::make_unique<PoisonShardWorker>(*inner.back(), kPoison));
+    int port = 0;
+    servers.push_back(StartGrpcServer("127.0.0.1:0", poisoned.back().get(), 64, &port));
+    ASSERT_TRUE(servers.back());
+    workers += (i ? "," : "") + std::string("127.0.0.1:") + std::to_string(port);
+  }
+  auto coordinator = StartCoordinator(
+      dir, workers,
+      {"--worker-slots", "1", "--max-attempts", "4", "--call-target-ms", "100000",
+       "--no-backups"});
+  const std::string c = coordinator->WaitForAddress();
+  const CliResult submit =
+      RunCli({"submit", ExamplePart("l_bracket"), "--perturbations", "2000", "--density", "4",
+              "--shard-size", "10", "-c", c, "--wait", "--quiet", "--out", dir.File("r.json")},
+             dir, 240s);
+  const std::string log = ReadFile(coordinator->log_path());
+  EXPECT_NE(submit.exit_code, 0) << log;
+  // The job failed on the poison shard's own attempts.
+  const std::string poison = "[" + std::to_string(kPoison) + ", " + std::to_string(kPoison + 10) + ")";
+  EXPECT_NE((submit.err + submit.out).find("shard " + poison), std::string::npos)
+      << submit.err << submit.out << log;
+  EXPECT_EQ(CountLines(log, "shard failed (4/4)", poison), 1u) << log;
+  // It was packed (the first call of it carried others), and only that once.
+  std::size_t healthy_first = 0, healthy_again = 0;
+  std::istringstream in(log);
+  for (std::string line; std::getline(in, line);) {
+    if (line.find("shard failed") == std::string::npos || line.find(poison) != std::string::npos) {
+      continue;
+    }
+    if (line.find("shard failed (1/") != std::string::npos) {
+      ++healthy_first;
+    } else {
+      ++healthy_again;
+    }
+  }
+  EXPECT_GE(healthy_first, 1u) << log;  // else the test did not pack the poison shard
+  EXPECT_EQ(healthy_again, 0u) << log;
+  for (auto& server : servers) server->Shutdown(std::chrono::system_clock::now() + 1s);
+}
+
+// A worker of this version whose Info hides max_message_bytes (as an earlier one would), so the
+// coordinator sizes calls by its own --max-message-mb alone.
+class NoMessageLimitInInfoWorker final : public v1::Worker::Service {
+ public:
+  explicit NoMessageLimitInInfoWorker(worker::WorkerService& inner) : inner_(inner) {}
+  grpc::Status EvaluateShard(grpc::ServerContext* context, const v1::ShardRequest* request,
+                             v1::ShardResponse* response) override {
+    return inner_.EvaluateShard(context, request, response);
+  }
+  grpc::Status EvaluateShards(grpc::ServerContext* context, const v1::ShardBatchRequest* request,
+                              v1::ShardBatchResponse* response) override {
+    return inner_.EvaluateShards(context, request, response);
+  }
+  grpc::Status Info(grpc::ServerContext* context, const v1::InfoRequest* request,
+                    v1::InfoResponse* response) override {
+    grpc::Status s = inner_.Info(context, request, response);
+    response->clear_max_message_bytes();
+    return s;
+  }
+
+ private:
+  worker::WorkerService& inner_;
+};
+
+// A worker with --max-message-mb 1 behind a coordinator with 64, a job of ~32,000 candidates in
+// shards of one perturbation (~32 KB of answer each): 64 of them in a call would not fit the
+// worker's answer. The coordinator packs to the worker's advertised limit; a worker that does not
+// advertise it refuses a call too large up front (RESOURCE_EXHAUSTED naming --max-message-mb),
+// and the coordinator splits the call (not an attempt). Both equal the local plan.
+TEST(ShardBatch, AWorkerWithASmallerMessageLimitGetsCallsThatFit) {
+  TempDir dir;
+  const std::vector<std::string> job = {ExamplePart("l_bracket"), "--perturbations", "160",
+                                        "--density", "400", "--angles", "15", "--seed", "2"};
+  const std::string local = Local(dir, job, dir.File("local.json"));
+  const std::vector<std::string> extra = {"--worker-slots", "1", "--call-target-ms", "100000",
+                                          "--max-attempts", "2"};
+  {
+    SCOPED_TRACE("advertised");
+    auto w0 = StartWorker(dir, "w0", {"--max-message-mb", "1"});
+    const std::string a0 = w0->WaitForAddress();
+    EXPECT_EQ(WorkerInfo(a0).max_message_bytes(), 1u << 20);
+    auto coordinator = StartCoordinator(dir, a0, extra, "advertised");
+    const std::string c = coordinator->WaitForAddress();
+    EXPECT_EQ(Submit(dir, c, job, {"--shard-size", "1"}, dir.File("advertised.json")), local);
+    const std::string log = ReadFile(coordinator->log_path());
+    EXPECT_EQ(log.find("shard failed"), std::string::npos) << log;
+    EXPECT_EQ(log.find("call too large"), std::string::npos) << log;  // sized right at once
+    EXPECT_GE(WorkerInfo(a0).batches_served(), 2u) << log;
+  }
+  {
+    SCOPED_TRACE("not advertised");
+    worker::WorkerOptions options;
+    options.threads = 1;
+    options.name = "quiet-limit";
+    options.max_message_bytes = std::size_t{1} << 20;
+    worker::WorkerService inner(options);
+    NoMessageLimitInInfoWorker quiet(inner);
+    int port = 0;
+    std::unique_ptr<grpc::Server> server = StartGrpcServer("127.0.0.1:0", &quiet, 1, &port);
+    ASSERT_TRUE(server);
+    const std::string address = "127.0.0.1:" + std::to_string(port);
+    auto coordinator = StartCoordinator(dir, address, extra, "split");
+    const std::string c = coordinator->WaitForAddress();
+    EXPECT_EQ(Submit(dir, c, job, {"--shard-size", "1"}, dir.File("split.json")), local);
+    const std::string log = ReadFile(coordinator->log_path());
+    EXPECT_EQ(log.find("shard failed"), std::string::npos) << log;
+    EXPECT_GE(CountLines(log, "call too large for its worker", "--max-message-mb 1"), 1u) << log;
+    EXPECT_GE(WorkerInfo(address).batches_served(), 2u) << log;
+    server->Shutdown(std::chrono::system_clock::now() + 1s);
+  }
+}
+
+// A worker at one address "upgraded in place": first without EvaluateShards (UNIMPLEMENTED,
+// though its Info claims batches), then for a while an Info without max_batch_shards (the
+// restart), then with both. The coordinator's "single shards from now on" lasts only until a
+// probe reports batches again.
+class UpgradedInPlaceWorker final : public v1::Worker::Service {
+ public:
+  explicit UpgradedInPlaceWorker(worker::WorkerService& inner) : inner_(inner) {}
+  std::atomic<bool> batches{false};
+  std::atomic<std::uint32_t> info_max_batch_shards{1024};
+  grpc::Status EvaluateShard(grpc::ServerContext* context, const v1::ShardRequest* request,
+                             v1::ShardResponse* response) override {
+    return inner_.EvaluateShard(context, request, response);
+  }
+  grpc::Status EvaluateShards(grpc::ServerContext* context, const v1::ShardBatchRequest* request,
+                              v1::ShardBatchResponse* response) override {
+    if (!batches.load()) return {grpc::StatusCode::UNIMPLEMENTED, "no EvaluateShards"};
+    return inner_.EvaluateShards(context, request, response);
+  }
+  grpc::Status Info(grpc::ServerContext* context, const v1::InfoRequest* request,
+                    v1::InfoResponse* response) override {
+    grpc::Status s = inner_.Info(context, request, response);
+    response->set_max_batch_shards(info_max_batch_shards.load());
+    return s;
+  }
+
+ private:
+  worker::WorkerService& inner_;
+};
+
+TEST(ShardBatch, AWorkerUpgradedInPlaceGetsCallsOfSeveralShardsAgain) {
+  TempDir dir;
+  const std::vector<std::string> job = {ExamplePart("l_bracket"), "--rounds", "300,300",
+                                        "--density", "4", "--seed", "9"};
+  const std::vector<std::string> job2 = {ExamplePart("l_bracket"), "--rounds", "300,300",
+                                         "--density", "4", "--seed", "10"};
+  const std::string local = Local(dir, job, dir.File("local.json"));
+  const std::string local2 = Local(dir, job2, dir.File("local2.json"));
+  worker::WorkerOptions options;
+  options.threads = 1;
+  options.name = "upgraded";
+  worker::WorkerService inner(options);
+  UpgradedInPlaceWorker upgraded(inner);
+  int port = 0;
+  std::unique_ptr<grpc::Server> server = StartGrpcServer("127.0.0.1:0", &upgraded, 64, &port);
+  ASSERT_TRUE(server);
+  const std::string address = "127.0.0.1:" + std::to_string(port);
+  auto coordinator = StartCoordinator(dir, address, {"--worker-slots", "2"});
+  const std::string c = coordinator->WaitForAddress();
+  EXPECT_EQ(Submit(dir, c, job, {"--shard-size", "10"}, dir.File("before.json")), local);
+  std::string log = ReadFile(coordinator->log_path());
+  ASSERT_EQ(CountLines(log, "worker has no EvaluateShards", address), 1u) << log;
+  EXPECT_EQ(WorkerInfo(address).batches_served(), 0u);
+  // The restart: probes see an Info without batches, then the new version.
+  upgraded.info_max_batch_shards = 0;
+  std::this_thread::sleep_for(1s);  // health interval 0.2 s
+  upgraded.batches = true;
+  upgraded.info_max_batch_shards = 1024;
+  std::this_thread::sleep_for(1s);
+  EXPECT_EQ(Submit(dir, c, job2, {"--shard-size", "10"}, dir.File("after.json")), local2);
+  log = ReadFile(coordinator->log_path());
+  EXPECT_GE(WorkerInfo(address).batches_served(), 1u) << log;
+  EXPECT_EQ(CountLines(log, "worker has no EvaluateShards", address), 1u) << log;
+  EXPECT_EQ(log.find("shard failed"), std::string::npos) << log;
+  server->Shutdown(std::chrono::system_clock::now() + 1s);
+}
+
 }  // namespace
 }  // namespace tolgrasp::e2e
