@@ -1,5 +1,7 @@
 // One push-grasp in MuJoCo from numbers (issue 7 diagnostics; docs/model.md section 8):
 //   sim_one MU W SIDE PX PY AX AY CX CY X0 Y0 X1 Y1 ...  [--segments N] [--chamfer F]
+//           [--timestep S] [--speed M_PER_S] [--noslip N] [--impratio R] [--support-grid N]
+//           [--squeeze NEWTON] [--pyramidal] [--solref-steps K]   (fidelity probes: SimOptions fields)
 // (grasp contact point P, approach A, centre of mass C, vertices CCW; `tolgrasp explain` prints
 // them). Prints the outcome and jaw 1's corner in the part frame at contact and after the push.
 #include <cstdio>
@@ -20,6 +22,22 @@ int main(int argc, char** argv) {
       o.segments = std::atoi(argv[++i]);
     } else if (std::strcmp(argv[i], "--chamfer") == 0 && i + 1 < argc) {
       o.vertex_chamfer = std::atof(argv[++i]);
+    } else if (std::strcmp(argv[i], "--timestep") == 0 && i + 1 < argc) {
+      o.timestep = std::atof(argv[++i]);
+    } else if (std::strcmp(argv[i], "--speed") == 0 && i + 1 < argc) {
+      o.push_speed = std::atof(argv[++i]);
+    } else if (std::strcmp(argv[i], "--noslip") == 0 && i + 1 < argc) {
+      o.noslip_iterations = std::atoi(argv[++i]);
+    } else if (std::strcmp(argv[i], "--impratio") == 0 && i + 1 < argc) {
+      o.impratio = std::atof(argv[++i]);
+    } else if (std::strcmp(argv[i], "--support-grid") == 0 && i + 1 < argc) {
+      o.support_grid = std::atoi(argv[++i]);
+    } else if (std::strcmp(argv[i], "--pyramidal") == 0) {
+      o.pyramidal_cone = true;
+    } else if (std::strcmp(argv[i], "--solref-steps") == 0 && i + 1 < argc) {
+      o.solref_steps = std::atof(argv[++i]);
+    } else if (std::strcmp(argv[i], "--squeeze") == 0 && i + 1 < argc) {
+      o.squeeze_force = std::atof(argv[++i]);
     } else {
       x.push_back(std::atof(argv[i]));
     }

@@ -55,6 +55,10 @@ struct ValidateCommand {
   int sim_segments = 0;       // 0: SimOptions defaults
   int sim_noslip = -1;
   double sim_vertex_chamfer = 0;
+  double sim_timestep = 0;    // 0: SimOptions defaults (fidelity probes, docs/model.md section 8)
+  double sim_impratio = 0;
+  int sim_support_grid = 0;
+  double sim_squeeze_force = 0;
   std::string out_path;
   std::string svg_path;  // a .svg file (first disagreeing pair) or a directory (up to 10)
   bool quiet = false;
@@ -238,6 +242,19 @@ void RunValidate(const ValidateCommand& command) {
     throw UsageError("--sim-vertex-chamfer: must be >= 0, got " + std::to_string(command.sim_vertex_chamfer));
   }
   options.vertex_chamfer = command.sim_vertex_chamfer;
+  if (command.sim_timestep < 0 || !std::isfinite(command.sim_timestep)) {
+    throw UsageError("--sim-timestep: must be > 0 s, got " + std::to_string(command.sim_timestep));
+  }
+  if (command.sim_impratio < 0 || !std::isfinite(command.sim_impratio)) {
+    throw UsageError("--sim-impratio: must be >= 1, got " + std::to_string(command.sim_impratio));
+  }
+  if (command.sim_squeeze_force < 0 || !std::isfinite(command.sim_squeeze_force)) {
+    throw UsageError("--sim-squeeze-force: must be > 0 N, got " + std::to_string(command.sim_squeeze_force));
+  }
+  if (command.sim_timestep > 0) options.timestep = command.sim_timestep;
+  if (command.sim_impratio > 0) options.impratio = command.sim_impratio;
+  if (command.sim_support_grid > 0) options.support_grid = command.sim_support_grid;
+  if (command.sim_squeeze_force > 0) options.squeeze_force = command.sim_squeeze_force;
   const PerturbationSampler sampler(model.part, model.tolerance, model.seed);
 
   // 1. The pool and its strata.
@@ -553,12 +570,20 @@ void AddValidateCommand(CLI::App& app) {
   validate->add_option("--pair", command->only_pairs,
                        "CANDIDATE:PERTURBATION: simulate only these pairs (repeatable)");
   validate->add_option("--sim-segments", command->sim_segments,
-                       "Boxes per jaw face in the simulation (default 10)");
+                       "Boxes per jaw face in the simulation (default 40)");
   validate->add_option("--sim-noslip", command->sim_noslip,
                        "MuJoCo noslip iterations (default 10)");
   validate->add_option("--sim-vertex-chamfer", command->sim_vertex_chamfer,
                        "Cut convex vertices sharper than 60 degrees by this x diameter in the "
                        "simulated geometry only (an artefact probe; default 0)");
+  validate->add_option("--sim-timestep", command->sim_timestep,
+                       "MuJoCo timestep in s (default 0.002; a fidelity probe)");
+  validate->add_option("--sim-impratio", command->sim_impratio,
+                       "MuJoCo impratio (default 10; a fidelity probe)");
+  validate->add_option("--sim-support-grid", command->sim_support_grid,
+                       "Support spheres per side of the grid under the part (default 5)");
+  validate->add_option("--sim-squeeze-force", command->sim_squeeze_force,
+                       "Jaw 2's squeeze force in N (default 5; a fidelity probe)");
   validate->add_option("--threads,-j", command->threads, "Threads (default: all cores)");
   validate->add_option("--out,-o", command->out_path, "Write the JSON here (default: stdout)");
   validate->add_option("--svg", command->svg_path,

@@ -121,11 +121,12 @@ std::string BuildMjcf(const PerturbedPart& original, const Grasp& grasp, const G
   x.precision(12);
   x << "<mujoco model=\"tolgrasp_push_grasp\">\n"
     << "  <compiler angle=\"radian\" inertiafromgeom=\"false\"/>\n"
-    << "  <option timestep=\"" << o.timestep << "\" gravity=\"0 0 -9.81\" cone=\"elliptic\""
+    << "  <option timestep=\"" << o.timestep << "\" gravity=\"0 0 -9.81\" cone=\""
+    << (o.pyramidal_cone ? "pyramidal" : "elliptic") << "\""
     << " impratio=\"" << o.impratio << "\" noslip_iterations=\"" << o.noslip_iterations
     << "\" iterations=\"50\" tolerance=\"1e-8\"/>\n"
     << "  <size njmax=\"2000\" nconmax=\"600\"/>\n"
-    << "  <default><geom condim=\"3\" solref=\"" << 2 * o.timestep
+    << "  <default><geom condim=\"3\" solref=\"" << o.solref_steps * o.timestep
     << " 1\" solimp=\"0.99 0.999 0.0005\"/></default>\n";
   // Convex pieces of the outline as meshes (the compiler takes their convex hull).
   const auto pieces = ConvexPieces(part.v_P);

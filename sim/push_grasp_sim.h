@@ -55,7 +55,8 @@ struct SimOptions {
   double timestep = 0.002;          // s
   int noslip_iterations = 10;
   double impratio = 10;
-  int segments = 10;                // boxes per jaw face
+  int segments = 40;                // boxes per jaw face (w/40: finer than the support margins
+                                    //   the hold test depends on; 10 was not converged, issue 7)
   int support_grid = 5;             // support spheres on a grid of about this many per side
   double max_push_diameters = 2.0;  // push travel limit after first contact, in diameters
   double settle_diameters = 0.05;   // rotation must be settled over this travel to stop
@@ -70,6 +71,10 @@ struct SimOptions {
   // Sim geometry only (an artefact probe, 0 = off): every convex vertex with an interior
   // angle below 60 degrees is cut by a chamfer this x diameter long along each edge.
   double vertex_chamfer = 0;
+  // Fidelity probes (bench/sim_one): MuJoCo's pyramidal friction cones instead of elliptic, and
+  // the contacts' time constant solref[0] as this multiple of the timestep.
+  bool pyramidal_cone = false;
+  double solref_steps = 2;
 };
 
 // One recorded instant: the part's pose (frame P's displacement, part units / rad) and the
