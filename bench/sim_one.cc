@@ -1,7 +1,7 @@
 // One push-grasp in MuJoCo from numbers (issue 7 diagnostics; docs/model.md section 8):
 //   sim_one MU W SIDE PX PY AX AY CX CY X0 Y0 X1 Y1 ...  [--segments N] [--chamfer F]
 //           [--timestep S] [--speed M_PER_S] [--noslip N] [--impratio R] [--support-grid N]
-//           [--squeeze NEWTON] [--pyramidal] [--solref-steps K]   (fidelity probes: SimOptions fields)
+//           [--squeeze NEWTON] [--pyramidal] [--solref-steps K] [--capsule]   (fidelity probes: SimOptions fields)
 // (grasp contact point P, approach A, centre of mass C, vertices CCW; `tolgrasp explain` prints
 // them). Prints the outcome and jaw 1's corner in the part frame at contact and after the push.
 #include <cstdio>
@@ -32,6 +32,8 @@ int main(int argc, char** argv) {
       o.impratio = std::atof(argv[++i]);
     } else if (std::strcmp(argv[i], "--support-grid") == 0 && i + 1 < argc) {
       o.support_grid = std::atoi(argv[++i]);
+    } else if (std::strcmp(argv[i], "--capsule") == 0) {
+      o.capsule_jaw = true;
     } else if (std::strcmp(argv[i], "--pyramidal") == 0) {
       o.pyramidal_cone = true;
     } else if (std::strcmp(argv[i], "--solref-steps") == 0 && i + 1 < argc) {

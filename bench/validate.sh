@@ -2,7 +2,8 @@
 # Physics-engine validation of the model on the example parts and the extra outlines
 # (docs/results.md "Validation in MuJoCo"). Usage:
 #   bench/validate.sh [OUT_DIR] [PAIRS] [GRASPS] [TRIALS] [MODEL] [SUCCESS_PAIRS]
-# (SUCCESS_PAIRS: extra pairs drawn from the model's successes only, validate --success-pairs.)
+# (SUCCESS_PAIRS: extra pairs drawn from the model's successes only, validate --success-pairs;
+# VALIDATE_FLAGS: extra validate options, e.g. "--sim-segments 40" for a fidelity probe.)
 # Writes OUT_DIR/<part>.json (ValidateResult) and OUT_DIR/summary.tsv; prints the table.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -19,7 +20,7 @@ printf "part\tpairs\tmodel_succ\toptimistic\toptimistic_rate\tmodel_fail\tpessim
 for part in examples/parts/*.json examples/parts/extra/*.json; do
   name=$(basename "$part" .json)
   "$bin" validate "$part" --model "$model" --pairs "$pairs" --success-pairs "$success_pairs" --grasps "$grasps" --grasp-trials "$trials" \
-    --sample-perturbations 50 --q-perturbations 200 --quiet -o "$out/$name.json"
+    --sample-perturbations 50 --q-perturbations 200 --quiet ${VALIDATE_FLAGS:-} -o "$out/$name.json"
   python3 - "$out/$name.json" "$name" >> "$out/summary.tsv" <<'PY'
 import json, sys
 r = json.load(open(sys.argv[1])); t = r["total"]

@@ -59,6 +59,7 @@ struct ValidateCommand {
   double sim_impratio = 0;
   int sim_support_grid = 0;
   double sim_squeeze_force = 0;
+  std::string sim_jaw;  // "" (SimOptions default), "box" or "capsule"
   std::string out_path;
   std::string svg_path;  // a .svg file (first disagreeing pair) or a directory (up to 10)
   bool quiet = false;
@@ -251,6 +252,10 @@ void RunValidate(const ValidateCommand& command) {
   if (command.sim_squeeze_force < 0 || !std::isfinite(command.sim_squeeze_force)) {
     throw UsageError("--sim-squeeze-force: must be > 0 N, got " + std::to_string(command.sim_squeeze_force));
   }
+  if (!command.sim_jaw.empty() && command.sim_jaw != "box" && command.sim_jaw != "capsule") {
+    throw UsageError("--sim-jaw: must be box or capsule, got " + command.sim_jaw);
+  }
+  if (!command.sim_jaw.empty()) options.capsule_jaw = command.sim_jaw == "capsule";
   if (command.sim_timestep > 0) options.timestep = command.sim_timestep;
   if (command.sim_impratio > 0) options.impratio = command.sim_impratio;
   if (command.sim_support_grid > 0) options.support_grid = command.sim_support_grid;
@@ -570,12 +575,15 @@ void AddValidateCommand(CLI::App& app) {
   validate->add_option("--pair", command->only_pairs,
                        "CANDIDATE:PERTURBATION: simulate only these pairs (repeatable)");
   validate->add_option("--sim-segments", command->sim_segments,
-                       "Boxes per jaw face in the simulation (default 40)");
+                       "Boxes per jaw face in the simulation (default 10)");
   validate->add_option("--sim-noslip", command->sim_noslip,
                        "MuJoCo noslip iterations (default 10)");
   validate->add_option("--sim-vertex-chamfer", command->sim_vertex_chamfer,
                        "Cut convex vertices sharper than 60 degrees by this x diameter in the "
                        "simulated geometry only (an artefact probe; default 0)");
+  validate->add_option("--sim-jaw", command->sim_jaw,
+                       "Jaw geometry in the simulation: box (a row of boxes) or capsule (a row of "
+                       "collinear capsules, one smooth rounded bar)");
   validate->add_option("--sim-timestep", command->sim_timestep,
                        "MuJoCo timestep in s (default 0.002; a fidelity probe)");
   validate->add_option("--sim-impratio", command->sim_impratio,

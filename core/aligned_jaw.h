@@ -4,7 +4,9 @@
 // Frame: the perturbed part's frame P. The jaw line is { o_P + s * u_P }. The part lies to the
 // LEFT of u_P, so the squeeze direction of jaw 1 (into the part) is n_P = LeftPerp(u_P). Jaw 1
 // covers the segment s in [t, t + w] of the line for one placement t; a zero-slip push gives
-// t_lo == t_hi, a conservative-slip push the whole range of positions it could end in.
+// t_lo == t_hi (paper model; the default model's sticking corner that ends flush may slide
+// kStickSlide r theta, core/push.h), a conservative-slip push the whole range of positions it
+// could end in.
 // Jaw 1 touches the part on the contact section s in [contact_lo, contact_hi] intersected with
 // [t, t + w] (the flush part of an edge, or the segment between two supporting vertices).
 #pragma once

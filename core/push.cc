@@ -468,9 +468,20 @@ void PushCornerOnEdge(const PerturbedPart& part, const Grasp& grasp,
       PivotSweep(part.v_P, q, j, a, w, cos_t, sin_t, e, e, boxes);
   const bool part_left = Cross(j, a) > 0;
   switch (hit.kind) {
-    case SweepHit::Kind::kTarget:
+    case SweepHit::Kind::kTarget: {
       out.pivot_angle = std::atan2(sin_t, cos_t);
-      return AlignOnEdge(part, out, e, q, s, 0.0, 0.0, w, mu, false);
+      if (gripper.model == MechanicsModel::kPaper) {
+        return AlignOnEdge(part, out, e, q, s, 0.0, 0.0, w, mu, false);
+      }
+      // Default: the sticking corner may still slide up to kStickSlide r theta towards the foot
+      // of C (docs/model.md "Sticking slide"); r theta < d by M2, so it stays on e short of the
+      // foot. Everything the jaw passes on the way lies in M5's quadrilateral for that slide.
+      const double slide = kStickSlide * r * out.pivot_angle;
+      if (Obstructed(part.v_P, q, s, -n_in, 0.0, slide + w, sin_t, cos_t, w, boxes)) {
+        return Fail(out, PushFailure::kSlipObstructed);
+      }
+      return AlignOnEdge(part, out, e, q, s, 0.0, slide, w, mu, false);
+    }
     case SweepHit::Kind::kVertex:
     case SweepHit::Kind::kFarEnd: {
       out.pivot_angle = std::atan2(hit.y, hit.x);

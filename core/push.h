@@ -125,6 +125,13 @@ inline constexpr double kObstructionTol = 1e-9;  // heights above e's line below
 // end. 0.5: three times the largest overshoot seen, and still short of the foot of C (1.0),
 // where the jaw would no longer cover C and every slip push would fail.
 inline constexpr double kSlideOvershoot = 0.5;
+// Default model (issue 7, docs/model.md "Sticking slide"): a sticking corner (M1, C in the cone)
+// whose pivot ends flush on e may end anywhere from the corner q up to kStickSlide x r x theta
+// along e towards the foot of C (r: C's distance from e's line; theta: the pivot angle, rad).
+// In MuJoCo such corners slid 0.43-0.72 r theta, robustly under every fidelity change (the
+// rigid quasi-static analysis says they stick); 1.0 covers them with a margin of 1.4, and M2
+// (tan theta < D/r) gives r theta < D, so the slid corner never passes the foot of C.
+inline constexpr double kStickSlide = 1.0;
 
 enum class PushFailure {
   kNone,               // success

@@ -195,7 +195,19 @@ std::string BuildMjcf(const PerturbedPart& original, const Grasp& grasp, const G
   x << "    <body name=\"gripper\" mocap=\"true\" pos=\"" << l.corner0_P.x() * s << " "
     << l.corner0_P.y() * s << " 0\" quat=\"" << std::cos(ang / 2) << " 0 0 "
     << std::sin(ang / 2) << "\">\n";
+  // SimOptions.capsule_jaw (a probe): collinear capsules of radius hz whose union is one smooth
+  // rounded bar over [0, w] (no seams for a sliding vertex to catch on), face at x = 0.
+  const auto capsule = [&](const char* name, int i, double x_axis) {
+    const double y0 = i == 0 ? hz : i * seg, y1 = i + 1 == o.segments ? w - hz : (i + 1) * seg;
+    x << "<geom name=\"" << name << i << "\" type=\"capsule\" size=\"" << hz << "\" fromto=\""
+      << x_axis << " " << grasp.side * y0 << " " << zc << " " << x_axis << " " << grasp.side * y1
+      << " " << zc << "\" contype=\"2\" conaffinity=\"0\" friction=\"" << mu << " 0 0\"/>\n";
+  };
   for (int i = 0; i < o.segments; ++i) {
+    if (o.capsule_jaw) {
+      capsule("jaw1_", i, -hz);
+      continue;
+    }
     x << "      <geom name=\"jaw1_" << i << "\" type=\"box\" size=\"" << jt / 2 << " " << seg / 2
       << " " << hz << "\" pos=\"" << -jt / 2 << " " << grasp.side * (i + 0.5) * seg << " " << zc
       << "\" contype=\"2\" conaffinity=\"0\" friction=\"" << mu << " 0 0\"/>\n";
@@ -206,6 +218,10 @@ std::string BuildMjcf(const PerturbedPart& original, const Grasp& grasp, const G
     << "        <joint name=\"jaw2\" type=\"slide\" axis=\"-1 0 0\" limited=\"true\" range=\"0 "
     << l.opening_m << "\" damping=\"" << damping << "\"/>\n";
   for (int i = 0; i < o.segments; ++i) {
+    if (o.capsule_jaw) {
+      capsule("jaw2_", i, hz);
+      continue;
+    }
     x << "        <geom name=\"jaw2_" << i << "\" type=\"box\" size=\"" << jt / 2 << " "
       << seg / 2 << " " << hz << "\" pos=\"" << jt / 2 << " " << grasp.side * (i + 0.5) * seg
       << " " << zc << "\" contype=\"2\" conaffinity=\"0\" friction=\"" << mu << " 0 0\"/>\n";

@@ -55,8 +55,9 @@ struct SimOptions {
   double timestep = 0.002;          // s
   int noslip_iterations = 10;
   double impratio = 10;
-  int segments = 40;                // boxes per jaw face (w/40: finer than the support margins
-                                    //   the hold test depends on; 10 was not converged, issue 7)
+  int segments = 10;                // boxes per jaw face (not converged on marginal pairs: a
+                                    //   vertex sliding over the seams between boxes can catch;
+                                    //   39, 40, 41 boxes flip some outcomes; docs/model.md 8)
   int support_grid = 5;             // support spheres on a grid of about this many per side
   double max_push_diameters = 2.0;  // push travel limit after first contact, in diameters
   double settle_diameters = 0.05;   // rotation must be settled over this travel to stop
@@ -74,6 +75,7 @@ struct SimOptions {
   // Fidelity probes (bench/sim_one): MuJoCo's pyramidal friction cones instead of elliptic, and
   // the contacts' time constant solref[0] as this multiple of the timestep.
   bool pyramidal_cone = false;
+  bool capsule_jaw = false;  // jaws as overlapping collinear capsules (no seams), not boxes
   double solref_steps = 2;
 };
 

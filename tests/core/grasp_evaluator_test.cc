@@ -228,8 +228,8 @@ TEST(GraspEvaluatorTest, FastPathMatchesReferenceOnRandomTriples) {
 }
 
 // The default model is the paper's with rules that only take successes away (no slip closure,
-// the friction margin, the slide overshoot and the rotation check where it may stop, rules 2c
-// and 2d): on the random triples of FastPathMatchesReferenceOnRandomTriples (same generator),
+// the friction margin, the slide overshoot and the rotation check where it may stop, the
+// sticking slide, rules 2c and 2d): on the random triples of FastPathMatchesReferenceOnRandomTriples (same generator),
 // each grasp evaluated under both models with the same w and mu, the default never succeeds
 // where the paper fails. (Fast path; it matches the reference by the test above.) Not vacuous:
 // both succeed often, and the paper alone succeeds through each of those rules somewhere.

@@ -72,7 +72,9 @@ const Vec2 kRectC(5, 2);
 // j = (cos 10, -sin 10), w = 4, mu = 0.7. D = 1 <= mu r = 1.4: sticks. Push line:
 // (C - q).j = (1,2).j = 0.985 - 0.347 > 0: the jaw side lags, e0 turns onto the jaw. Pivot
 // reach 4 about q: (0,0) is behind (x < 0), (10,0) is 6 away: e0 lies flush after 10 deg.
-// Jaw covers [4, 8] of e0 (t = 4), foot 5 inside (4, min(8, 10)): success, no slip.
+// Jaw covers [4, 8] of e0 (t = 4), foot 5 inside (4, min(8, 10)): success, no slip. The
+// default model's sticking slide (kStickSlide r theta = 2 x 10 deg = 0.349) widens the
+// placements to [4, 4.349] (the jaw moves towards the foot); the paper keeps t = 4.
 TEST(PushTest, StickingCornerAlignsContactedEdge) {
   const PerturbedPart part = MakePart(kRect, kRectC);
   const PushRun r = Evaluate(part, CornerGrasp({4, 0}, Dir(-10 * kDeg)), 4.0, 0.7);
@@ -84,7 +86,12 @@ TEST(PushTest, StickingCornerAlignsContactedEdge) {
   EXPECT_EQ(r.push.jaw.edge, 0);
   EXPECT_EQ(r.push.second_vertex, -1);
   EXPECT_NEAR(r.push.jaw.t_lo, 4.0, kTol);
-  EXPECT_NEAR(r.push.jaw.t_hi, 4.0, kTol);
+  EXPECT_NEAR(r.push.jaw.t_hi, 4.0 + 2 * 10 * kDeg, kTol);
+  const PushRun paper = EvaluateModel(part, CornerGrasp({4, 0}, Dir(-10 * kDeg)), 4.0, 0.7,
+                                      MechanicsModel::kPaper);
+  ASSERT_TRUE(paper.push.ok) << ToString(paper.push.failure);
+  EXPECT_NEAR(paper.push.jaw.t_lo, 4.0, kTol);
+  EXPECT_NEAR(paper.push.jaw.t_hi, 4.0, kTol);
   EXPECT_NEAR(r.push.jaw.contact_lo, 0.0, kTol);
   EXPECT_NEAR(r.push.jaw.contact_hi, 10.0, kTol);
   EXPECT_NEAR((r.push.jaw.o_P - Vec2(0, 0)).norm(), 0.0, kTol);
@@ -97,14 +104,46 @@ TEST(PushTest, StickingCornerAlignsContactedEdge) {
 }
 
 // Mirror image: corner at (6,0), jaw body towards -x (towards the foot), tilted 10 deg down.
-// Jaw covers [2, 6] of e0: t = 2, foot 5 inside.
+// Jaw covers [2, 6] of e0: t = 2, foot 5 inside. The default's sticking slide moves the jaw
+// towards the foot (-x here): t in [2 - 0.349, 2].
 TEST(PushTest, StickingCornerMirrored) {
   const PerturbedPart part = MakePart(kRect, kRectC);
   const PushRun r = Evaluate(part, CornerGrasp({6, 0}, Dir(190 * kDeg)), 4.0, 0.7);
   ASSERT_EQ(r.contact.kind, FirstContact::Kind::kCornerOnEdge);
   ASSERT_TRUE(r.push.ok) << ToString(r.push.failure);
-  EXPECT_NEAR(r.push.jaw.t_lo, 2.0, kTol);
+  EXPECT_NEAR(r.push.jaw.t_lo, 2.0 - 2 * 10 * kDeg, kTol);
   EXPECT_NEAR(r.push.jaw.t_hi, 2.0, kTol);
+  const PushRun paper = EvaluateModel(part, CornerGrasp({6, 0}, Dir(190 * kDeg)), 4.0, 0.7,
+                                      MechanicsModel::kPaper);
+  EXPECT_NEAR(paper.push.jaw.t_lo, 2.0, kTol);
+  EXPECT_NEAR(paper.push.jaw.t_hi, 2.0, kTol);
+}
+
+// Sticking slide (default model) reaching a step. The rectangle with a step down at x = 8.2:
+// e0 runs from (0,0) to (8.2,0), then the outline drops to (8.2,-1) (below e0's line: towards
+// the jaw). Corner at (4,0), tilted 10 deg, w = 4: the pivot about q sweeps radius 4, so the
+// jaw lies flush on [4, 8] and never reaches the step at 8.2 (paper: success, t = 4). The
+// default's slide of up to 2 x 10 deg = 0.349 carries the far end to 8.349 > 8.2: the step's
+// face (s = 4.2 from q, heights 0..1) meets M5's quadrilateral (s <= 4.349, h <=
+// min(4 sin 10 deg = 0.69, s tan 10 deg)): slip_obstructed.
+TEST(PushTest, StickingSlideReachesAStep) {
+  const std::vector<Vec2> step = {{0, 0}, {8.2, 0}, {8.2, -1}, {10, -1}, {10, 4}, {0, 4}};
+  const PerturbedPart part = MakePart(step, kRectC);
+  const Grasp g = CornerGrasp({4, 0}, Dir(-10 * kDeg));
+  const PushRun p = EvaluateModel(part, g, 4.0, 0.7, MechanicsModel::kPaper);
+  const PushRun d = EvaluateModel(part, g, 4.0, 0.7, MechanicsModel::kDefault);
+  ASSERT_EQ(p.contact.kind, FirstContact::Kind::kCornerOnEdge);
+  ASSERT_EQ(p.contact.edge, 0);
+  ASSERT_TRUE(p.push.ok) << ToString(p.push.failure);
+  EXPECT_FALSE(p.push.slip);
+  EXPECT_NEAR(p.push.jaw.t_lo, 4.0, kTol);
+  EXPECT_NEAR(p.push.jaw.t_hi, 4.0, kTol);
+  EXPECT_EQ(d.push.failure, PushFailure::kSlipObstructed) << ToString(d.push.failure);
+  // Moving the step to x = 8.5 (beyond 8.349) clears the slide: the default succeeds.
+  const std::vector<Vec2> far = {{0, 0}, {8.5, 0}, {8.5, -1}, {10, -1}, {10, 4}, {0, 4}};
+  const PushRun d2 = EvaluateModel(MakePart(far, kRectC), g, 4.0, 0.7, MechanicsModel::kDefault);
+  ASSERT_TRUE(d2.push.ok) << ToString(d2.push.failure);
+  EXPECT_NEAR(d2.push.jaw.t_hi, 4.0 + 2 * 10 * kDeg, kTol);
 }
 
 // Conservative-slip success with its range (M5). Corner at q = (2,0), otherwise as above:
@@ -917,7 +956,7 @@ TEST(PushRule2d, CornerAtTwoSupportEndIsWithinItsCone) {
 TEST(PushRule2c, ModelsAgreeOnEveryVerdictOnRandomCases) {
   std::mt19937_64 rng(27182);
   int tilt_slips = 0, two_support_corner = 0, ok = 0, slips = 0, slips_ok = 0;
-  int tilt_slips_m5 = 0, slips_only_paper = 0;
+  int tilt_slips_m5 = 0, slips_only_paper = 0, stick_slides = 0, stick_slide_obstructed = 0;
   for (int trial = 0; trial < 20000; ++trial) {
     const Case c = RandomCase(rng);
     const PushRun p = EvaluateModel(c.part, c.grasp, c.w, c.mu, MechanicsModel::kPaper);
@@ -960,6 +999,20 @@ TEST(PushRule2c, ModelsAgreeOnEveryVerdictOnRandomCases) {
       }
       continue;
     }
+    // A sticking corner that ends flush gets the default's sticking slide: a range containing
+    // the paper's placement, which can only add an obstruction (coverage cannot fail: the jaw
+    // moves towards the foot by r theta < D).
+    // (The obstruction is checked before coverage, so it can also replace the paper's
+    // com_not_covered.)
+    const bool stick_slide =
+        d.contact.kind == FirstContact::Kind::kCornerOnEdge && p.push.jaw.edge >= 0 &&
+        p.push.pivot_angle > 0 &&
+        (p.push.ok || p.push.failure == PushFailure::kComNotCovered);
+    if (stick_slide && d.push.failure != p.push.failure) {
+      ++stick_slide_obstructed;
+      EXPECT_EQ(d.push.failure, PushFailure::kSlipObstructed) << ToString(d.push.failure);
+      continue;
+    }
     ASSERT_EQ(p.push.ok, d.push.ok) << ToString(p.push.failure) << " vs "
                                     << ToString(d.push.failure);
     EXPECT_FALSE(p.push.tilt_slips);
@@ -977,8 +1030,18 @@ TEST(PushRule2c, ModelsAgreeOnEveryVerdictOnRandomCases) {
       ++ok;
       EXPECT_EQ(p.push.jaw.o_P, d.push.jaw.o_P);
       EXPECT_EQ(p.push.jaw.u_P, d.push.jaw.u_P);
-      EXPECT_EQ(p.push.jaw.t_lo, d.push.jaw.t_lo);
-      EXPECT_EQ(p.push.jaw.t_hi, d.push.jaw.t_hi);
+      if (stick_slide) {
+        ++stick_slides;
+        EXPECT_LE(d.push.jaw.t_lo, p.push.jaw.t_lo + 1e-12);
+        EXPECT_GE(d.push.jaw.t_hi, p.push.jaw.t_hi - 1e-12);
+        EXPECT_NEAR(d.push.jaw.t_hi - d.push.jaw.t_lo, kStickSlide * d.push.r * d.push.pivot_angle,
+                    1e-9 * c.w);
+        // The slid corner stays short of the foot of C (M2: r theta < D).
+        EXPECT_TRUE(d.push.foot_s > d.push.jaw.t_hi && d.push.foot_s < d.push.jaw.t_lo + c.w);
+      } else {
+        EXPECT_EQ(p.push.jaw.t_lo, d.push.jaw.t_lo);
+        EXPECT_EQ(p.push.jaw.t_hi, d.push.jaw.t_hi);
+      }
     }
     if (d.contact.kind == FirstContact::Kind::kCornerOnEdge && !d.push.slip &&
         (d.push.second_vertex >= 0 || d.push.far_end_edge >= 0)) {
@@ -993,6 +1056,8 @@ TEST(PushRule2c, ModelsAgreeOnEveryVerdictOnRandomCases) {
   EXPECT_GT(slips_ok, 20);
   EXPECT_GT(tilt_slips_m5, 50);
   EXPECT_GT(slips_only_paper, 5);
+  EXPECT_GT(stick_slides, 100);
+  std::printf("stick_slides %d stick_slide_obstructed %d\n", stick_slides, stick_slide_obstructed);
   std::printf("slips %d slips_ok %d tilt_slips %d tilt_slips_m5 %d slips_only_paper %d\n", slips,
               slips_ok, tilt_slips, tilt_slips_m5, slips_only_paper);
   RecordProperty("slips", slips);
