@@ -474,8 +474,8 @@ void PushCornerOnEdge(const PerturbedPart& part, const Grasp& grasp,
         return AlignOnEdge(part, out, e, q, s, 0.0, 0.0, w, mu, false);
       }
       // Default: the sticking corner may still slide up to kStickSlide r theta towards the foot
-      // of C (docs/model.md "Sticking slide"); r theta < d by M2, so it stays on e short of the
-      // foot. Everything the jaw passes on the way lies in M5's quadrilateral for that slide.
+      // of C (docs/model.md "Sticking slide"); a slide reaching the foot fails coverage (M4).
+      // Everything the jaw passes on the way lies in M5's quadrilateral for that slide.
       const double slide = kStickSlide * r * out.pivot_angle;
       if (Obstructed(part.v_P, q, s, -n_in, 0.0, slide + w, sin_t, cos_t, w, boxes)) {
         return Fail(out, PushFailure::kSlipObstructed);

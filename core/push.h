@@ -128,10 +128,12 @@ inline constexpr double kSlideOvershoot = 0.5;
 // Default model (issue 7, docs/model.md "Sticking slide"): a sticking corner (M1, C in the cone)
 // whose pivot ends flush on e may end anywhere from the corner q up to kStickSlide x r x theta
 // along e towards the foot of C (r: C's distance from e's line; theta: the pivot angle, rad).
-// In MuJoCo such corners slid 0.43-0.72 r theta, robustly under every fidelity change (the
-// rigid quasi-static analysis says they stick); 1.0 covers them with a margin of 1.4, and M2
-// (tan theta < D/r) gives r theta < D, so the slid corner never passes the foot of C.
-inline constexpr double kStickSlide = 1.0;
+// In MuJoCo such corners slid 0.35-0.73 r theta, and up to 1.11 r theta where C lies near the
+// push line (D close to r tan theta), robustly under every fidelity change (the rigid
+// quasi-static analysis says they stick); 1.5 covers them with a margin of 1.35. M2 gives only
+// r tan theta < D, so a slide of 1.5 r theta may reach the foot of C: then the jaw's end can
+// stop at or past the foot and M4 fails (com_not_covered), as the simulation's corner did.
+inline constexpr double kStickSlide = 1.5;
 
 enum class PushFailure {
   kNone,               // success

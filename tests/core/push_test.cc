@@ -73,8 +73,9 @@ const Vec2 kRectC(5, 2);
 // (C - q).j = (1,2).j = 0.985 - 0.347 > 0: the jaw side lags, e0 turns onto the jaw. Pivot
 // reach 4 about q: (0,0) is behind (x < 0), (10,0) is 6 away: e0 lies flush after 10 deg.
 // Jaw covers [4, 8] of e0 (t = 4), foot 5 inside (4, min(8, 10)): success, no slip. The
-// default model's sticking slide (kStickSlide r theta = 2 x 10 deg = 0.349) widens the
-// placements to [4, 4.349] (the jaw moves towards the foot); the paper keeps t = 4.
+// default model's sticking slide (kStickSlide r theta = 1.5 x 2 x 10 deg = 0.524) widens the
+// placements to [4, 4.524] (the jaw moves towards the foot, still short of it); the paper
+// keeps t = 4.
 TEST(PushTest, StickingCornerAlignsContactedEdge) {
   const PerturbedPart part = MakePart(kRect, kRectC);
   const PushRun r = Evaluate(part, CornerGrasp({4, 0}, Dir(-10 * kDeg)), 4.0, 0.7);
@@ -86,7 +87,7 @@ TEST(PushTest, StickingCornerAlignsContactedEdge) {
   EXPECT_EQ(r.push.jaw.edge, 0);
   EXPECT_EQ(r.push.second_vertex, -1);
   EXPECT_NEAR(r.push.jaw.t_lo, 4.0, kTol);
-  EXPECT_NEAR(r.push.jaw.t_hi, 4.0 + 2 * 10 * kDeg, kTol);
+  EXPECT_NEAR(r.push.jaw.t_hi, 4.0 + 1.5 * 2 * 10 * kDeg, kTol);
   const PushRun paper = EvaluateModel(part, CornerGrasp({4, 0}, Dir(-10 * kDeg)), 4.0, 0.7,
                                       MechanicsModel::kPaper);
   ASSERT_TRUE(paper.push.ok) << ToString(paper.push.failure);
@@ -105,13 +106,13 @@ TEST(PushTest, StickingCornerAlignsContactedEdge) {
 
 // Mirror image: corner at (6,0), jaw body towards -x (towards the foot), tilted 10 deg down.
 // Jaw covers [2, 6] of e0: t = 2, foot 5 inside. The default's sticking slide moves the jaw
-// towards the foot (-x here): t in [2 - 0.349, 2].
+// towards the foot (-x here): t in [2 - 0.524, 2].
 TEST(PushTest, StickingCornerMirrored) {
   const PerturbedPart part = MakePart(kRect, kRectC);
   const PushRun r = Evaluate(part, CornerGrasp({6, 0}, Dir(190 * kDeg)), 4.0, 0.7);
   ASSERT_EQ(r.contact.kind, FirstContact::Kind::kCornerOnEdge);
   ASSERT_TRUE(r.push.ok) << ToString(r.push.failure);
-  EXPECT_NEAR(r.push.jaw.t_lo, 2.0 - 2 * 10 * kDeg, kTol);
+  EXPECT_NEAR(r.push.jaw.t_lo, 2.0 - 1.5 * 2 * 10 * kDeg, kTol);
   EXPECT_NEAR(r.push.jaw.t_hi, 2.0, kTol);
   const PushRun paper = EvaluateModel(part, CornerGrasp({6, 0}, Dir(190 * kDeg)), 4.0, 0.7,
                                       MechanicsModel::kPaper);
@@ -123,8 +124,8 @@ TEST(PushTest, StickingCornerMirrored) {
 // e0 runs from (0,0) to (8.2,0), then the outline drops to (8.2,-1) (below e0's line: towards
 // the jaw). Corner at (4,0), tilted 10 deg, w = 4: the pivot about q sweeps radius 4, so the
 // jaw lies flush on [4, 8] and never reaches the step at 8.2 (paper: success, t = 4). The
-// default's slide of up to 2 x 10 deg = 0.349 carries the far end to 8.349 > 8.2: the step's
-// face (s = 4.2 from q, heights 0..1) meets M5's quadrilateral (s <= 4.349, h <=
+// default's slide of up to 1.5 x 2 x 10 deg = 0.524 carries the far end to 8.524 > 8.2: the
+// step's face (s = 4.2 from q, heights 0..1) meets M5's quadrilateral (s <= 4.524, h <=
 // min(4 sin 10 deg = 0.69, s tan 10 deg)): slip_obstructed.
 TEST(PushTest, StickingSlideReachesAStep) {
   const std::vector<Vec2> step = {{0, 0}, {8.2, 0}, {8.2, -1}, {10, -1}, {10, 4}, {0, 4}};
@@ -139,11 +140,39 @@ TEST(PushTest, StickingSlideReachesAStep) {
   EXPECT_NEAR(p.push.jaw.t_lo, 4.0, kTol);
   EXPECT_NEAR(p.push.jaw.t_hi, 4.0, kTol);
   EXPECT_EQ(d.push.failure, PushFailure::kSlipObstructed) << ToString(d.push.failure);
-  // Moving the step to x = 8.5 (beyond 8.349) clears the slide: the default succeeds.
-  const std::vector<Vec2> far = {{0, 0}, {8.5, 0}, {8.5, -1}, {10, -1}, {10, 4}, {0, 4}};
+  // Moving the step to x = 8.6 (beyond 8.524) clears the slide: the default succeeds.
+  const std::vector<Vec2> far = {{0, 0}, {8.6, 0}, {8.6, -1}, {10, -1}, {10, 4}, {0, 4}};
   const PushRun d2 = EvaluateModel(MakePart(far, kRectC), g, 4.0, 0.7, MechanicsModel::kDefault);
   ASSERT_TRUE(d2.push.ok) << ToString(d2.push.failure);
-  EXPECT_NEAR(d2.push.jaw.t_hi, 4.0 + 2 * 10 * kDeg, kTol);
+  EXPECT_NEAR(d2.push.jaw.t_hi, 4.0 + 1.5 * 2 * 10 * kDeg, kTol);
+}
+
+// Sticking slide (default model) reaching the foot of C: the rectangle, C = (5,2) (r = 2),
+// corner at (4.1,0), jaw tilted 20 deg, w = 4, mu = 0.7. D = 0.9 <= mu r = 1.4 and tan 20 deg
+// = 0.364 < 0.7: sticks; M2: D cos 20 = 0.846 > r sin 20 = 0.684, C on the jaw's side of the
+// push line. The pivot (reach 4 about q; (10,0) is 5.9 away) lays e0 flush on [4.1, 8.1], the
+// foot 5 inside: the paper succeeds with t = 4.1. The default's slide of up to 1.5 x 2 x 20 deg
+// = 1.047 > D = 0.9 can carry the corner past the foot: com_not_covered. (Its quadrilateral
+// ends at x = 4.1 + 5.047 = 9.147 < 10: no obstruction.) At 10 deg (slide 0.524 < D) the
+// same corner is covered: success with t in [4.1, 4.624].
+TEST(PushTest, StickingSlideReachesTheFootOfC) {
+  const PerturbedPart part = MakePart(kRect, kRectC);
+  const Grasp g = CornerGrasp({4.1, 0}, Dir(-20 * kDeg));
+  const PushRun p = EvaluateModel(part, g, 4.0, 0.7, MechanicsModel::kPaper);
+  const PushRun d = EvaluateModel(part, g, 4.0, 0.7, MechanicsModel::kDefault);
+  ASSERT_EQ(p.contact.kind, FirstContact::Kind::kCornerOnEdge);
+  ASSERT_EQ(p.contact.edge, 0);
+  ASSERT_TRUE(p.push.ok) << ToString(p.push.failure);
+  EXPECT_FALSE(p.push.slip);
+  EXPECT_NEAR(p.push.jaw.t_lo, 4.1, kTol);
+  EXPECT_NEAR(p.push.jaw.t_hi, 4.1, kTol);
+  EXPECT_EQ(d.push.failure, PushFailure::kComNotCovered) << ToString(d.push.failure);
+  EXPECT_NEAR(d.push.jaw.t_hi, 4.1 + 1.5 * 2 * 20 * kDeg, kTol);
+  const PushRun d10 =
+      EvaluateModel(part, CornerGrasp({4.1, 0}, Dir(-10 * kDeg)), 4.0, 0.7, MechanicsModel::kDefault);
+  ASSERT_TRUE(d10.push.ok) << ToString(d10.push.failure);
+  EXPECT_NEAR(d10.push.jaw.t_lo, 4.1, kTol);
+  EXPECT_NEAR(d10.push.jaw.t_hi, 4.1 + 1.5 * 2 * 10 * kDeg, kTol);
 }
 
 // Conservative-slip success with its range (M5). Corner at q = (2,0), otherwise as above:
@@ -895,16 +924,31 @@ TEST(PushRule2c, TiltedStickingCornerRunsSlipAnalysisInDefaultModel) {
 // 2c at a steep but admissible tilt: C = (5,2), q = (3.2,0), tilt 40 deg, mu = 1, w = 4.
 // D = 1.8 <= 2 in the cone, tan 40 = 0.839 < 1: sticks in both models; push line
 // 1.8 cos 40 - 2 sin 40 = 0.093 > 0; the pivot (reach 4: (10,0) is 6.8 away) lays e0 flush,
-// jaw on [3.2, 7.2], foot 5 inside: success in both, zero-slip.
+// jaw on [3.2, 7.2], foot 5 inside: success in the paper, zero-slip. C lies near the push line,
+// and the default's sticking slide (1.5 x 2 x 40 deg = 2.094 > D) may carry the corner past the
+// foot: com_not_covered, still not a tilt slip. With mu = 1.2 and q = (2.8,0) (D = 2.2 <= 2.4,
+// push line 2.2 cos 40 - 2 sin 40 = 0.40 > 0, slide 2.094 < D) both models stick and succeed,
+// the default over [2.8, 4.894].
 TEST(PushRule2c, SteepTiltBelowFrictionAngleSticksInBothModels) {
   const PerturbedPart part = MakePart(kRect, kRectC);
   const Grasp g = CornerGrasp({3.2, 0}, Dir(-40 * kDeg));
+  const PushRun p = EvaluateModel(part, g, 4.0, 1.0, MechanicsModel::kPaper);
+  ASSERT_TRUE(p.push.ok) << ToString(p.push.failure);
+  EXPECT_FALSE(p.push.slip);
+  EXPECT_NEAR(p.push.jaw.t_lo, 3.2, kTol);
+  EXPECT_NEAR(p.push.pivot_angle, 40 * kDeg, 1e-12);
+  const PushRun d = EvaluateModel(part, g, 4.0, 1.0, MechanicsModel::kDefault);
+  EXPECT_EQ(d.push.failure, PushFailure::kComNotCovered) << ToString(d.push.failure);
+  EXPECT_FALSE(d.push.tilt_slips);
+  const Grasp g2 = CornerGrasp({2.8, 0}, Dir(-40 * kDeg));
   for (const MechanicsModel m : {MechanicsModel::kPaper, MechanicsModel::kDefault}) {
-    const PushRun r = EvaluateModel(part, g, 4.0, 1.0, m);
+    const PushRun r = EvaluateModel(part, g2, 4.0, 1.2, m);
     ASSERT_TRUE(r.push.ok) << ToString(r.push.failure);
     EXPECT_FALSE(r.push.slip);
     EXPECT_FALSE(r.push.tilt_slips);
-    EXPECT_NEAR(r.push.jaw.t_lo, 3.2, kTol);
+    EXPECT_NEAR(r.push.jaw.t_lo, 2.8, kTol);
+    EXPECT_NEAR(r.push.jaw.t_hi, m == MechanicsModel::kPaper ? 2.8 : 2.8 + 1.5 * 2 * 40 * kDeg,
+                kTol);
     EXPECT_NEAR(r.push.pivot_angle, 40 * kDeg, 1e-12);
   }
 }
@@ -957,6 +1001,7 @@ TEST(PushRule2c, ModelsAgreeOnEveryVerdictOnRandomCases) {
   std::mt19937_64 rng(27182);
   int tilt_slips = 0, two_support_corner = 0, ok = 0, slips = 0, slips_ok = 0;
   int tilt_slips_m5 = 0, slips_only_paper = 0, stick_slides = 0, stick_slide_obstructed = 0;
+  int stick_slide_uncovered = 0;
   for (int trial = 0; trial < 20000; ++trial) {
     const Case c = RandomCase(rng);
     const PushRun p = EvaluateModel(c.part, c.grasp, c.w, c.mu, MechanicsModel::kPaper);
@@ -1000,8 +1045,8 @@ TEST(PushRule2c, ModelsAgreeOnEveryVerdictOnRandomCases) {
       continue;
     }
     // A sticking corner that ends flush gets the default's sticking slide: a range containing
-    // the paper's placement, which can only add an obstruction (coverage cannot fail: the jaw
-    // moves towards the foot by r theta < D).
+    // the paper's placement, which can only add an obstruction or a coverage failure (the slid
+    // corner reaching the foot of C: M2 gives only r tan theta < D, and the slide is 1.5 r theta).
     // (The obstruction is checked before coverage, so it can also replace the paper's
     // com_not_covered.)
     const bool stick_slide =
@@ -1009,8 +1054,18 @@ TEST(PushRule2c, ModelsAgreeOnEveryVerdictOnRandomCases) {
         p.push.pivot_angle > 0 &&
         (p.push.ok || p.push.failure == PushFailure::kComNotCovered);
     if (stick_slide && d.push.failure != p.push.failure) {
-      ++stick_slide_obstructed;
-      EXPECT_EQ(d.push.failure, PushFailure::kSlipObstructed) << ToString(d.push.failure);
+      if (d.push.failure == PushFailure::kSlipObstructed) {
+        ++stick_slide_obstructed;
+      } else {
+        ++stick_slide_uncovered;
+        EXPECT_EQ(d.push.failure, PushFailure::kComNotCovered) << ToString(d.push.failure);
+        // Only where the slid corner may reach the foot of C: the paper's jaw covers [t, t + w]
+        // with q at one end, C's foot D from it.
+        ASSERT_TRUE(p.push.ok);
+        const double t = p.push.jaw.t_lo, foot = p.push.foot_s;
+        EXPECT_GE(kStickSlide * d.push.r * d.push.pivot_angle,
+                  std::min(foot - t, t + c.w - foot) - 2e-9 * c.w);
+      }
       continue;
     }
     ASSERT_EQ(p.push.ok, d.push.ok) << ToString(p.push.failure) << " vs "
@@ -1036,7 +1091,7 @@ TEST(PushRule2c, ModelsAgreeOnEveryVerdictOnRandomCases) {
         EXPECT_GE(d.push.jaw.t_hi, p.push.jaw.t_hi - 1e-12);
         EXPECT_NEAR(d.push.jaw.t_hi - d.push.jaw.t_lo, kStickSlide * d.push.r * d.push.pivot_angle,
                     1e-9 * c.w);
-        // The slid corner stays short of the foot of C (M2: r theta < D).
+        // Where it succeeds the slid corner stays short of the foot of C (M4).
         EXPECT_TRUE(d.push.foot_s > d.push.jaw.t_hi && d.push.foot_s < d.push.jaw.t_lo + c.w);
       } else {
         EXPECT_EQ(p.push.jaw.t_lo, d.push.jaw.t_lo);
@@ -1057,7 +1112,9 @@ TEST(PushRule2c, ModelsAgreeOnEveryVerdictOnRandomCases) {
   EXPECT_GT(tilt_slips_m5, 50);
   EXPECT_GT(slips_only_paper, 5);
   EXPECT_GT(stick_slides, 100);
-  std::printf("stick_slides %d stick_slide_obstructed %d\n", stick_slides, stick_slide_obstructed);
+  EXPECT_GT(stick_slide_uncovered, 0);
+  std::printf("stick_slides %d stick_slide_obstructed %d stick_slide_uncovered %d\n", stick_slides,
+              stick_slide_obstructed, stick_slide_uncovered);
   std::printf("slips %d slips_ok %d tilt_slips %d tilt_slips_m5 %d slips_only_paper %d\n", slips,
               slips_ok, tilt_slips, tilt_slips_m5, slips_only_paper);
   RecordProperty("slips", slips);

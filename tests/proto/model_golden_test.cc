@@ -10,7 +10,11 @@
 // after the slip push's rotation check moved to the closest stop of the overshooting slide
 // ((1 - kSlideOvershoot) mu r from C's foot, docs/model.md "Slide overshoot"): identical, no
 // count changed (these jobs approach within 15 deg of an edge normal, tan 15 = 0.27 <
-// 0.5 mu = 0.35 at mu 0.7, where the check at the closer stop still passes). Written by:
+// 0.5 mu = 0.35 at mu 0.7, where the check at the closer stop still passes). Regenerated for the
+// sticking slide (docs/model.md "Sticking slide": a sticking corner that pivots flush may end up
+// to 1.5 r theta towards C's foot): every changed count falls (gusseted bracket config1 36 -> 32
+// successes, config3 2619 -> 2167; l_bracket 900 -> 857 and 7608 -> 6764; z_bracket 1089 ->
+// 982). Written by:
 //   tolgrasp plan examples/parts/PART.json --job examples/jobs/JOB.json --model MODEL -n N --out r.json
 // A change of mechanics that alters a count must update them and say why in docs/model.md.
 #include <gtest/gtest.h>
@@ -84,9 +88,10 @@ TEST_P(ModelGoldenTest, SuccessCountsUnchanged) {
     if (s > 0) ++nonzero;
   }
   EXPECT_EQ(differ, 0) << name;
-  // At least 5 candidates with successes (the default model's gusseted bracket at config1 has
-  // exactly 5 since rule 2b removed its slip closures; the others have 10 or more).
-  EXPECT_GE(nonzero, 5) << name << ": the golden case must have successes to compare";
+  // At least 3 candidates with successes (the default model's gusseted bracket at config1 has
+  // exactly 3 since rule 2b removed its slip closures and the sticking slide two more; the
+  // others have 9 or more).
+  EXPECT_GE(nonzero, 3) << name << ": the golden case must have successes to compare";
 }
 
 INSTANTIATE_TEST_SUITE_P(
