@@ -121,11 +121,12 @@ std::string BuildMjcf(const PerturbedPart& original, const Grasp& grasp, const G
   x.precision(12);
   x << "<mujoco model=\"tolgrasp_push_grasp\">\n"
     << "  <compiler angle=\"radian\" inertiafromgeom=\"false\"/>\n"
-    << "  <option timestep=\"" << o.timestep << "\" gravity=\"0 0 -9.81\" cone=\"elliptic\""
+    << "  <option timestep=\"" << o.timestep << "\" gravity=\"0 0 -9.81\" cone=\""
+    << (o.pyramidal_cone ? "pyramidal" : "elliptic") << "\""
     << " impratio=\"" << o.impratio << "\" noslip_iterations=\"" << o.noslip_iterations
     << "\" iterations=\"50\" tolerance=\"1e-8\"/>\n"
     << "  <size njmax=\"2000\" nconmax=\"600\"/>\n"
-    << "  <default><geom condim=\"3\" solref=\"" << 2 * o.timestep
+    << "  <default><geom condim=\"3\" solref=\"" << o.solref_steps * o.timestep
     << " 1\" solimp=\"0.99 0.999 0.0005\"/></default>\n";
   // Convex pieces of the outline as meshes (the compiler takes their convex hull).
   const auto pieces = ConvexPieces(part.v_P);
@@ -194,7 +195,19 @@ std::string BuildMjcf(const PerturbedPart& original, const Grasp& grasp, const G
   x << "    <body name=\"gripper\" mocap=\"true\" pos=\"" << l.corner0_P.x() * s << " "
     << l.corner0_P.y() * s << " 0\" quat=\"" << std::cos(ang / 2) << " 0 0 "
     << std::sin(ang / 2) << "\">\n";
+  // SimOptions.capsule_jaw (a probe): collinear capsules of radius hz whose union is one smooth
+  // rounded bar over [0, w] (no seams for a sliding vertex to catch on), face at x = 0.
+  const auto capsule = [&](const char* name, int i, double x_axis) {
+    const double y0 = i == 0 ? hz : i * seg, y1 = i + 1 == o.segments ? w - hz : (i + 1) * seg;
+    x << "<geom name=\"" << name << i << "\" type=\"capsule\" size=\"" << hz << "\" fromto=\""
+      << x_axis << " " << grasp.side * y0 << " " << zc << " " << x_axis << " " << grasp.side * y1
+      << " " << zc << "\" contype=\"2\" conaffinity=\"0\" friction=\"" << mu << " 0 0\"/>\n";
+  };
   for (int i = 0; i < o.segments; ++i) {
+    if (o.capsule_jaw) {
+      capsule("jaw1_", i, -hz);
+      continue;
+    }
     x << "      <geom name=\"jaw1_" << i << "\" type=\"box\" size=\"" << jt / 2 << " " << seg / 2
       << " " << hz << "\" pos=\"" << -jt / 2 << " " << grasp.side * (i + 0.5) * seg << " " << zc
       << "\" contype=\"2\" conaffinity=\"0\" friction=\"" << mu << " 0 0\"/>\n";
@@ -205,6 +218,10 @@ std::string BuildMjcf(const PerturbedPart& original, const Grasp& grasp, const G
     << "        <joint name=\"jaw2\" type=\"slide\" axis=\"-1 0 0\" limited=\"true\" range=\"0 "
     << l.opening_m << "\" damping=\"" << damping << "\"/>\n";
   for (int i = 0; i < o.segments; ++i) {
+    if (o.capsule_jaw) {
+      capsule("jaw2_", i, hz);
+      continue;
+    }
     x << "        <geom name=\"jaw2_" << i << "\" type=\"box\" size=\"" << jt / 2 << " "
       << seg / 2 << " " << hz << "\" pos=\"" << jt / 2 << " " << grasp.side * (i + 0.5) * seg
       << " " << zc << "\" contype=\"2\" conaffinity=\"0\" friction=\"" << mu << " 0 0\"/>\n";
