@@ -655,7 +655,10 @@ void Scheduler::Launch(Job& job, std::span<const std::size_t> task_indices,
   // only to a worker not yet sent it for this job (or that said it lost it: OnRpcDone).
   const std::string& address = rpc->worker->address;
   const bool spec_first = job.spec_sent.insert(address).second;
-  bool spec = spec_first || job.spec_always.contains(address);
+  // A worker without a job cache (--cache-mb 0) would answer every name-only shard "job
+  // unknown": it gets the spec every time, with no bounce.
+  bool spec = spec_first || job.spec_always.contains(address) ||
+              rpc->worker->caches_no_job.load(std::memory_order_relaxed);
   for (std::size_t t : task_indices) {
     spec = spec || job.tasks[t].spec_next;
     job.tasks[t].spec_next = false;

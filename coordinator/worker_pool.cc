@@ -369,6 +369,7 @@ void WorkerPool::ProbeAll() {
           w.batch_epoch.fetch_add(1, std::memory_order_relaxed);
         }
         w.max_message_bytes.store(info.max_message_bytes(), std::memory_order_relaxed);
+        w.caches_no_job.store(info.job_cache_disabled(), std::memory_order_relaxed);
       }
       // Unreachable: what it takes is unknown until a probe answers again (it may come back
       // as another version at the same address).

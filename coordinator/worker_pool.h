@@ -77,6 +77,9 @@ class WorkerPool {
     // the worker was unreachable): a worker that may have been upgraded in place, whose earlier
     // "no EvaluateShards" no longer holds. Read without the pool's mutex.
     std::atomic<std::uint32_t> batch_epoch{0};
+    // It keeps no resolved job (InfoResponse.job_cache_disabled): every shard sent to it
+    // carries the spec. Read without the pool's mutex.
+    std::atomic<bool> caches_no_job{false};
   };
   // kImplausible: the call succeeded but its counts were impossible (quarantines the worker).
   // kJobUnknown: the worker lacked the job the shard named (sent again with its spec; not a

@@ -476,7 +476,8 @@ void PushCornerOnEdge(const PerturbedPart& part, const Grasp& grasp,
       // Default: the sticking corner may still slide up to kStickSlide r theta towards the foot
       // of C (docs/model.md "Sticking slide"); a slide reaching the foot fails coverage (M4).
       // Everything the jaw passes on the way lies in M5's quadrilateral for that slide.
-      const double slide = kStickSlide * r * out.pivot_angle;
+      // >= 0: a pivot of -0 (rounding inside the flush tolerance) must keep t_lo <= t_hi.
+      const double slide = std::max(0.0, kStickSlide * r * out.pivot_angle);
       if (Obstructed(part.v_P, q, s, -n_in, 0.0, slide + w, sin_t, cos_t, w, boxes)) {
         return Fail(out, PushFailure::kSlipObstructed);
       }

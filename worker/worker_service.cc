@@ -427,6 +427,7 @@ grpc::Status WorkerService::Info(grpc::ServerContext* /*context*/,
   response->set_batches_served(batches_.load());
   response->set_max_batch_shards(options_.max_batch_shards);
   response->set_max_message_bytes(options_.max_message_bytes);
+  response->set_job_cache_disabled(options_.cache_bytes == 0);
   return grpc::Status::OK;
 }
 

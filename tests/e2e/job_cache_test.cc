@@ -76,30 +76,35 @@ std::size_t Count(const std::string& text, const std::string& what) {
   return n;
 }
 
-// Two workers that cache nothing, two slots each, 60 shards and little patience (--max-losses 1,
-// --max-attempts 2): a shard sent again after "job unknown" carries the spec whatever worker
-// Dispatch hands it to, and a worker that lost the job twice after holding it gets the spec with
-// every shard. So no shard fails, the job equals the local plan, and the bounces are bounded by
-// the workers and their slots (at most 2 losses + 2 in flight per worker), not by the shards.
-// One shard per call here (--max-shards-per-call 1), so a bounce is a shard; calls of several
-// bounce all their shards together (the same bound in calls: ShardBatch.JobUnknownInside...).
-TEST(JobCache, WorkersThatCacheNothingBounceABoundedNumberOfShards) {
+// Two workers that cache nothing (--cache-mb 0), two slots each, 60 shards and little patience
+// (--max-losses 1, --max-attempts 2). Their Info says so (job_cache_disabled), so every shard
+// they are sent carries the spec: no shard bounces "job unknown" at all (before, the start-up
+// bounces while a worker's first spec was in flight were uncounted and their number depended
+// on timing), no shard fails, and the job equals the local plan. Every shard resolves its spec
+// on the worker (a miss each time; nothing is kept).
+TEST(JobCache, WorkersThatCacheNothingGetTheSpecWithEveryShardAndNeverBounce) {
   TempDir dir;
   const std::vector<std::string> job = {
       ExamplePart("l_bracket"), "--perturbations", "1200", "--density", "4", "--seed", "8"};
   const std::string local = Local(dir, job, dir.File("local.json"));
   auto w0 = StartWorker(dir, "worker-0", {"--cache-mb", "0"});
   auto w1 = StartWorker(dir, "worker-1", {"--cache-mb", "0"});
-  const std::string workers = w0->WaitForAddress() + "," + w1->WaitForAddress();
+  const std::string a0 = w0->WaitForAddress(), a1 = w1->WaitForAddress();
+  EXPECT_TRUE(WorkerInfo(a0).job_cache_disabled());
   auto coordinator = StartCoordinator(
-      dir, workers,
+      dir, a0 + "," + a1,
       {"--worker-slots", "2", "--max-losses", "1", "--max-attempts", "2", "--max-shards-per-call",
        "1"});
   const std::string c = coordinator->WaitForAddress();
   EXPECT_EQ(Submit(dir, c, job, {"--shard-size", "20"}, dir.File("remote.json")), local);
   const std::string log = ReadFile(coordinator->log_path());
   EXPECT_EQ(log.find("shard failed"), std::string::npos) << log;
-  EXPECT_LE(Count(log, "shard sent again with the job's spec"), 8u) << log;
+  EXPECT_EQ(Count(log, "shard sent again with the job's spec"), 0u) << log;
+  EXPECT_EQ(log.find("job unknown"), std::string::npos) << log;
+  const v1::InfoResponse i0 = WorkerInfo(a0), i1 = WorkerInfo(a1);
+  EXPECT_EQ(i0.job_cache_entries() + i1.job_cache_entries(), 0u);
+  EXPECT_GE(i0.job_cache_misses() + i1.job_cache_misses(), 60u);  // one resolve per shard
+  EXPECT_EQ(i0.job_cache_hits() + i1.job_cache_hits(), 0u);
 }
 
 // The worker is killed part-way and a new process takes its address with an empty cache: the

@@ -119,10 +119,15 @@ TEST(ShardBatch, AWorkerKilledMidBatchLosesNoShard) {
       dir, a0 + "," + a1, {"--worker-slots", "1", "--call-target-ms", "1000", "--no-backups"});
   const std::string c = coordinator->WaitForAddress();
   const std::string id = SubmitNoWait(dir, c, job, {"--shard-size", "50"});
-  ASSERT_TRUE(WaitUntil([&] { return WorkerInfo(a0).batches_served() >= 1; }, 120s))
-      << ReadFile(coordinator->log_path());
-  std::this_thread::sleep_for(100ms);
-  ASSERT_EQ(WorkerInfo(a0).shards_in_flight(), 1u) << "no call in flight to kill";
+  // After a first call of several shards came back, a moment when the next is in flight (a
+  // poll, not a fixed sleep: under load the gap between calls can outlast any sleep).
+  ASSERT_TRUE(WaitUntil(
+      [&] {
+        const v1::InfoResponse i = WorkerInfo(a0);
+        return i.batches_served() >= 1 && i.shards_in_flight() == 1;
+      },
+      120s))
+      << "no call in flight to kill\n" << ReadFile(coordinator->log_path());
   w0->Signal(SIGKILL);
   w0->Reap(5s);
   const CliResult watched = RunCli({"watch", id, "-c", c, "-q"}, dir, 240s);
