@@ -35,7 +35,7 @@ int main(int argc, char** argv) {
   std::string listen = "127.0.0.1:50051";
   int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   int max_message_mb = 64;
-  std::size_t cache_mb = 256;
+  double cache_mb = 256;  // MiB; fractions allowed (a cache smaller than any job: tests)
   double grace = kDefaultGraceSeconds;
   double drain_seconds = kDefaultDrainSeconds;
   tolgrasp::JobLimits limits;
@@ -49,7 +49,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--cache-mb", cache_mb,
                  "MiB of resolved jobs kept (LRU; shards name cached jobs by hash, 0: none)")
-      ->check(CLI::Range(std::size_t{0}, std::size_t{1} << 20))
+      ->check(CLI::Range(0.0, 1048576.0))
       ->capture_default_str();
   std::uint32_t max_batch_shards = 1024;
   app.add_option("--max-batch-shards", max_batch_shards,
@@ -86,7 +86,7 @@ int main(int argc, char** argv) {
   tolgrasp::worker::WorkerOptions options;
   options.threads = threads;
   options.limits = limits;
-  options.cache_bytes = cache_mb << 20;
+  options.cache_bytes = static_cast<std::size_t>(cache_mb * 1048576.0);
   options.max_batch_shards = max_batch_shards;
   options.max_message_bytes = static_cast<std::size_t>(max_message_mb) << 20;
   char host[256] = {};

@@ -46,7 +46,9 @@ std::string Local(const TempDir& dir, const std::vector<std::string>& job, const
   return CanonicalResult(out);
 }
 
-// A worker that caches nothing misses on every shard named by its hash: each such shard is
+// A worker whose cache is smaller than any job (--cache-mb 0.0001: about 100 bytes, a spec
+// larger than its cache) keeps nothing but, unlike --cache-mb 0, cannot say so in its Info, so
+// the coordinator names the job: the worker misses on every shard named by its hash: each is
 // answered "job unknown", sent again with the spec (not an attempt, not a loss) and the job
 // still equals the local plan.
 TEST(JobCache, EveryMissIsAnsweredWithTheFullSpecAndTheResultIsIdentical) {
@@ -54,7 +56,7 @@ TEST(JobCache, EveryMissIsAnsweredWithTheFullSpecAndTheResultIsIdentical) {
   const std::vector<std::string> job = {
       ExamplePart("l_bracket"), "--rounds", "60,140", "--density", "4", "--seed", "3"};
   const std::string local = Local(dir, job, dir.File("local.json"));
-  auto worker = StartWorker(dir, "worker", {"--cache-mb", "0"});
+  auto worker = StartWorker(dir, "worker", {"--cache-mb", "0.0001"});
   const std::string address = worker->WaitForAddress();
   auto coordinator = StartCoordinator(dir, address, {"--worker-slots", "1"});
   const std::string c = coordinator->WaitForAddress();

@@ -108,7 +108,8 @@ TEST(ShardBatch, PackedShardsEqualSingleShardsAndTheLocalPlan) {
 // kill is only possible because one call carried several.
 TEST(ShardBatch, AWorkerKilledMidBatchLosesNoShard) {
   TempDir dir;
-  const std::vector<std::string> job = {ExamplePart("l_bracket"), "--perturbations", "8000",
+  // ~5 s on 2 idle workers (8,000 perturbations finished in 0.5 s, before a second call).
+  const std::vector<std::string> job = {ExamplePart("l_bracket"), "--perturbations", "80000",
                                         "--density", "20", "--angles", "15"};
   const std::string local = Local(dir, job, dir.File("local.json"));
   auto w0 = StartWorker(dir, "w0");
@@ -188,7 +189,9 @@ TEST(ShardBatch, AWorkerWithoutTheBatchCallGetsSingleShardsAndTheResultIsIdentic
   server->Shutdown(std::chrono::system_clock::now() + 1s);
 }
 
-// Calls of several shards name their job like single ones: a worker that caches nothing answers
+// Calls of several shards name their job like single ones: a worker whose cache is smaller than
+// any job (--cache-mb 0.0001; with 0 its Info would say so and it would get the spec every
+// time, JobCache.WorkersThatCacheNothing...) answers
 // every named call "job unknown", every shard of it goes again with the spec (not an attempt),
 // the worker then gets the spec with every call, and the job equals the local plan.
 TEST(ShardBatch, JobUnknownInsideABatchResendsItsShardsWithTheSpec) {
@@ -196,7 +199,7 @@ TEST(ShardBatch, JobUnknownInsideABatchResendsItsShardsWithTheSpec) {
   const std::vector<std::string> job = {ExamplePart("l_bracket"), "--rounds", "300,500",
                                         "--density", "4", "--seed", "4"};
   const std::string local = Local(dir, job, dir.File("local.json"));
-  auto w0 = StartWorker(dir, "w0", {"--cache-mb", "0"});
+  auto w0 = StartWorker(dir, "w0", {"--cache-mb", "0.0001"});
   const std::string a0 = w0->WaitForAddress();
   auto coordinator = StartCoordinator(dir, a0, {"--worker-slots", "2", "--max-losses", "3"});
   const std::string c = coordinator->WaitForAddress();
