@@ -140,10 +140,10 @@ if check != "0":
         if not same: print("MISMATCH", r[0], seed, setting, res["evaluations"], evals, res["best"], g)
         return same
     chosen = {b[1][1] for b in best.values()}
-    todo = [r for r in results if r[5] in chosen]
+    to_check = [r for r in results if r[5] in chosen]
     with ThreadPoolExecutor(max_workers=2) as pool:
-        mismatches = sum(1 for ok in pool.map(verify, todo) if not ok)
-    print(f"CLI check: {len(todo)} runs, {mismatches} mismatches")
+        mismatches = sum(1 for ok in pool.map(verify, to_check) if not ok)
+    print(f"CLI check: {len(to_check)} runs, {mismatches} mismatches")
 
 with open(f"{out}/table.md", "w") as f:
     f.write(f"{len(valid)} instances ({len(parts)} outlines x seeds {','.join(map(str, seeds))}, "

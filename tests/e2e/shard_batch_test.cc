@@ -145,20 +145,37 @@ TEST(ShardBatch, AWorkerKilledMidBatchLosesNoShard) {
 // UNIMPLEMENTED. Its Info (this version's) claims batches, so the coordinator tries one; the
 // answer sends that call's shards again (counted nowhere) and that worker single shards from
 // then on, while the other worker keeps getting calls of several. The job equals the local plan.
-class SingleShardOnlyWorker final : public v1::Worker::Service {
+// A worker service in front of a real WorkerService: forwards every call; the tests' variants
+// below override only the call they change (an earlier version, a poison shard, an Info that
+// omits or changes a field).
+class ForwardingWorker : public v1::Worker::Service {
  public:
-  explicit SingleShardOnlyWorker(worker::WorkerService& inner) : inner_(inner) {}
+  explicit ForwardingWorker(worker::WorkerService& inner) : inner_(inner) {}
   grpc::Status EvaluateShard(grpc::ServerContext* context, const v1::ShardRequest* request,
                              v1::ShardResponse* response) override {
     return inner_.EvaluateShard(context, request, response);
+  }
+  grpc::Status EvaluateShards(grpc::ServerContext* context, const v1::ShardBatchRequest* request,
+                              v1::ShardBatchResponse* response) override {
+    return inner_.EvaluateShards(context, request, response);
   }
   grpc::Status Info(grpc::ServerContext* context, const v1::InfoRequest* request,
                     v1::InfoResponse* response) override {
     return inner_.Info(context, request, response);
   }
 
- private:
+ protected:
   worker::WorkerService& inner_;
+};
+
+class SingleShardOnlyWorker final : public ForwardingWorker {
+ public:
+  using ForwardingWorker::ForwardingWorker;
+  // The generated service's own answer for a method it does not implement (UNIMPLEMENTED).
+  grpc::Status EvaluateShards(grpc::ServerContext* context, const v1::ShardBatchRequest* request,
+                              v1::ShardBatchResponse* response) override {
+    return v1::Worker::Service::EvaluateShards(context, request, response);
+  }
 };
 
 TEST(ShardBatch, AWorkerWithoutTheBatchCallGetsSingleShardsAndTheResultIsIdentical) {
@@ -433,10 +450,10 @@ TEST(ShardBatch, ACancelledCallCountsItsShardsAsCancelledNotServed) {
 // A worker whose every call carrying one poison shard (the range beginning at `poison`) fails
 // as a whole (INTERNAL, an attempt for each shard in it), as a shard that crashes its worker's
 // call would; all other calls are the real worker's.
-class PoisonShardWorker final : public v1::Worker::Service {
+class PoisonShardWorker final : public ForwardingWorker {
  public:
   PoisonShardWorker(worker::WorkerService& inner, std::uint64_t poison)
-      : inner_(inner), poison_(poison) {}
+      : ForwardingWorker(inner), poison_(poison) {}
   grpc::Status EvaluateShard(grpc::ServerContext* context, const v1::ShardRequest* request,
                              v1::ShardResponse* response) override {
     if (request->range().begin() == poison_) return Poisoned();
@@ -449,14 +466,9 @@ class PoisonShardWorker final : public v1::Worker::Service {
     }
     return inner_.EvaluateShards(context, request, response);
   }
-  grpc::Status Info(grpc::ServerContext* context, const v1::InfoRequest* request,
-                    v1::InfoResponse* response) override {
-    return inner_.Info(context, request, response);
-  }
 
  private:
   static grpc::Status Poisoned() { return {grpc::StatusCode::INTERNAL, "poison shard"}; }
-  worker::WorkerService& inner_;
   const std::uint64_t poison_;
 };
 
@@ -517,26 +529,15 @@ TEST(ShardBatch, AShardThatFailedGoesAloneAndChargesNoHealthyShard) {
 
 // A worker of this version whose Info hides max_message_bytes (as an earlier one would), so the
 // coordinator sizes calls by its own --max-message-mb alone.
-class NoMessageLimitInInfoWorker final : public v1::Worker::Service {
+class NoMessageLimitInInfoWorker final : public ForwardingWorker {
  public:
-  explicit NoMessageLimitInInfoWorker(worker::WorkerService& inner) : inner_(inner) {}
-  grpc::Status EvaluateShard(grpc::ServerContext* context, const v1::ShardRequest* request,
-                             v1::ShardResponse* response) override {
-    return inner_.EvaluateShard(context, request, response);
-  }
-  grpc::Status EvaluateShards(grpc::ServerContext* context, const v1::ShardBatchRequest* request,
-                              v1::ShardBatchResponse* response) override {
-    return inner_.EvaluateShards(context, request, response);
-  }
+  using ForwardingWorker::ForwardingWorker;
   grpc::Status Info(grpc::ServerContext* context, const v1::InfoRequest* request,
                     v1::InfoResponse* response) override {
     grpc::Status s = inner_.Info(context, request, response);
     response->clear_max_message_bytes();
     return s;
   }
-
- private:
-  worker::WorkerService& inner_;
 };
 
 // A worker with --max-message-mb 1 behind a coordinator with 64, a job of ~32,000 candidates in
@@ -591,15 +592,11 @@ TEST(ShardBatch, AWorkerWithASmallerMessageLimitGetsCallsThatFit) {
 // though its Info claims batches), then for a while an Info without max_batch_shards (the
 // restart), then with both. The coordinator's "single shards from now on" lasts only until a
 // probe reports batches again.
-class UpgradedInPlaceWorker final : public v1::Worker::Service {
+class UpgradedInPlaceWorker final : public ForwardingWorker {
  public:
-  explicit UpgradedInPlaceWorker(worker::WorkerService& inner) : inner_(inner) {}
+  using ForwardingWorker::ForwardingWorker;
   std::atomic<bool> batches{false};
   std::atomic<std::uint32_t> info_max_batch_shards{1024};
-  grpc::Status EvaluateShard(grpc::ServerContext* context, const v1::ShardRequest* request,
-                             v1::ShardResponse* response) override {
-    return inner_.EvaluateShard(context, request, response);
-  }
   grpc::Status EvaluateShards(grpc::ServerContext* context, const v1::ShardBatchRequest* request,
                               v1::ShardBatchResponse* response) override {
     if (!batches.load()) return {grpc::StatusCode::UNIMPLEMENTED, "no EvaluateShards"};
@@ -611,9 +608,6 @@ class UpgradedInPlaceWorker final : public v1::Worker::Service {
     response->set_max_batch_shards(info_max_batch_shards.load());
     return s;
   }
-
- private:
-  worker::WorkerService& inner_;
 };
 
 TEST(ShardBatch, AWorkerUpgradedInPlaceGetsCallsOfSeveralShardsAgain) {
